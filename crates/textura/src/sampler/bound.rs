@@ -1,0 +1,271 @@
+//! A sampler bound to a texture: the per-lookup algorithm of section 8.14.
+
+use glam::{Vec2, Vec3, Vec4};
+
+use super::explain::{Explanation, Recorder};
+use super::filter::{self, Kernel, NoTrace, Trace};
+use super::lod::{self, Levels};
+use super::{Footprint, MagFilter, SamplerState, Wrap, MAX_TEXTURE_MAX_ANISOTROPY};
+use crate::texture::cube::select as select_face;
+use crate::texture::{Image, Incomplete, Target, Texture};
+
+/// What GL returns from an incomplete texture (section 8.17.2, for shaders).
+pub const INCOMPLETE_COLOR: Vec4 = Vec4::new(0.0, 0.0, 0.0, 1.0);
+
+/// What a lookup reports beyond the texels (the level of detail and the levels used); the
+/// sampling path's [`NoTrace`] ignores it all.
+pub(crate) trait Observer: Trace + Sized {
+    #[inline(always)]
+    fn lod(&mut self, _rho: f32, _lambda: f32, _probes: u32) {}
+    #[inline(always)]
+    fn level(&mut self, _face: usize, _level: u32, _weight: f32, _magnified: bool) {}
+    /// Filters one level with the bound kernel (or, when tracing, its traced twin).
+    fn filter2d(&mut self, b: &BoundTexture<'_>, filter: MagFilter, img: &Image, s: f32, t: f32) -> Vec4;
+}
+
+impl Observer for NoTrace {
+    #[inline(always)]
+    fn filter2d(&mut self, b: &BoundTexture<'_>, filter: MagFilter, img: &Image, s: f32, t: f32) -> Vec4 {
+        (b.kernels[filter as usize])(img, s, t, b.border)
+    }
+}
+
+/// A [`SamplerState`] paired with a [`Texture`] (GL's texture unit binding): completeness is
+/// known, the border colour is in the texture's format and the kernels are chosen.
+#[derive(Clone)]
+pub struct BoundTexture<'a> {
+    state: SamplerState,
+    texture: &'a Texture,
+    incomplete: Option<Incomplete>,
+    pub(crate) border: Vec4,
+    /// The kernels for NEAREST and LINEAR with the effective wrap modes.
+    pub(crate) kernels: [Kernel; 2],
+    pub(crate) wrap: (Wrap, Wrap),
+    base: u32,
+    q: u32,
+    seamless: bool,
+}
+
+impl<'a> BoundTexture<'a> {
+    pub(super) fn new(state: SamplerState, texture: &'a Texture) -> Self {
+        let needs = state.min_filter.uses_mipmaps();
+        let incomplete = texture.completeness(needs).err();
+        let seamless = texture.target() == Target::CubeMap && state.cube_seamless;
+        let wrap = match texture.target() {
+            // A 1D texture ignores t: one row, clamped, so no border or wrap enters.
+            Target::Texture1D => (state.wrap_s, Wrap::ClampToEdge),
+            // Seamless cube filtering ignores the wrap modes (8.13.1): NEAREST clamps to edge,
+            // LINEAR reads across faces (filter::cube_linear).
+            Target::CubeMap if seamless => (Wrap::ClampToEdge, Wrap::ClampToEdge),
+            _ => (state.wrap_s, state.wrap_t),
+        };
+        let kernels = [filter::kernel(MagFilter::Nearest, wrap.0, wrap.1), filter::kernel(MagFilter::Linear, wrap.0, wrap.1)];
+        let base = texture.base_level();
+        let q = if needs { texture.last_level().unwrap_or(base) } else { base };
+        BoundTexture {
+            state,
+            texture,
+            incomplete,
+            border: texture.base_format().expand(state.border_color),
+            kernels,
+            wrap,
+            base,
+            q,
+            seamless,
+        }
+    }
+
+    /// `Some` if the texture is incomplete for this sampler (section 8.17): every lookup then
+    /// returns (0,0,0,1), and a fixed-function texture unit passes its input through.
+    #[must_use]
+    pub fn incomplete(&self) -> Option<&Incomplete> {
+        self.incomplete.as_ref()
+    }
+
+    /// The texture.
+    #[must_use]
+    pub fn texture(&self) -> &'a Texture {
+        self.texture
+    }
+
+    /// The sampler state.
+    #[must_use]
+    pub fn state(&self) -> &SamplerState {
+        &self.state
+    }
+
+    /// Samples a 1D or 2D texture at `fp` (for 1D, `t` and its derivatives are ignored).
+    /// `unit_bias` is the texture unit's TEXTURE_LOD_BIAS, added to the sampler's.
+    /// A cube map sampled this way gives (0,0,0,1): use [`BoundTexture::sample_cube`].
+    #[inline]
+    #[must_use]
+    pub fn sample(&self, fp: &Footprint, unit_bias: f32) -> Vec4 {
+        if self.incomplete.is_some() || self.texture.target() == Target::CubeMap {
+            return INCOMPLETE_COLOR;
+        }
+        let fp = self.planar(fp);
+        self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut NoTrace)
+    }
+
+    /// Samples many footprints (the batch form of [`BoundTexture::sample`]).
+    pub fn sample_many(&self, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+        for (fp, o) in fps.iter().zip(out.iter_mut()) {
+            *o = self.sample(fp, unit_bias);
+        }
+    }
+
+    /// Samples a cube map in direction `r`, with `dr_dx`, `dr_dy` its window-space
+    /// derivatives (section 8.13). Other targets give (0,0,0,1).
+    #[inline]
+    #[must_use]
+    pub fn sample_cube(&self, r: Vec3, dr_dx: Vec3, dr_dy: Vec3, unit_bias: f32) -> Vec4 {
+        if self.incomplete.is_some() || self.texture.target() != Target::CubeMap {
+            return INCOMPLETE_COLOR;
+        }
+        let (face, fp) = cube_footprint(r, dr_dx, dr_dy);
+        self.lookup(face, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut NoTrace)
+    }
+
+    /// What [`BoundTexture::sample`] does at `fp`, step by step.
+    #[must_use]
+    pub fn explain(&self, fp: &Footprint, unit_bias: f32) -> Explanation {
+        let mut rec = Recorder::default();
+        let color = match (&self.incomplete, self.texture.target()) {
+            (Some(i), _) => {
+                rec.note(i.to_string());
+                INCOMPLETE_COLOR
+            }
+            (None, Target::CubeMap) => {
+                rec.note("a cube map is sampled with a direction (--cube)".into());
+                INCOMPLETE_COLOR
+            }
+            (None, _) => {
+                let fp = self.planar(fp);
+                self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut rec)
+            }
+        };
+        rec.finish(color)
+    }
+
+    /// What [`BoundTexture::sample_cube`] does, step by step.
+    #[must_use]
+    pub fn explain_cube(&self, r: Vec3, dr_dx: Vec3, dr_dy: Vec3, unit_bias: f32) -> Explanation {
+        let mut rec = Recorder::default();
+        let color = if let Some(i) = &self.incomplete {
+            rec.note(i.to_string());
+            INCOMPLETE_COLOR
+        } else if self.texture.target() != Target::CubeMap {
+            rec.note("not a cube map".into());
+            INCOMPLETE_COLOR
+        } else {
+            let (face, fp) = cube_footprint(r, dr_dx, dr_dy);
+            rec.note(format!(
+                "direction ({}, {}, {}) selects face {} at (s, t) = ({}, {})",
+                r.x,
+                r.y,
+                r.z,
+                crate::texture::CubeFace::ALL[face].name(),
+                fp.st.x,
+                fp.st.y
+            ));
+            self.lookup(face, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut rec)
+        };
+        rec.finish(color)
+    }
+
+    /// 1D textures read only `s`: `t` is fixed at the centre of the single row.
+    #[inline(always)]
+    fn planar(&self, fp: &Footprint) -> Footprint {
+        if self.texture.target() == Target::Texture1D {
+            Footprint { st: Vec2::new(fp.st.x, 0.5), d_dx: Vec2::new(fp.d_dx.x, 0.0), d_dy: Vec2::new(fp.d_dy.x, 0.0) }
+        } else {
+            *fp
+        }
+    }
+
+    /// Section 8.14: scale factor, level of detail, anisotropic probes, then the level(s).
+    #[inline(always)]
+    fn lookup<O: Observer>(&self, face: usize, st: Vec2, dx: Vec2, dy: Vec2, unit_bias: f32, o: &mut O) -> Vec4 {
+        let levels = self.texture.levels(face);
+        let base_img = &levels[self.base as usize];
+        let (w, h) = (base_img.width() as f32, base_img.height() as f32);
+        // Texel-space derivatives of the base level (eq. 8.11).
+        let (ux, vx, uy, vy) = (dx.x * w, dx.y * h, dy.x * w, dy.y * h);
+        let bias = self.state.lod_bias + unit_bias;
+        let (min_lod, max_lod) = (self.state.min_lod, self.state.max_lod);
+
+        if self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps() {
+            // Anisotropic filtering (section 8.14, EXT_texture_filter_anisotropic): N probes
+            // along the major axis at the level of rho_max / N.
+            let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
+            let rx = nan_inf((ux * ux + vx * vx).sqrt());
+            let ry = nan_inf((uy * uy + vy * vy).sqrt());
+            let (pmax, pmin) = (rx.max(ry), rx.min(ry));
+            if lod::lambda(pmax, bias, min_lod, max_lod) > 0.0 {
+                let max_n = self.state.max_anisotropy.min(MAX_TEXTURE_MAX_ANISOTROPY).floor();
+                let ratio = (pmax / pmin).ceil();
+                let n = if ratio.is_nan() { 1.0 } else { ratio.min(max_n).max(1.0) };
+                if n > 1.0 && pmax.is_finite() {
+                    let lam = lod::lambda(pmax / n, bias, min_lod, max_lod);
+                    o.lod(pmax, lam, n as u32);
+                    let axis = if rx > ry { dx } else { dy };
+                    let mut acc = Vec4::ZERO;
+                    for i in 1..=n as u32 {
+                        let off = i as f32 / (n + 1.0) - 0.5;
+                        acc += self.at_lambda(face, st + axis * off, lam, o);
+                    }
+                    return acc / n;
+                }
+            }
+        }
+        let r = lod::rho(ux, vx, uy, vy);
+        let lam = lod::lambda(r, bias, min_lod, max_lod);
+        o.lod(r, lam, 1);
+        self.at_lambda(face, st, lam, o)
+    }
+
+    #[inline(always)]
+    fn at_lambda<O: Observer>(&self, face: usize, st: Vec2, lam: f32, o: &mut O) -> Vec4 {
+        let min = self.state.min_filter;
+        match lod::select(lam, min, self.base, self.q) {
+            Levels::Magnify => {
+                o.level(face, self.base, 1.0, true);
+                self.filter_level(face, self.base, self.state.mag_filter, st, o)
+            }
+            Levels::One(d) => {
+                o.level(face, d, 1.0, false);
+                self.filter_level(face, d, min.texel_filter(), st, o)
+            }
+            Levels::Two(d1, d2, f) => {
+                o.level(face, d1, 1.0 - f, false);
+                let a = self.filter_level(face, d1, min.texel_filter(), st, o);
+                o.level(face, d2, f, false);
+                let b = self.filter_level(face, d2, min.texel_filter(), st, o);
+                a * (1.0 - f) + b * f
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn filter_level<O: Observer>(&self, face: usize, level: u32, f: MagFilter, st: Vec2, o: &mut O) -> Vec4 {
+        if self.seamless && f == MagFilter::Linear {
+            let faces: [&Image; 6] = std::array::from_fn(|k| &self.texture.levels(k)[level as usize]);
+            return filter::cube_linear(&faces, face, st.x, st.y, o);
+        }
+        o.filter2d(self, f, &self.texture.levels(face)[level as usize], st.x, st.y)
+    }
+}
+
+/// The face and its `(s, t)` footprint for direction `r` with derivatives: `s = (s_c/|m_a| + 1)/2`
+/// differentiated by the quotient rule, on the face `r` selects.
+fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footprint) {
+    let fc = select_face(r);
+    let (sc, tc) = (fc.sc_tc.x, fc.sc_tc.y);
+    let am = fc.ma.abs();
+    let d = |dr: Vec3| {
+        let (dsc, dtc, dma) = fc.face.project(dr);
+        let dam = dma * fc.ma.signum();
+        Vec2::new(0.5 * (dsc * am - sc * dam) / (am * am), 0.5 * (dtc * am - tc * dam) / (am * am))
+    };
+    (fc.face.index(), Footprint { st: fc.st, d_dx: d(dr_dx), d_dy: d(dr_dy) })
+}

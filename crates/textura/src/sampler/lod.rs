@@ -1,0 +1,113 @@
+//! Level of detail and level selection (GL 4.6 sections 8.14.1, 8.14.3, 8.15).
+
+use super::{MinFilter, MAX_TEXTURE_LOD_BIAS};
+
+/// The scale factor of a polygon fragment, eq. 8.12: the longer of the two texel-space
+/// derivative vectors, `max(|(du/dx, dv/dx)|, |(du/dy, dv/dy)|)`. A NaN input counts as an
+/// infinite footprint.
+#[inline]
+#[must_use]
+pub fn rho(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
+    let x = du_dx * du_dx + dv_dx * dv_dx;
+    let y = du_dy * du_dy + dv_dy * dv_dy;
+    let m = x.max(y);
+    if m.is_nan() || x.is_nan() || y.is_nan() {
+        f32::INFINITY
+    } else {
+        m.sqrt()
+    }
+}
+
+/// Eqs. 8.8-8.10: `lambda = clamp(log2(rho) + clamp(bias, -MAX_BIAS, MAX_BIAS), min_lod, max_lod)`.
+/// `bias` is the sum of the texture's, the texture unit's and any other bias.
+#[inline]
+#[must_use]
+pub fn lambda(rho: f32, bias: f32, min_lod: f32, max_lod: f32) -> f32 {
+    let l = rho.log2() + bias.clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+    // log2(0) = -inf clamps to min_lod; NaN cannot occur (rho is never NaN).
+    l.clamp(min_lod, max_lod)
+}
+
+/// Which level(s) a lookup reads.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Levels {
+    /// Magnification (`lambda <= 0`): the base level with the mag filter.
+    Magnify,
+    /// Minification from one level.
+    One(u32),
+    /// Minification blending two levels: `(1 - f)*tau(d1) + f*tau(d2)` (eqs. 8.16, 8.17).
+    Two(u32, u32, f32),
+}
+
+/// Section 8.14.3: the level(s) for `lambda` with filter `min`, base level `base` and last
+/// level `q`. `lambda <= 0` means magnification (section 8.15).
+///
+/// NEAREST and LINEAR read `base`; `*_MIPMAP_NEAREST` take `ceil(base + lambda + 1/2) - 1`
+/// (the preferred rounding of eq. 8.15) or `q` beyond it; `*_MIPMAP_LINEAR` blend
+/// `floor(base + lambda)` and the next level by `frac(lambda)`, or take `q` alone beyond it.
+#[inline]
+#[must_use]
+pub fn select(lambda: f32, min: MinFilter, base: u32, q: u32) -> Levels {
+    if lambda <= 0.0 {
+        return Levels::Magnify;
+    }
+    let bl = base as f32 + lambda;
+    match min {
+        MinFilter::Nearest | MinFilter::Linear => Levels::One(base),
+        MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+            if bl <= q as f32 + 0.5 {
+                Levels::One(((bl + 0.5).ceil() - 1.0) as u32)
+            } else {
+                Levels::One(q)
+            }
+        }
+        MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
+            if bl >= q as f32 {
+                Levels::One(q)
+            } else {
+                let d1 = bl.floor() as u32;
+                Levels::Two(d1, d1 + 1, lambda.fract())
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rho_is_the_longer_derivative() {
+        assert_eq!(rho(3.0, 4.0, 1.0, 0.0), 5.0);
+        assert_eq!(rho(0.0, 1.0, 0.0, 2.0), 2.0);
+        assert_eq!(rho(f32::NAN, 0.0, 0.0, 0.0), f32::INFINITY);
+    }
+
+    #[test]
+    fn lambda_applies_bias_then_clamps() {
+        assert_eq!(lambda(4.0, 0.0, -1000.0, 1000.0), 2.0);
+        assert_eq!(lambda(4.0, 1.0, -1000.0, 1000.0), 3.0);
+        assert_eq!(lambda(4.0, 100.0, -1000.0, 1000.0), 2.0 + MAX_TEXTURE_LOD_BIAS);
+        assert_eq!(lambda(4.0, 0.0, 0.0, 1.5), 1.5);
+        assert_eq!(lambda(0.0, 0.0, -1000.0, 1000.0), -1000.0);
+        assert_eq!(lambda(f32::INFINITY, 0.0, -1000.0, 1000.0), 1000.0);
+    }
+
+    #[test]
+    fn level_selection_table() {
+        use Levels::*;
+        use MinFilter::*;
+        // Preferred rounding: lambda 0.5 -> ceil(1.0) - 1 = level 0; just above -> level 1.
+        assert_eq!(select(0.5, NearestMipmapNearest, 0, 10), One(0));
+        assert_eq!(select(0.5001, NearestMipmapNearest, 0, 10), One(1));
+        assert_eq!(select(1.49, LinearMipmapNearest, 0, 10), One(1));
+        assert_eq!(select(20.0, LinearMipmapNearest, 0, 10), One(10));
+        assert_eq!(select(1.25, LinearMipmapLinear, 0, 10), Two(1, 2, 0.25));
+        assert_eq!(select(9.5, NearestMipmapLinear, 0, 10), Two(9, 10, 0.5));
+        assert_eq!(select(10.0, NearestMipmapLinear, 0, 10), One(10));
+        assert_eq!(select(1.25, LinearMipmapLinear, 2, 10), Two(3, 4, 0.25));
+        assert_eq!(select(3.0, Linear, 2, 10), One(2));
+        assert_eq!(select(0.0, LinearMipmapLinear, 0, 10), Magnify);
+        assert_eq!(select(-3.0, Nearest, 0, 10), Magnify);
+    }
+}

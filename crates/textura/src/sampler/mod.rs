@@ -1,0 +1,268 @@
+//! The sampler: from texture coordinates and their screen derivatives to a filtered colour,
+//! exactly as GL 4.6 chapter 8 prescribes.
+//!
+//! 1. [`SamplerState`] is GL's sampler object: wrap modes, filters, LOD range and bias,
+//!    border colour, anisotropy, cube seamlessness. Defaults are GL's (Table 23.23).
+//! 2. [`SamplerState::bind`] pairs it with a [`Texture`] once: completeness is checked
+//!    (section 8.17), the border colour is converted to the texture's format, and the kernels
+//!    for the wrap modes are chosen ("decide once, sample many").
+//! 3. [`BoundTexture::sample`] (1D/2D) and [`BoundTexture::sample_cube`] then compute the level
+//!    of detail (section 8.14.1, [`lod`]), choose magnification or minification and the level(s)
+//!    (8.14.3, 8.15), and filter inside each level ([`filter`], 8.14.2).
+//!
+//! Texel centres: texel `i` of a level `w` texels wide covers `u in [i, i+1)` with `u = s*w`;
+//! NEAREST takes `floor(u)`, LINEAR takes `floor(u - 1/2)` and `frac(u - 1/2)`.
+//!
+//! Non-finite input never panics nor reads out of bounds: a NaN coordinate samples as 0, an
+//! infinite one as +-2^30 texels (clamped before wrapping); NaN derivatives count as an
+//! infinite footprint (the coarsest allowed level), as does an infinite derivative.
+
+mod bound;
+pub mod explain;
+pub(crate) mod filter;
+pub mod lod;
+pub mod wrap;
+
+pub use bound::BoundTexture;
+pub use explain::Explanation;
+pub use wrap::{clamps_coordinate, wrap};
+
+use glam::{Vec2, Vec4};
+
+use crate::error::{Error, Result};
+use crate::texture::Texture;
+
+/// A wrap mode (TEXTURE_WRAP_S/T/R), Table 8.28. Documented with 4 texels (`size = 4`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum Wrap {
+    /// GL_REPEAT (default): the texture tiles. `s = -0.25 -> 0.75`, `1.25 -> 0.25`.
+    #[default]
+    Repeat,
+    /// GL_MIRRORED_REPEAT: every other tile mirrored. `s = 1.25 -> 0.75`, `-0.25 -> 0.25`.
+    MirroredRepeat,
+    /// GL_CLAMP_TO_EDGE: edge texels extend outwards. `s = 1.25 -> 1`, `-0.25 -> 0`.
+    ClampToEdge,
+    /// GL_CLAMP_TO_BORDER: outside is the border colour; LINEAR blends it at the edge.
+    ClampToBorder,
+    /// GL_MIRROR_CLAMP_TO_EDGE: one mirrored copy around 0, then the edge. `s = -0.25 -> 0.25`, `-1.25 -> 1`.
+    MirrorClampToEdge,
+    /// Legacy GL_CLAMP (the lecture's): `s` clamped to [0,1]; LINEAR mixes the edge texels
+    /// half-and-half with the border colour at `s = 0` and `s = 1`.
+    Clamp,
+}
+
+impl Wrap {
+    /// Every mode.
+    pub const ALL: [Wrap; 6] =
+        [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder, Wrap::MirrorClampToEdge, Wrap::Clamp];
+
+    /// GL's name in lower snake case (`clamp_to_border`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            Wrap::Repeat => "repeat",
+            Wrap::MirroredRepeat => "mirrored_repeat",
+            Wrap::ClampToEdge => "clamp_to_edge",
+            Wrap::ClampToBorder => "clamp_to_border",
+            Wrap::MirrorClampToEdge => "mirror_clamp_to_edge",
+            Wrap::Clamp => "clamp",
+        }
+    }
+
+    /// Parses GL's name in lower snake case.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        Wrap::ALL.into_iter().find(|w| w.name() == s)
+    }
+}
+
+/// The magnification filter (TEXTURE_MAG_FILTER), section 8.15.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum MagFilter {
+    /// GL_NEAREST: the texel containing `(u, v)`.
+    Nearest,
+    /// GL_LINEAR (default): bilinear blend of the 2x2 texels around `(u - 1/2, v - 1/2)`.
+    #[default]
+    Linear,
+}
+
+impl MagFilter {
+    /// GL's name in lower snake case.
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            MagFilter::Nearest => "nearest",
+            MagFilter::Linear => "linear",
+        }
+    }
+
+    /// Parses GL's name in lower snake case.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        [MagFilter::Nearest, MagFilter::Linear].into_iter().find(|f| f.name() == s)
+    }
+}
+
+/// The minification filter (TEXTURE_MIN_FILTER), section 8.14.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum MinFilter {
+    /// GL_NEAREST on the base level.
+    Nearest,
+    /// GL_LINEAR on the base level.
+    Linear,
+    /// GL_NEAREST_MIPMAP_NEAREST: nearest texel of the nearest level.
+    NearestMipmapNearest,
+    /// GL_LINEAR_MIPMAP_NEAREST: bilinear in the nearest level.
+    LinearMipmapNearest,
+    /// GL_NEAREST_MIPMAP_LINEAR (GL's default): nearest texel in two levels, blended.
+    #[default]
+    NearestMipmapLinear,
+    /// GL_LINEAR_MIPMAP_LINEAR: trilinear.
+    LinearMipmapLinear,
+}
+
+impl MinFilter {
+    /// Every filter.
+    pub const ALL: [MinFilter; 6] = [
+        MinFilter::Nearest,
+        MinFilter::Linear,
+        MinFilter::NearestMipmapNearest,
+        MinFilter::LinearMipmapNearest,
+        MinFilter::NearestMipmapLinear,
+        MinFilter::LinearMipmapLinear,
+    ];
+
+    /// Whether the filter reads mipmap levels (and so needs a mipmap-complete texture).
+    #[must_use]
+    pub fn uses_mipmaps(self) -> bool {
+        !matches!(self, MinFilter::Nearest | MinFilter::Linear)
+    }
+
+    /// The filter applied inside a level: NEAREST or LINEAR.
+    #[must_use]
+    pub fn texel_filter(self) -> MagFilter {
+        match self {
+            MinFilter::Nearest | MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear => MagFilter::Nearest,
+            _ => MagFilter::Linear,
+        }
+    }
+
+    /// GL's name in lower snake case (`linear_mipmap_linear`).
+    #[must_use]
+    pub fn name(self) -> &'static str {
+        match self {
+            MinFilter::Nearest => "nearest",
+            MinFilter::Linear => "linear",
+            MinFilter::NearestMipmapNearest => "nearest_mipmap_nearest",
+            MinFilter::LinearMipmapNearest => "linear_mipmap_nearest",
+            MinFilter::NearestMipmapLinear => "nearest_mipmap_linear",
+            MinFilter::LinearMipmapLinear => "linear_mipmap_linear",
+        }
+    }
+
+    /// Parses GL's name in lower snake case.
+    #[must_use]
+    pub fn from_name(s: &str) -> Option<Self> {
+        MinFilter::ALL.into_iter().find(|f| f.name() == s)
+    }
+}
+
+/// GL's MAX_TEXTURE_LOD_BIAS: the summed bias is clamped to +-this (eq. 8.9).
+pub const MAX_TEXTURE_LOD_BIAS: f32 = 16.0;
+/// GL's MAX_TEXTURE_MAX_ANISOTROPY.
+pub const MAX_TEXTURE_MAX_ANISOTROPY: f32 = 16.0;
+
+/// GL's sampler state. [`Default`] gives GL's initial values: REPEAT everywhere,
+/// NEAREST_MIPMAP_LINEAR / LINEAR, border (0,0,0,0), LOD range [-1000, 1000], bias 0,
+/// anisotropy 1, seamless cube filtering on (GL's default is off; textura's cube maps
+/// default to the seamless filtering every modern GPU uses; set it to `false` for GL's).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SamplerState {
+    /// TEXTURE_WRAP_S.
+    pub wrap_s: Wrap,
+    /// TEXTURE_WRAP_T.
+    pub wrap_t: Wrap,
+    /// TEXTURE_WRAP_R (unused by 2D and cube textures, kept for completeness).
+    pub wrap_r: Wrap,
+    /// TEXTURE_MIN_FILTER.
+    pub min_filter: MinFilter,
+    /// TEXTURE_MAG_FILTER.
+    pub mag_filter: MagFilter,
+    /// TEXTURE_BORDER_COLOR (RGBA, converted to the texture's base format on bind).
+    pub border_color: Vec4,
+    /// TEXTURE_MIN_LOD.
+    pub min_lod: f32,
+    /// TEXTURE_MAX_LOD.
+    pub max_lod: f32,
+    /// TEXTURE_LOD_BIAS (of the texture object / sampler).
+    pub lod_bias: f32,
+    /// TEXTURE_MAX_ANISOTROPY (1 disables anisotropic filtering).
+    pub max_anisotropy: f32,
+    /// TEXTURE_CUBE_MAP_SEAMLESS (section 8.13.1).
+    pub cube_seamless: bool,
+}
+
+impl Default for SamplerState {
+    fn default() -> Self {
+        SamplerState {
+            wrap_s: Wrap::Repeat,
+            wrap_t: Wrap::Repeat,
+            wrap_r: Wrap::Repeat,
+            min_filter: MinFilter::NearestMipmapLinear,
+            mag_filter: MagFilter::Linear,
+            border_color: Vec4::ZERO,
+            min_lod: -1000.0,
+            max_lod: 1000.0,
+            lod_bias: 0.0,
+            max_anisotropy: 1.0,
+            cube_seamless: true,
+        }
+    }
+}
+
+/// Where and how large a sample is: the texture coordinates `(s, t)` (normalized) and their
+/// derivatives with respect to window `x` and `y`. This is all the sampler ever sees of the
+/// geometry (pbrt's texture evaluation context, reduced to what GL uses).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Footprint {
+    /// `(s, t)`.
+    pub st: Vec2,
+    /// `(ds/dx, dt/dx)`.
+    pub d_dx: Vec2,
+    /// `(ds/dy, dt/dy)`.
+    pub d_dy: Vec2,
+}
+
+impl Footprint {
+    /// A footprint from its six numbers, in the order of the `sample` command's records.
+    #[must_use]
+    pub fn new(s: f32, t: f32, ds_dx: f32, dt_dx: f32, ds_dy: f32, dt_dy: f32) -> Self {
+        Footprint { st: Vec2::new(s, t), d_dx: Vec2::new(ds_dx, dt_dx), d_dy: Vec2::new(ds_dy, dt_dy) }
+    }
+}
+
+impl SamplerState {
+    /// Checks the state: finite LOD range with `min_lod <= max_lod` (GL leaves the opposite
+    /// undefined), finite bias, anisotropy >= 1.
+    pub fn validate(&self) -> Result<()> {
+        if !(self.min_lod.is_finite() && self.max_lod.is_finite()) || self.min_lod > self.max_lod {
+            return Err(Error::invalid("min_lod/max_lod", format!("[{}, {}] is not a finite range with min <= max", self.min_lod, self.max_lod)));
+        }
+        if !self.lod_bias.is_finite() {
+            return Err(Error::invalid("lod_bias", "must be finite"));
+        }
+        if !(self.max_anisotropy >= 1.0) {
+            return Err(Error::invalid("max_anisotropy", format!("{} is below 1", self.max_anisotropy)));
+        }
+        if !self.border_color.is_finite() {
+            return Err(Error::invalid("border_color", "must be finite"));
+        }
+        Ok(())
+    }
+
+    /// Pairs this state with a texture for sampling (step 2 of the module documentation).
+    pub fn bind<'a>(&self, texture: &'a Texture) -> Result<BoundTexture<'a>> {
+        self.validate()?;
+        Ok(BoundTexture::new(*self, texture))
+    }
+}
