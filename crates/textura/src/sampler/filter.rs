@@ -67,7 +67,15 @@ pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, s: f32, t
     if T::CLAMP_COORD {
         v = v.clamp(0.0, img.height() as f64);
     }
-    fetch::<S, T, R>(img, u.floor() as i32, v.floor() as i32, border, 1.0, tr)
+    let (mut i, mut j) = (u.floor() as i32, v.floor() as i32);
+    // Legacy CLAMP with NEAREST is clamp(coord, 0, size-1) (Table 8.28): u' = w selects the edge.
+    if S::CLAMP_COORD {
+        i = i.min(img.width() as i32 - 1);
+    }
+    if T::CLAMP_COORD {
+        j = j.min(img.height() as i32 - 1);
+    }
+    fetch::<S, T, R>(img, i, j, border, 1.0, tr)
 }
 
 /// `floor(x - 1/2)` as an index and the fraction `alpha`.
