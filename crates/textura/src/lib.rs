@@ -23,3 +23,4 @@ pub mod sampler;
 pub mod texture;
 
 pub use error::{Error, Result};
+pub use glam;

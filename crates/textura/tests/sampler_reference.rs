@@ -258,3 +258,26 @@ fn anisotropic_filtering_probes_along_the_major_axis() {
     let e = iso.bind(&tex).unwrap().explain(&fp, 0.0);
     assert_eq!((e.probes, e.lambda), (1, Some(3.0)));
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// The eight-lane batch path gives exactly what one-at-a-time sampling gives.
+    #[test]
+    fn batch_equals_single(
+        ws in any_wrap(), wt in any_wrap(), min in any_min(), mag_linear in any::<bool>(),
+        s0 in -3.0f32..3.0, t0 in -3.0f32..3.0, step in 0.0001f32..0.3, angle in 0.0f32..6.3, n in 1usize..40,
+    ) {
+        let tex = texture(13, 16, 3);
+        let state = SamplerState { wrap_s: ws, wrap_t: wt, min_filter: min,
+            mag_filter: if mag_linear { MagFilter::Linear } else { MagFilter::Nearest }, ..SamplerState::default() };
+        let b = state.bind(&tex).unwrap();
+        let (c, sn) = (angle.cos() * step, angle.sin() * step);
+        let fps: Vec<Footprint> = (0..n).map(|k| Footprint::new(s0 + c * k as f32, t0 + sn * k as f32, c, sn, -sn, c)).collect();
+        let mut out = vec![Vec4::ZERO; n];
+        b.sample_many(&fps, 0.0, &mut out);
+        for (fp, o) in fps.iter().zip(&out) {
+            prop_assert_eq!(b.sample(fp, 0.0).to_array().map(f32::to_bits), o.to_array().map(f32::to_bits));
+        }
+    }
+}

@@ -1,9 +1,12 @@
 //! A sampler bound to a texture: the per-lookup algorithm of section 8.14.
 
+use std::marker::PhantomData;
+
 use glam::{Vec2, Vec3, Vec4};
 
 use super::explain::{Explanation, Recorder};
 use super::filter::{self, Kernel, NoTrace, Trace};
+use super::wrap::{with_wrap, WrapMode};
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, SamplerState, Wrap, MAX_TEXTURE_MAX_ANISOTROPY};
 use crate::texture::cube::select as select_face;
@@ -88,6 +91,16 @@ impl<'a> BoundTexture<'a> {
         self.texture
     }
 
+    /// TEXTURE_BASE_LEVEL of the bound texture.
+    pub(crate) fn base_level(&self) -> u32 {
+        self.base
+    }
+
+    /// `q`, the last level the filter may read.
+    pub(crate) fn last_level(&self) -> u32 {
+        self.q
+    }
+
     /// The sampler state.
     #[must_use]
     pub fn state(&self) -> &SamplerState {
@@ -107,11 +120,26 @@ impl<'a> BoundTexture<'a> {
         self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut NoTrace)
     }
 
-    /// Samples many footprints (the batch form of [`BoundTexture::sample`]).
+    /// Samples many footprints (the batch form of [`BoundTexture::sample`], with the same
+    /// results bit for bit). The wrap modes are resolved once for the whole batch, so the
+    /// level filters inline into one loop; on x86-64 with AVX2 and FMA that loop is compiled
+    /// for them (chosen at run time).
     pub fn sample_many(&self, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
-        for (fp, o) in fps.iter().zip(out.iter_mut()) {
-            *o = self.sample(fp, unit_bias);
+        if self.incomplete.is_some() || self.texture.target() == Target::CubeMap {
+            out.iter_mut().for_each(|o| *o = INCOMPLETE_COLOR);
+            return;
         }
+        with_wrap!(self.wrap.0, S => with_wrap!(self.wrap.1, T => {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                    // SAFETY: the CPU has the features the function is compiled for.
+                    unsafe { batch_avx2::<S, T>(self, fps, unit_bias, out) };
+                    return;
+                }
+            }
+            batch::<S, T>(self, fps, unit_bias, out)
+        }))
     }
 
     /// Samples a cube map in direction `r`, with `dr_dx`, `dr_dy` its window-space
@@ -218,9 +246,9 @@ impl<'a> BoundTexture<'a> {
                 }
             }
         }
-        let r = lod::rho(ux, vx, uy, vy);
-        let lam = lod::lambda(r, bias, min_lod, max_lod);
-        o.lod(r, lam, 1);
+        let r2 = lod::rho_sq(ux, vx, uy, vy);
+        let lam = lod::lambda_sq(r2, bias, min_lod, max_lod);
+        o.lod(r2.sqrt(), lam, 1);
         self.at_lambda(face, st, lam, o)
     }
 
@@ -254,6 +282,49 @@ impl<'a> BoundTexture<'a> {
         }
         o.filter2d(self, f, &self.texture.levels(face)[level as usize], st.x, st.y)
     }
+}
+
+/// An observer that filters with the kernels of wrap types `S`, `T` inlined.
+struct Direct<S, T>(PhantomData<(S, T)>);
+impl<S: WrapMode, T: WrapMode> Trace for Direct<S, T> {}
+impl<S: WrapMode, T: WrapMode> Observer for Direct<S, T> {
+    #[inline(always)]
+    fn filter2d(&mut self, b: &BoundTexture<'_>, f: MagFilter, img: &Image, s: f32, t: f32) -> Vec4 {
+        match f {
+            MagFilter::Nearest => filter::nearest::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace),
+            MagFilter::Linear => filter::linear::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace),
+        }
+    }
+}
+
+#[inline(always)]
+fn batch<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+    let mut obs = Direct::<S, T>(PhantomData);
+    let mut one = |fp: &Footprint, o: &mut Vec4| {
+        let fp = b.planar(fp);
+        *o = b.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut obs);
+    };
+    // The eight-lane path needs isotropic 2D lookups (1D textures and anisotropy go one by one).
+    let lanes_ok = b.texture().target() == Target::Texture2D && !(b.state().max_anisotropy > 1.0 && b.state().min_filter.uses_mipmaps());
+    let mut fc = fps.chunks_exact(8);
+    let mut oc = out.chunks_exact_mut(8);
+    for (f8, o8) in (&mut fc).zip(&mut oc) {
+        let o8: &mut [Vec4; 8] = o8.try_into().expect("chunks of eight");
+        if !(lanes_ok && super::batch::lanes::<S, T>(b, f8, unit_bias, o8)) {
+            for (fp, o) in f8.iter().zip(o8.iter_mut()) {
+                one(fp, o);
+            }
+        }
+    }
+    for (fp, o) in fc.remainder().iter().zip(oc.into_remainder()) {
+        one(fp, o);
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn batch_avx2<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+    batch::<S, T>(b, fps, unit_bias, out)
 }
 
 /// The face and its `(s, t)` footprint for direction `r` with derivatives: `s = (s_c/|m_a| + 1)/2`

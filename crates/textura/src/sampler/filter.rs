@@ -35,7 +35,7 @@ pub(crate) type Kernel = fn(&Image, f32, f32, Vec4) -> Vec4;
 
 /// `c * size` in f64, with NaN taken as 0 and the result clamped to +-2^30.
 #[inline(always)]
-fn texel_space(c: f32, size: u32) -> f64 {
+pub(crate) fn texel_space(c: f32, size: u32) -> f64 {
     let u = c as f64 * size as f64;
     if u.is_nan() {
         0.0
@@ -45,7 +45,7 @@ fn texel_space(c: f32, size: u32) -> f64 {
 }
 
 #[inline(always)]
-fn fetch<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, i: i32, j: i32, border: Vec4, weight: f32, tr: &mut R) -> Vec4 {
+pub(crate) fn fetch<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, i: i32, j: i32, border: Vec4, weight: f32, tr: &mut R) -> Vec4 {
     let (w, h) = (img.width() as i32, img.height() as i32);
     let (i, j) = (S::wrap(i, w), T::wrap(j, h));
     if (S::BORDER || T::BORDER) && (i < 0 || i >= w || j < 0 || j >= h) {
@@ -53,7 +53,7 @@ fn fetch<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, i: i32, j: i32, border
         return border;
     }
     tr.texel(None, i, j, weight, false);
-    img.texel(i as u32, j as u32)
+    img.texel_wrapped(i, j)
 }
 
 /// NEAREST: the texel containing `(u, v)`.
@@ -67,7 +67,7 @@ pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, s: f32, t
     if T::CLAMP_COORD {
         v = v.clamp(0.0, img.height() as f64);
     }
-    let (mut i, mut j) = (u.floor() as i32, v.floor() as i32);
+    let (mut i, mut j) = (floor_i32(u), floor_i32(v));
     // Legacy CLAMP with NEAREST is clamp(coord, 0, size-1) (Table 8.28): u' = w selects the edge.
     if S::CLAMP_COORD {
         i = i.min(img.width() as i32 - 1);
@@ -78,12 +78,20 @@ pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, s: f32, t
     fetch::<S, T, R>(img, i, j, border, 1.0, tr)
 }
 
+/// `floor(x)` for `|x| <= 2^30` by truncation and a correction: one instruction pair on
+/// every x86-64, where `f64::floor` without SSE4.1 is a library call.
+#[inline(always)]
+pub(crate) fn floor_i32(x: f64) -> i32 {
+    let t = x as i32;
+    t - ((t as f64) > x) as i32
+}
+
 /// `floor(x - 1/2)` as an index and the fraction `alpha`.
 #[inline(always)]
-fn linear_split(u: f64) -> (i32, f32) {
+pub(crate) fn linear_split(u: f64) -> (i32, f32) {
     let x = u - 0.5;
-    let f = x.floor();
-    (f as i32, (x - f) as f32)
+    let i = floor_i32(x);
+    (i, (x - i as f64) as f32)
 }
 
 /// LINEAR: the bilinear blend of the 2x2 texels around `(u - 1/2, v - 1/2)` (eq. 8.14's 2D form).

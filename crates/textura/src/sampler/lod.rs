@@ -18,14 +18,51 @@ pub fn rho(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
     }
 }
 
+/// `log2(x)` for positive finite `x`, exact at powers of two and within a few 1e-7
+/// elsewhere: exponent from the bits, `log2` of the mantissa `m` in `[sqrt(1/2), sqrt(2))`
+/// from the series `2/ln 2 * atanh((m-1)/(m+1))`. Branch-free, so eight of them vectorise
+/// (std's `log2` is a library call). 0 gives -inf; +inf and NaN give +inf.
+#[inline(always)]
+#[must_use]
+pub fn fast_log2(x: f32) -> f32 {
+    let bits = x.to_bits();
+    let e = ((bits >> 23) & 0xff) as i32 - 127;
+    let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
+    let big = m > std::f32::consts::SQRT_2;
+    let m = if big { m * 0.5 } else { m };
+    let e = if big { e + 1 } else { e };
+    let z = (m - 1.0) / (m + 1.0);
+    let z2 = z * z;
+    let series = z * (2.0 + z2 * (2.0 / 3.0 + z2 * (2.0 / 5.0 + z2 * (2.0 / 7.0 + z2 * (2.0 / 9.0)))));
+    let r = e as f32 + series * std::f32::consts::LOG2_E;
+    let r = if x == 0.0 { f32::NEG_INFINITY } else { r };
+    if x.is_finite() { r } else { f32::INFINITY }
+}
+
+/// The square of [`rho`], NaN taken as +inf: what [`lambda_sq`] takes.
+#[inline(always)]
+#[must_use]
+pub fn rho_sq(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
+    let x = du_dx * du_dx + dv_dx * dv_dx;
+    let y = du_dy * du_dy + dv_dy * dv_dy;
+    let m = if x > y { x } else { y };
+    if x.is_nan() || y.is_nan() { f32::INFINITY } else { m }
+}
+
+/// [`lambda`] from `rho^2`: `log2(rho) = log2(rho^2) / 2`, which spares the square root.
+#[inline(always)]
+#[must_use]
+pub fn lambda_sq(rho_sq: f32, bias: f32, min_lod: f32, max_lod: f32) -> f32 {
+    let l = 0.5 * fast_log2(rho_sq) + bias.clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+    l.max(min_lod).min(max_lod)
+}
+
 /// Eqs. 8.8-8.10: `lambda = clamp(log2(rho) + clamp(bias, -MAX_BIAS, MAX_BIAS), min_lod, max_lod)`.
 /// `bias` is the sum of the texture's, the texture unit's and any other bias.
 #[inline]
 #[must_use]
 pub fn lambda(rho: f32, bias: f32, min_lod: f32, max_lod: f32) -> f32 {
-    let l = rho.log2() + bias.clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
-    // log2(0) = -inf clamps to min_lod; NaN cannot occur (rho is never NaN).
-    l.clamp(min_lod, max_lod)
+    lambda_sq(rho * rho, bias, min_lod, max_lod)
 }
 
 /// Which level(s) a lookup reads.
@@ -75,6 +112,22 @@ pub fn select(lambda: f32, min: MinFilter, base: u32, q: u32) -> Levels {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn fast_log2_matches_std() {
+        let mut worst = 0.0f64;
+        let mut x = 1e-6f32;
+        while x < 1e6 {
+            worst = worst.max((fast_log2(x) as f64 - (x as f64).log2()).abs());
+            x *= 1.0007;
+        }
+        assert!(worst < 3e-6, "{worst}");
+        for k in -20..20 {
+            assert_eq!(fast_log2((k as f32).exp2()), k as f32);
+        }
+        assert_eq!(fast_log2(0.0), f32::NEG_INFINITY);
+        assert_eq!(fast_log2(f32::INFINITY), f32::INFINITY);
+    }
 
     #[test]
     fn rho_is_the_longer_derivative() {

@@ -17,6 +17,7 @@
 //! infinite one as +-2^30 texels (clamped before wrapping); NaN derivatives count as an
 //! infinite footprint (the coarsest allowed level), as does an infinite derivative.
 
+mod batch;
 mod bound;
 pub mod explain;
 pub(crate) mod filter;

@@ -80,6 +80,16 @@ impl Image {
         self.texels[j as usize * self.width as usize + i as usize]
     }
 
+    /// The texel at `(i, j)`, which the caller has wrapped into range. Out-of-range indices
+    /// are a bug in the caller; they panic rather than read out of bounds.
+    #[inline(always)]
+    pub(crate) fn texel_wrapped(&self, i: i32, j: i32) -> Vec4 {
+        debug_assert!(i >= 0 && j >= 0 && (i as u32) < self.width && (j as u32) < self.height);
+        let k = j as usize * self.width as usize + i as usize;
+        // One bounds check on the flat index only (the wrap already placed i and j).
+        self.texels[k]
+    }
+
     /// A copy of the rectangle `[x, x+w) x [y, y+h)`. Fails if it does not fit.
     pub fn sub_image(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Image> {
         if x.checked_add(w).is_none_or(|e| e > self.width) || y.checked_add(h).is_none_or(|e| e > self.height) {

@@ -10,12 +10,14 @@ pub mod image;
 pub mod io;
 pub mod mipmap;
 pub mod procedural;
+pub mod source;
 pub mod srgb;
 
 pub use cube::CubeFace;
 pub use format::{BaseFormat, Encoding};
 pub use image::Image;
 pub use io::{load_image, save_exr, save_png, Limits, LoadOptions};
+pub use source::{load_texture, Source};
 
 use crate::error::{Error, Result};
 

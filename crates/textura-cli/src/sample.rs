@@ -1,0 +1,233 @@
+//! `textura sample` and `textura bench sample`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use clap::Args;
+use textura::glam::{Vec3, Vec4};
+use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState, Wrap};
+use textura::texture::{load_texture, LoadOptions, Source, Texture};
+
+/// Which texture and how to sample it (shared by `sample` and `bench sample`).
+#[derive(Args, Debug)]
+pub struct TextureArgs {
+    /// Level 0 from this image; the other levels are generated when the min filter needs them.
+    #[arg(long, group = "src")]
+    texture: Option<PathBuf>,
+    /// Every level, level 0 first, comma-separated.
+    #[arg(long, group = "src", value_delimiter = ',')]
+    levels: Option<Vec<PathBuf>>,
+    /// A cube map: six faces +X,-X,+Y,-Y,+Z,-Z; records are then nine numbers (direction and its derivatives).
+    #[arg(long, group = "src", value_delimiter = ',')]
+    cube: Option<Vec<PathBuf>>,
+    /// Treat 8-bit colour as sRGB-encoded (results are linear).
+    #[arg(long)]
+    srgb: bool,
+    /// TEXTURE_WRAP_S: repeat, mirrored_repeat, clamp_to_edge, clamp_to_border, mirror_clamp_to_edge, clamp.
+    #[arg(long, default_value = "repeat", value_parser = parse_wrap)]
+    wrap_s: Wrap,
+    /// TEXTURE_WRAP_T.
+    #[arg(long, default_value = "repeat", value_parser = parse_wrap)]
+    wrap_t: Wrap,
+    /// TEXTURE_MIN_FILTER: nearest, linear, nearest_mipmap_nearest, linear_mipmap_nearest, nearest_mipmap_linear, linear_mipmap_linear.
+    #[arg(long, default_value = "nearest_mipmap_linear", value_parser = parse_min)]
+    min_filter: MinFilter,
+    /// TEXTURE_MAG_FILTER: nearest or linear.
+    #[arg(long, default_value = "linear", value_parser = parse_mag)]
+    mag_filter: MagFilter,
+    /// TEXTURE_BORDER_COLOR as R,G,B,A in [0,1].
+    #[arg(long, default_value = "0,0,0,0", value_parser = parse_color)]
+    border_color: Vec4,
+    /// TEXTURE_MAX_ANISOTROPY (1 = off, up to 16).
+    #[arg(long, default_value_t = 1.0)]
+    max_anisotropy: f32,
+    /// TEXTURE_LOD_BIAS.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    lod_bias: f32,
+    /// TEXTURE_MIN_LOD.
+    #[arg(long, default_value_t = -1000.0, allow_hyphen_values = true)]
+    min_lod: f32,
+    /// TEXTURE_MAX_LOD.
+    #[arg(long, default_value_t = 1000.0, allow_hyphen_values = true)]
+    max_lod: f32,
+    /// Turn off seamless cube-map filtering (each face then clamps with its own wrap modes).
+    #[arg(long)]
+    no_seamless: bool,
+    /// Coordinates file: little-endian f32 records of (s, t, ds/dx, dt/dx, ds/dy, dt/dy),
+    /// or for --cube (x, y, z, dx/dx, dy/dx, dz/dx, dx/dy, dy/dy, dz/dy).
+    #[arg(long)]
+    coords: PathBuf,
+}
+
+/// `textura sample`.
+#[derive(Args, Debug)]
+pub struct SampleArgs {
+    #[command(flatten)]
+    tex: TextureArgs,
+    /// Output: four little-endian f32 (RGBA in [0,1]) per record.
+    #[arg(long)]
+    out: PathBuf,
+    /// Print, for each record, what the sampler did (rho, lambda, levels, texels, weights).
+    #[arg(long)]
+    explain: bool,
+}
+
+/// `textura bench sample`.
+#[derive(Args, Debug)]
+pub struct BenchSampleArgs {
+    #[command(flatten)]
+    tex: TextureArgs,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Timed repetitions (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    reps: usize,
+}
+
+fn parse_wrap(s: &str) -> Result<Wrap, String> {
+    Wrap::from_name(s).ok_or_else(|| format!("unknown wrap mode '{s}' (use {})", Wrap::ALL.map(|w| w.name()).join(", ")))
+}
+fn parse_min(s: &str) -> Result<MinFilter, String> {
+    MinFilter::from_name(s).ok_or_else(|| format!("unknown min filter '{s}' (use {})", MinFilter::ALL.map(|w| w.name()).join(", ")))
+}
+fn parse_mag(s: &str) -> Result<MagFilter, String> {
+    MagFilter::from_name(s).ok_or_else(|| format!("unknown mag filter '{s}' (use nearest or linear)"))
+}
+pub(crate) fn parse_color(s: &str) -> Result<Vec4, String> {
+    let v: Vec<f32> = s.split(',').map(|x| x.trim().parse::<f32>().map_err(|e| format!("'{x}': {e}"))).collect::<Result<_, _>>()?;
+    match v.as_slice() {
+        [r, g, b, a] => Ok(Vec4::new(*r, *g, *b, *a)),
+        _ => Err(format!("expected R,G,B,A (four numbers), got {}", v.len())),
+    }
+}
+
+impl TextureArgs {
+    fn state(&self) -> SamplerState {
+        SamplerState {
+            wrap_s: self.wrap_s,
+            wrap_t: self.wrap_t,
+            min_filter: self.min_filter,
+            mag_filter: self.mag_filter,
+            border_color: self.border_color,
+            max_anisotropy: self.max_anisotropy,
+            lod_bias: self.lod_bias,
+            min_lod: self.min_lod,
+            max_lod: self.max_lod,
+            cube_seamless: !self.no_seamless,
+            ..SamplerState::default()
+        }
+    }
+
+    fn load(&self) -> Result<Texture> {
+        let source = match (&self.texture, &self.levels, &self.cube) {
+            (Some(p), _, _) => Source::Image(p.clone()),
+            (_, Some(l), _) => Source::Levels(l.clone()),
+            (_, _, Some(c)) => {
+                let faces: [PathBuf; 6] = c.clone().try_into().map_err(|v: Vec<_>| anyhow::anyhow!("--cube needs six files (+X,-X,+Y,-Y,+Z,-Z), got {}", v.len()))?;
+                Source::Cube(faces)
+            }
+            _ => bail!("give the texture with --texture, --levels or --cube"),
+        };
+        let generate = self.levels.is_none() && self.min_filter.uses_mipmaps();
+        Ok(load_texture(&source, &LoadOptions { srgb: self.srgb, ..LoadOptions::default() }, generate)?)
+    }
+
+    fn record_len(&self) -> usize {
+        if self.cube.is_some() { 9 } else { 6 }
+    }
+}
+
+/// Reads little-endian f32 records of `n` numbers.
+fn read_records(path: &Path, n: usize) -> Result<Vec<f32>> {
+    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read coordinates", path.display()))?;
+    if bytes.len() % (4 * n) != 0 {
+        bail!("{}: {} bytes is not a whole number of {n}-float records ({} bytes each)", path.display(), bytes.len(), 4 * n);
+    }
+    Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+}
+
+fn footprints(v: &[f32]) -> Vec<Footprint> {
+    v.chunks_exact(6).map(|r| Footprint::new(r[0], r[1], r[2], r[3], r[4], r[5])).collect()
+}
+
+fn v3(r: &[f32]) -> Vec3 {
+    Vec3::new(r[0], r[1], r[2])
+}
+
+/// `textura sample`.
+pub fn run(a: &SampleArgs) -> Result<()> {
+    let tex = a.tex.load()?;
+    let bound = a.tex.state().bind(&tex)?;
+    if let Some(i) = bound.incomplete() {
+        eprintln!("warning: {i}");
+    }
+    let n = a.tex.record_len();
+    let recs = read_records(&a.tex.coords, n)?;
+    let mut out = Vec::with_capacity(recs.len() / n * 16);
+    for (k, r) in recs.chunks_exact(n).enumerate() {
+        let (c, e) = if n == 9 {
+            let (d, dx, dy) = (v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]));
+            (bound.sample_cube(d, dx, dy, 0.0), a.explain.then(|| bound.explain_cube(d, dx, dy, 0.0)))
+        } else {
+            let fp = Footprint::new(r[0], r[1], r[2], r[3], r[4], r[5]);
+            (bound.sample(&fp, 0.0), a.explain.then(|| bound.explain(&fp, 0.0)))
+        };
+        if let Some(e) = e {
+            println!("record {k}: {r:?}\n{e}");
+        }
+        for ch in c.to_array() {
+            out.extend_from_slice(&ch.to_le_bytes());
+        }
+    }
+    textura::texture::io::write_atomically(&a.out, |w| w.write_all(&out))?;
+    Ok(())
+}
+
+/// `textura bench sample`.
+pub fn bench(a: &BenchSampleArgs) -> Result<()> {
+    use rayon::prelude::*;
+    let tex = a.tex.load()?;
+    let bound = a.tex.state().bind(&tex)?;
+    if let Some(i) = bound.incomplete() {
+        eprintln!("warning: {i}");
+    }
+    let n = a.tex.record_len();
+    let recs = read_records(&a.tex.coords, n)?;
+    let count = recs.len() / n;
+    if count == 0 {
+        bail!("{}: no records", a.tex.coords.display());
+    }
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    let threads = pool.current_num_threads();
+    let fps = if n == 6 { footprints(&recs) } else { Vec::new() };
+    let mut out = vec![Vec4::ZERO; count];
+    const CHUNK: usize = 16384;
+    let run_once = |out: &mut [Vec4]| {
+        pool.install(|| {
+            if n == 6 {
+                out.par_chunks_mut(CHUNK).zip(fps.par_chunks(CHUNK)).for_each(|(o, f)| bound.sample_many(f, 0.0, o));
+            } else {
+                out.par_chunks_mut(CHUNK).zip(recs.par_chunks(CHUNK * 9)).for_each(|(o, r)| {
+                    for (o, r) in o.iter_mut().zip(r.chunks_exact(9)) {
+                        *o = bound.sample_cube(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]), 0.0);
+                    }
+                })
+            }
+        })
+    };
+    run_once(&mut out); // warm-up
+    let mut times = Vec::with_capacity(a.reps.max(1));
+    for _ in 0..a.reps.max(1) {
+        let t0 = Instant::now();
+        run_once(&mut out);
+        times.push(t0.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    let median = times[times.len() / 2];
+    let checksum: f64 = out.iter().map(|c| c.x as f64 + c.w as f64).sum();
+    println!("samples: {count}  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}", median * 1e3);
+    println!("{:.1} Msamples/s", count as f64 / median / 1e6);
+    Ok(())
+}
