@@ -8,6 +8,8 @@
 //!
 //! 1. [`texture`]: images, texels, formats, mipmap chains, cube maps, files, procedural patterns.
 //! 2. [`sampler`]: wrap, texel selection, level of detail, mipmap and anisotropic filtering.
+//! 3. [`pipeline`]: vertex -> clip -> setup -> raster (2x2 quads) -> interpolate -> shade
+//!    (lighting, texture units, combine) -> output (depth, blend, write) into a framebuffer.
 //!
 //! The texture side never sees a triangle: the sampler takes a [`sampler::Footprint`]
 //! (coordinates and their screen derivatives) and nothing else.
@@ -19,6 +21,7 @@
 #![warn(missing_docs)]
 
 pub mod error;
+pub mod pipeline;
 pub mod sampler;
 pub mod texture;
 

@@ -1,0 +1,148 @@
+//! The framebuffer: RGBA8 colour and f32 depth, GL's row order (row 0 at the bottom).
+
+use glam::Vec4;
+
+use crate::error::{Error, Result};
+use crate::texture::{io, BaseFormat, Encoding, Image, Texture};
+
+/// Largest accepted width or height.
+pub const MAX_SIZE: u32 = 16384;
+
+/// An RGBA8 colour buffer and an f32 depth buffer. Row 0 is the bottom row, as in GL's window
+/// coordinates; [`Framebuffer::save_png`] writes the top row first.
+#[derive(Clone, Debug)]
+pub struct Framebuffer {
+    width: u32,
+    height: u32,
+    pub(crate) color: Vec<[u8; 4]>,
+    pub(crate) depth: Vec<f32>,
+}
+
+/// Converts a colour in [0,1] to RGBA8 (GL's unorm conversion: round to nearest).
+#[inline]
+#[must_use]
+pub fn to_rgba8(c: Vec4) -> [u8; 4] {
+    let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
+    [q(c.x), q(c.y), q(c.z), q(c.w)]
+}
+
+/// Converts RGBA8 back to [0,1].
+#[inline]
+#[must_use]
+pub fn from_rgba8(c: [u8; 4]) -> Vec4 {
+    Vec4::new(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32) / 255.0
+}
+
+impl Framebuffer {
+    /// A `width x height` framebuffer cleared to transparent black and depth 1.
+    pub fn new(width: u32, height: u32) -> Result<Self> {
+        if width == 0 || height == 0 || width > MAX_SIZE || height > MAX_SIZE {
+            return Err(Error::invalid("framebuffer size", format!("{width}x{height} is outside 1..={MAX_SIZE} on a side")));
+        }
+        let n = width as usize * height as usize;
+        Ok(Framebuffer { width, height, color: vec![[0; 4]; n], depth: vec![1.0; n] })
+    }
+
+    /// Width in pixels.
+    #[must_use]
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in pixels.
+    #[must_use]
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// glClear of the colour buffer with glClearColor `c`.
+    pub fn clear_color(&mut self, c: Vec4) {
+        let v = to_rgba8(c);
+        self.color.iter_mut().for_each(|p| *p = v);
+    }
+
+    /// glClear of the depth buffer with glClearDepth `d`.
+    pub fn clear_depth(&mut self, d: f32) {
+        let d = d.clamp(0.0, 1.0);
+        self.depth.iter_mut().for_each(|p| *p = d);
+    }
+
+    /// glReadPixels of one pixel (x from the left, y from the bottom).
+    #[must_use]
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 4] {
+        self.color[y as usize * self.width as usize + x as usize]
+    }
+
+    /// The depth at one pixel.
+    #[must_use]
+    pub fn depth_at(&self, x: u32, y: u32) -> f32 {
+        self.depth[y as usize * self.width as usize + x as usize]
+    }
+
+    /// glReadPixels: the colour buffer, rows bottom first.
+    #[must_use]
+    pub fn read_pixels(&self) -> &[[u8; 4]] {
+        &self.color
+    }
+
+    /// glCopyTexImage2D (section 8.6): the rectangle `w x h` at `(x, y)` (from the bottom
+    /// left) as a texture image. Row 0 of the image is the rectangle's bottom row, exactly
+    /// as GL stores it, so t = 0 is the bottom.
+    pub fn copy_to_image(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Image> {
+        let img = Image::from_fn(self.width, self.height, |i, j| from_rgba8(self.pixel(i, j)))?;
+        img.sub_image(x, y, w, h)
+    }
+
+    /// glCopyTexImage2D into a new texture with the given base format (RGBA8 encoding).
+    pub fn copy_to_texture(&self, x: u32, y: u32, w: u32, h: u32, format: BaseFormat, mipmaps: bool) -> Result<Texture> {
+        let img = self.copy_to_image(x, y, w, h)?;
+        let img = Image::from_fn(w, h, |i, j| format.expand(img.texel(i, j)))?;
+        if mipmaps {
+            Texture::with_mipmaps(img, format, Encoding::Unorm8)
+        } else {
+            Texture::new_2d(vec![img], format, Encoding::Unorm8)
+        }
+    }
+
+    /// RGBA8 bytes with the top row first (image-file order).
+    #[must_use]
+    pub fn to_top_down_rgba(&self) -> Vec<u8> {
+        let w = self.width as usize;
+        let mut out = Vec::with_capacity(self.color.len() * 4);
+        for row in self.color.chunks_exact(w).rev() {
+            for p in row {
+                out.extend_from_slice(p);
+            }
+        }
+        out
+    }
+
+    /// Writes the colour buffer as PNG, top row first, through a temporary file.
+    pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
+        let bytes = self.to_top_down_rgba();
+        io::write_atomically(path, |w| io::encode_png(w, self.width, self.height, &bytes))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_are_checked() {
+        assert!(Framebuffer::new(0, 10).is_err());
+        assert!(Framebuffer::new(100000, 10).is_err());
+        assert!(Framebuffer::new(3, 2).is_ok());
+    }
+
+    #[test]
+    fn copy_keeps_gl_row_order() {
+        let mut fb = Framebuffer::new(4, 4).unwrap();
+        fb.color[0] = [255, 0, 0, 255]; // bottom-left
+        let img = fb.copy_to_image(0, 0, 2, 2).unwrap();
+        assert_eq!(img.texel(0, 0), Vec4::new(1.0, 0.0, 0.0, 1.0));
+        let png = fb.to_top_down_rgba();
+        assert_eq!(&png[12 * 4..12 * 4 + 4], &[255, 0, 0, 255], "bottom-left is the last row's first pixel in a PNG");
+        assert!(fb.copy_to_image(3, 3, 2, 2).is_err());
+    }
+}

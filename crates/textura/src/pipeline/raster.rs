@@ -1,0 +1,127 @@
+//! Triangle setup and rasterisation (GL 4.6 section 14.6).
+//!
+//! 1. Window coordinates are snapped to 1/256 pixel (8 sub-pixel bits) and every edge
+//!    function is evaluated exactly in integers, so coverage never depends on rounding.
+//! 2. A pixel is covered when its centre is inside all three edges; a centre exactly on an
+//!    edge belongs to the triangle only if that edge is a *top* or *left* edge. Two triangles
+//!    sharing an edge see it with opposite directions, so exactly one of them takes such a
+//!    pixel: no gaps, no double hits.
+//! 3. Pixels are visited in 2x2 quads aligned to even coordinates; a quad with any covered
+//!    pixel is shaded whole, its uncovered pixels acting as helpers for the derivatives.
+//! 4. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
+//!    barycentrics; depth linearly in window space (eq. 14.10).
+
+use super::vertex::{Processed, NV};
+use super::transform::Viewport;
+
+/// Sub-pixel resolution: 8 bits.
+pub const SUBPIXEL: i64 = 256;
+
+/// A triangle ready to rasterise: counter-clockwise, snapped, attributes divided by w.
+#[derive(Clone, Debug)]
+pub struct Setup {
+    pub(crate) x: [i64; 3],
+    pub(crate) y: [i64; 3],
+    pub(crate) z: [f32; 3],
+    pub(crate) inv_w: [f32; 3],
+    /// Attributes divided by clip w (for perspective-correct interpolation).
+    pub(crate) attrs: [[f32; NV]; 3],
+    /// The provoking vertex's attributes (flat shading).
+    pub(crate) flat: [f32; NV],
+    /// Whether the triangle is front-facing (counter-clockwise as submitted).
+    pub front: bool,
+    /// Inclusive pixel bounds.
+    pub(crate) bounds: [i64; 4],
+    /// Twice the signed area in sub-pixel units squared (> 0).
+    pub(crate) area: i64,
+}
+
+impl Setup {
+    /// Sets up the window-space triangle of three clipped vertices; None if degenerate
+    /// (zero area after snapping) or not finite.
+    #[must_use]
+    pub fn new(v: [&Processed; 3], provoking: &Processed, vp: &Viewport, width: u32, height: u32) -> Option<Setup> {
+        let mut x = [0i64; 3];
+        let mut y = [0i64; 3];
+        let mut z = [0f32; 3];
+        let mut inv_w = [0f32; 3];
+        let mut attrs = [[0f32; NV]; 3];
+        for k in 0..3 {
+            let c = v[k].clip;
+            if !(c.is_finite() && c.w > 0.0) {
+                return None;
+            }
+            let iw = 1.0 / c.w;
+            let win = vp.to_window(c.truncate() * iw);
+            x[k] = (win.x as f64 * SUBPIXEL as f64).round() as i64;
+            y[k] = (win.y as f64 * SUBPIXEL as f64).round() as i64;
+            z[k] = win.z.clamp(0.0, 1.0);
+            inv_w[k] = iw;
+            for (a, b) in attrs[k].iter_mut().zip(v[k].attrs.iter()) {
+                *a = b * iw;
+            }
+        }
+        let mut area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
+        if area == 0 {
+            return None;
+        }
+        let front = area > 0;
+        if !front {
+            // Make it counter-clockwise so inside is E >= 0 for all edges.
+            x.swap(1, 2);
+            y.swap(1, 2);
+            z.swap(1, 2);
+            inv_w.swap(1, 2);
+            attrs.swap(1, 2);
+            area = -area;
+        }
+        let minx = (*x.iter().min()?).div_euclid(SUBPIXEL).max(0);
+        let maxx = (*x.iter().max()?).div_euclid(SUBPIXEL).min(width as i64 - 1);
+        let miny = (*y.iter().min()?).div_euclid(SUBPIXEL).max(0);
+        let maxy = (*y.iter().max()?).div_euclid(SUBPIXEL).min(height as i64 - 1);
+        if minx > maxx || miny > maxy {
+            return None;
+        }
+        Some(Setup { x, y, z, inv_w, attrs, flat: provoking.attrs, front, bounds: [minx, miny, maxx, maxy], area })
+    }
+
+    /// Edge function `k` (opposite vertex `k`) at sub-pixel point `(px, py)`: twice the signed
+    /// area of (a, b, p) for the edge a -> b; >= 0 inside.
+    #[inline(always)]
+    pub(crate) fn edge(&self, k: usize, px: i64, py: i64) -> i64 {
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        (self.x[b] - self.x[a]) * (py - self.y[a]) - (self.y[b] - self.y[a]) * (px - self.x[a])
+    }
+
+    /// Whether edge `k` is a top or left edge (its centre-on-edge pixels are inside). With y up
+    /// and counter-clockwise order, left edges go down (dy < 0) and top edges go left (dy = 0, dx < 0).
+    #[inline(always)]
+    pub(crate) fn top_left(&self, k: usize) -> bool {
+        let (a, b) = ((k + 1) % 3, (k + 2) % 3);
+        let (dx, dy) = (self.x[b] - self.x[a], self.y[b] - self.y[a]);
+        dy < 0 || (dy == 0 && dx < 0)
+    }
+}
+
+/// The edge functions of one pixel centre and whether it is covered.
+#[inline(always)]
+pub(crate) fn pixel(t: &Setup, tl: &[bool; 3], px: i64, py: i64) -> ([i64; 3], bool) {
+    let (cx, cy) = (px * SUBPIXEL + SUBPIXEL / 2, py * SUBPIXEL + SUBPIXEL / 2);
+    let e = [t.edge(0, cx, cy), t.edge(1, cx, cy), t.edge(2, cx, cy)];
+    let inside = (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]));
+    (e, inside)
+}
+
+/// Perspective-correct attributes and window depth at a pixel from its edge functions
+/// (which may be negative for helper pixels: the plane equations extrapolate).
+#[inline(always)]
+pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], count: usize, out: &mut [f32; NV]) -> f32 {
+    let inv_area = 1.0 / t.area as f64;
+    let l = [(e[0] as f64 * inv_area) as f32, (e[1] as f64 * inv_area) as f32, (e[2] as f64 * inv_area) as f32];
+    let denom = l[0] * t.inv_w[0] + l[1] * t.inv_w[1] + l[2] * t.inv_w[2];
+    let r = 1.0 / denom;
+    for (i, o) in out.iter_mut().enumerate().take(count) {
+        *o = (l[0] * t.attrs[0][i] + l[1] * t.attrs[1][i] + l[2] * t.attrs[2][i]) * r;
+    }
+    (l[0] * t.z[0] + l[1] * t.z[1] + l[2] * t.z[2]).clamp(0.0, 1.0)
+}

@@ -1,0 +1,206 @@
+//! The render state of one draw: what glEnable, glTexEnv, glTexGen, glBlendFunc, ... set.
+
+use glam::{Mat4, Vec4};
+
+use super::lighting::{Lighting, Material};
+use super::texenv::EnvMode;
+use super::texgen::TexGen;
+use super::transform::Viewport;
+use crate::sampler::BoundTexture;
+
+/// Most texture units a draw may use (GL's MAX_TEXTURE_UNITS is at least 4 in fixed function).
+pub const MAX_UNITS: usize = 8;
+
+/// One texture unit (glActiveTexture): a bound texture, its environment, its coordinates.
+#[derive(Clone)]
+pub struct TextureUnit<'a> {
+    /// The texture with its sampler; an incomplete one disables the unit (section 16.2).
+    pub texture: BoundTexture<'a>,
+    /// TEXTURE_ENV_MODE (default MODULATE).
+    pub env: EnvMode,
+    /// TEXTURE_ENV_COLOR (default (0,0,0,0)).
+    pub env_color: Vec4,
+    /// Which vertex texture-coordinate set feeds this unit.
+    pub texcoord: usize,
+    /// Generators for s, t, r, q (None: take the vertex's coordinate).
+    pub texgen: [Option<TexGen>; 4],
+    /// The texture matrix (GL_TEXTURE matrix mode), applied after texgen.
+    pub matrix: Mat4,
+    /// The unit's TEXTURE_LOD_BIAS (TEXTURE_FILTER_CONTROL), added to the sampler's.
+    pub lod_bias: f32,
+}
+
+impl<'a> TextureUnit<'a> {
+    /// A unit with GL's defaults (MODULATE, coordinate set = its own index is up to the
+    /// caller; here set 0, identity matrix, no texgen) for a bound texture.
+    #[must_use]
+    pub fn new(texture: BoundTexture<'a>) -> Self {
+        TextureUnit { texture, env: EnvMode::Modulate, env_color: Vec4::ZERO, texcoord: 0, texgen: [None; 4], matrix: Mat4::IDENTITY, lod_bias: 0.0 }
+    }
+}
+
+/// glShadeModel, plus per-pixel lighting.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Shading {
+    /// GL_FLAT: the provoking (last) vertex's colour for the whole triangle.
+    Flat,
+    /// GL_SMOOTH (default): lighting per vertex, colours interpolated (Gouraud).
+    #[default]
+    Gouraud,
+    /// Lighting per fragment from the interpolated eye-space position and normal (Phong).
+    Phong,
+}
+
+/// glCullFace with GL_CULL_FACE enabled or not.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Cull {
+    /// No culling (default).
+    #[default]
+    None,
+    /// Cull back faces.
+    Back,
+    /// Cull front faces.
+    Front,
+}
+
+/// glDepthFunc / glAlphaFunc comparisons.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum CompareFunc {
+    /// Never passes.
+    Never,
+    /// Passes if incoming < stored (GL's default depth function).
+    #[default]
+    Less,
+    /// ==
+    Equal,
+    /// <=
+    LEqual,
+    /// >
+    Greater,
+    /// !=
+    NotEqual,
+    /// >=
+    GEqual,
+    /// Always passes.
+    Always,
+}
+
+impl CompareFunc {
+    /// `incoming OP stored`.
+    #[inline]
+    #[must_use]
+    pub fn passes(self, incoming: f32, stored: f32) -> bool {
+        match self {
+            CompareFunc::Never => false,
+            CompareFunc::Less => incoming < stored,
+            CompareFunc::Equal => incoming == stored,
+            CompareFunc::LEqual => incoming <= stored,
+            CompareFunc::Greater => incoming > stored,
+            CompareFunc::NotEqual => incoming != stored,
+            CompareFunc::GEqual => incoming >= stored,
+            CompareFunc::Always => true,
+        }
+    }
+}
+
+/// glBlendFunc factors (equation FUNC_ADD).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BlendFactor {
+    /// 0
+    Zero,
+    /// 1
+    One,
+    /// source colour
+    SrcColor,
+    /// 1 - source colour
+    OneMinusSrcColor,
+    /// destination colour
+    DstColor,
+    /// 1 - destination colour
+    OneMinusDstColor,
+    /// source alpha
+    SrcAlpha,
+    /// 1 - source alpha
+    OneMinusSrcAlpha,
+    /// destination alpha
+    DstAlpha,
+    /// 1 - destination alpha
+    OneMinusDstAlpha,
+}
+
+impl BlendFactor {
+    /// The factor for source `s` and destination `d`.
+    #[inline]
+    #[must_use]
+    pub fn of(self, s: Vec4, d: Vec4) -> Vec4 {
+        match self {
+            BlendFactor::Zero => Vec4::ZERO,
+            BlendFactor::One => Vec4::ONE,
+            BlendFactor::SrcColor => s,
+            BlendFactor::OneMinusSrcColor => Vec4::ONE - s,
+            BlendFactor::DstColor => d,
+            BlendFactor::OneMinusDstColor => Vec4::ONE - d,
+            BlendFactor::SrcAlpha => Vec4::splat(s.w),
+            BlendFactor::OneMinusSrcAlpha => Vec4::splat(1.0 - s.w),
+            BlendFactor::DstAlpha => Vec4::splat(d.w),
+            BlendFactor::OneMinusDstAlpha => Vec4::splat(1.0 - d.w),
+        }
+    }
+}
+
+/// Everything a draw needs besides the mesh. Build it with [`DrawState::new`] and set fields.
+#[derive(Clone)]
+pub struct DrawState<'a> {
+    /// The modelview matrix (eye from object).
+    pub eye_from_object: Mat4,
+    /// The projection matrix (clip from eye).
+    pub clip_from_eye: Mat4,
+    /// Viewport and depth range.
+    pub viewport: Viewport,
+    /// Lighting, or None for GL_LIGHTING disabled (light positions are in eye space).
+    pub lighting: Option<Lighting>,
+    /// The material (front and back alike).
+    pub material: Material,
+    /// Shading model.
+    pub shading: Shading,
+    /// The primary colour when lighting is off; None takes each vertex's colour.
+    pub color: Option<Vec4>,
+    /// Texture units in order; unit i combines with the result of unit i-1.
+    pub units: Vec<TextureUnit<'a>>,
+    /// Face culling; front faces are counter-clockwise in window coordinates (glFrontFace(GL_CCW)).
+    pub cull: Cull,
+    /// The depth test, or None for GL_DEPTH_TEST disabled.
+    pub depth_test: Option<CompareFunc>,
+    /// glDepthMask.
+    pub depth_write: bool,
+    /// glBlendFunc(src, dst) with GL_BLEND enabled, or None.
+    pub blend: Option<(BlendFactor, BlendFactor)>,
+    /// glAlphaFunc(func, ref) with GL_ALPHA_TEST enabled, or None.
+    pub alpha_test: Option<(CompareFunc, f32)>,
+    /// glScissor(x, y, width, height) with GL_SCISSOR_TEST enabled, or None.
+    pub scissor: Option<[u32; 4]>,
+}
+
+impl<'a> DrawState<'a> {
+    /// GL's initial state for a `width x height` window: identity matrices, no lighting,
+    /// Gouraud shading, no texture units, depth test LESS on, no culling, no blending.
+    #[must_use]
+    pub fn new(width: u32, height: u32) -> Self {
+        DrawState {
+            eye_from_object: Mat4::IDENTITY,
+            clip_from_eye: Mat4::IDENTITY,
+            viewport: Viewport::full(width, height),
+            lighting: None,
+            material: Material::default(),
+            shading: Shading::Gouraud,
+            color: None,
+            units: Vec::new(),
+            cull: Cull::None,
+            depth_test: Some(CompareFunc::Less),
+            depth_write: true,
+            blend: None,
+            alpha_test: None,
+            scissor: None,
+        }
+    }
+}

@@ -1,0 +1,78 @@
+//! The vertex stage: transform, lighting per vertex, texgen and the texture matrix
+//! (GL 4.6 compatibility chapter 12), producing clip-space vertices with their attributes.
+
+use glam::{Mat3, Vec3, Vec4, Vec4Swizzles};
+
+use super::clip::ClipVertex;
+use super::geometry::Vertex;
+use super::state::{DrawState, Shading, MAX_UNITS};
+use super::texgen::{self, TexGenInput};
+
+/// Attribute slots: primary colour 0..4, secondary colour 4..8, eye position 8..11, eye normal
+/// 11..14, then `(s, t, r, q)` of each texture unit.
+pub const NV: usize = 14 + 4 * MAX_UNITS;
+/// First slot of the primary colour.
+pub const PRIMARY: usize = 0;
+/// First slot of the secondary colour.
+pub const SECONDARY: usize = 4;
+/// First slot of the eye-space position.
+pub const EYE: usize = 8;
+/// First slot of the eye-space normal.
+pub const NORMAL: usize = 11;
+/// First slot of texture unit 0's coordinates.
+pub const TEX: usize = 14;
+
+/// A clip-space vertex with its attributes.
+pub type Processed = ClipVertex<NV>;
+
+/// The normal matrix: the inverse transpose of the modelview's upper 3x3 (section 12.1.1).
+#[must_use]
+pub fn normal_matrix(state: &DrawState<'_>) -> Mat3 {
+    Mat3::from_mat4(state.eye_from_object).inverse().transpose()
+}
+
+/// Runs the vertex stage on one vertex.
+#[must_use]
+pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
+    let object = v.position.extend(1.0);
+    let eye = state.eye_from_object * object;
+    let n = (*nm * v.normal).normalize_or_zero();
+    let mut attrs = [0.0f32; NV];
+    let (primary, secondary) = match (&state.lighting, state.shading) {
+        (Some(l), Shading::Flat | Shading::Gouraud) => {
+            let c = l.shade(&state.material, eye.xyz() / eye.w, n);
+            (c.primary, c.secondary)
+        }
+        _ => (state.color.unwrap_or(v.color), Vec4::ZERO),
+    };
+    attrs[PRIMARY..PRIMARY + 4].copy_from_slice(&primary.to_array());
+    attrs[SECONDARY..SECONDARY + 4].copy_from_slice(&secondary.to_array());
+    attrs[EYE..EYE + 3].copy_from_slice(&(eye.xyz() / eye.w).to_array());
+    attrs[NORMAL..NORMAL + 3].copy_from_slice(&n.to_array());
+    let inp = TexGenInput { object, eye, normal: n };
+    for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
+        let mut tc = v.texcoords.get(unit.texcoord).copied().unwrap_or(Vec4::W);
+        for (c, g) in unit.texgen.iter().enumerate() {
+            if let Some(g) = g {
+                tc[c] = texgen::generate(g, c, &inp);
+            }
+        }
+        let tc = unit.matrix * tc;
+        attrs[TEX + 4 * u..TEX + 4 * u + 4].copy_from_slice(&tc.to_array());
+    }
+    ClipVertex { clip: state.clip_from_eye * eye, attrs }
+}
+
+/// `Vec3` from three attribute slots.
+#[inline(always)]
+#[must_use]
+pub fn vec3_at(a: &[f32], k: usize) -> Vec3 {
+    Vec3::new(a[k], a[k + 1], a[k + 2])
+}
+
+/// `Vec4` from four attribute slots.
+#[inline(always)]
+#[must_use]
+pub fn vec4_at(a: &[f32], k: usize) -> Vec4 {
+    Vec4::new(a[k], a[k + 1], a[k + 2], a[k + 3])
+}

@@ -1,0 +1,248 @@
+//! The pipeline against values computed independently: coverage rules, perspective-correct
+//! interpolation, depth, blending, texenv on real draws, clipping, and determinism.
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use textura::pipeline::{self, transform, BlendFactor, CompareFunc, DrawState, EnvMode, Framebuffer, Mesh, TextureUnit, Vertex};
+use textura::sampler::{MagFilter, MinFilter, SamplerState, Wrap};
+use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Image, Texture};
+
+fn vtx(x: f32, y: f32, z: f32, s: f32, t: f32) -> Vertex {
+    Vertex::new(Vec3::new(x, y, z), Vec3::Z, Vec2::new(s, t))
+}
+
+/// An orthographic state mapping [0, w] x [0, h] to the window.
+fn pixel_state(w: u32, h: u32) -> DrawState<'static> {
+    let mut st = DrawState::new(w, h);
+    st.clip_from_eye = transform::ortho(0.0, w as f32, 0.0, h as f32, -1.0, 1.0);
+    st
+}
+
+#[test]
+fn shared_edges_have_no_gaps_and_no_double_hits() {
+    // A 7x5 grid of jittered vertices over [0,64]^2, split into triangles, drawn with additive
+    // blending of 0.2: every pixel centre must be covered exactly once.
+    let (w, h) = (64u32, 64u32);
+    let mut mesh = Mesh::default();
+    let (nx, ny) = (7, 5);
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let jitter = |k: u32| ((k.wrapping_mul(2654435761) >> 16) % 97) as f32 / 97.0 - 0.5;
+            let (fx, fy) = (i as f32 / nx as f32 * w as f32, j as f32 / ny as f32 * h as f32);
+            let inner = i > 0 && i < nx && j > 0 && j < ny;
+            let (dx, dy) = if inner { (jitter(i * 31 + j) * 5.0, jitter(i * 7 + j * 13 + 5) * 5.0) } else { (0.0, 0.0) };
+            mesh.vertices.push(vtx(fx + dx, fy + dy, 0.0, 0.0, 0.0));
+        }
+    }
+    for j in 0..ny {
+        for i in 0..nx {
+            let k = j * (nx + 1) + i;
+            let (a, b, c, d) = (k, k + 1, k + nx + 2, k + nx + 1);
+            // Alternate the diagonal so edges of every slope appear.
+            if (i + j) % 2 == 0 {
+                mesh.triangles.push([a, b, c]);
+                mesh.triangles.push([a, c, d]);
+            } else {
+                mesh.triangles.push([a, b, d]);
+                mesh.triangles.push([b, c, d]);
+            }
+        }
+    }
+    let mut st = pixel_state(w, h);
+    st.color = Some(Vec4::new(0.2, 0.2, 0.2, 0.2));
+    st.depth_test = None;
+    st.blend = Some((BlendFactor::One, BlendFactor::One));
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    pipeline::draw(&mut fb, &mesh, &st).unwrap();
+    for y in 0..h {
+        for x in 0..w {
+            assert_eq!(fb.pixel(x, y)[0], 51, "pixel ({x},{y}) hit {} times", fb.pixel(x, y)[0] as f32 / 51.0);
+        }
+    }
+}
+
+#[test]
+fn top_left_rule_on_an_axis_aligned_square() {
+    // A square from (2,2) to (6,6): pixel centres 2.5..5.5 are inside; edges at integer
+    // coordinates never pass through centres, so exactly 4x4 pixels.
+    let mut st = pixel_state(8, 8);
+    st.color = Some(Vec4::ONE);
+    let mesh = Mesh::quad([vtx(2.0, 2.0, 0.0, 0.0, 0.0), vtx(6.0, 2.0, 0.0, 0.0, 0.0), vtx(6.0, 6.0, 0.0, 0.0, 0.0), vtx(2.0, 6.0, 0.0, 0.0, 0.0)]);
+    let mut fb = Framebuffer::new(8, 8).unwrap();
+    pipeline::draw(&mut fb, &mesh, &st).unwrap();
+    let count = (0..8).flat_map(|y| (0..8).map(move |x| (x, y))).filter(|&(x, y)| fb.pixel(x, y)[0] == 255).count();
+    assert_eq!(count, 16);
+    // A square whose edges pass through centres (x from 2.5 to 5.5): the left edge x = 2.5 is
+    // included, the right x = 5.5 excluded; bottom y = 2.5 excluded, top y = 5.5 included.
+    let mesh = Mesh::quad([vtx(2.5, 2.5, 0.0, 0.0, 0.0), vtx(5.5, 2.5, 0.0, 0.0, 0.0), vtx(5.5, 5.5, 0.0, 0.0, 0.0), vtx(2.5, 5.5, 0.0, 0.0, 0.0)]);
+    let mut fb = Framebuffer::new(8, 8).unwrap();
+    pipeline::draw(&mut fb, &mesh, &st).unwrap();
+    assert_eq!(fb.pixel(2, 3)[0], 255, "left edge included");
+    assert_eq!(fb.pixel(5, 3)[0], 0, "right edge excluded");
+    assert_eq!(fb.pixel(3, 5)[0], 255, "top edge included");
+    assert_eq!(fb.pixel(3, 2)[0], 0, "bottom edge excluded");
+}
+
+/// A 256-wide 1D-like ramp texture: texel i has red = i/255, so the red channel tells s.
+fn ramp_texture() -> Texture {
+    let img = Image::from_fn(256, 1, |i, _| Vec4::new(i as f32 / 255.0, 0.0, 0.0, 1.0)).unwrap();
+    Texture::new_2d(vec![img], BaseFormat::Rgba, Encoding::Unorm8).unwrap()
+}
+
+#[test]
+fn texture_coordinates_are_interpolated_perspective_correctly() {
+    // A plane receding from z = -1 to z = -9 under gluPerspective; s runs 0..1 along depth.
+    let tex = ramp_texture();
+    let sampler = SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, wrap_s: Wrap::ClampToEdge, ..SamplerState::default() };
+    let (w, h) = (64u32, 64u32);
+    let mut st = DrawState::new(w, h);
+    st.clip_from_eye = transform::perspective(90.0, 1.0, 0.5, 20.0);
+    let mut unit = TextureUnit::new(sampler.bind(&tex).unwrap());
+    unit.env = EnvMode::Replace;
+    st.units.push(unit);
+    // Floor y = -1, x in [-1, 1], z from -1 (s = 0) to -9 (s = 1).
+    let mesh = Mesh::quad([vtx(-1.0, -1.0, -1.0, 0.0, 0.5), vtx(1.0, -1.0, -1.0, 0.0, 0.5), vtx(1.0, -1.0, -9.0, 1.0, 0.5), vtx(-1.0, -1.0, -9.0, 1.0, 0.5)]);
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    pipeline::draw(&mut fb, &mesh, &st).unwrap();
+    // For the pixel centre (32.5, y + 0.5): the eye ray hits y = -1 at depth z = -1/ndc_y
+    // (90-degree fov: ndc_y = y_e / -z_e), so s = (-z - 1)/8. Compare the texel chosen.
+    let mut checked = 0;
+    for y in 0..32u32 {
+        let ndc_y = (y as f64 + 0.5) / h as f64 * 2.0 - 1.0;
+        let depth = -1.0 / ndc_y; // -z_e
+        if !(1.0..=9.0).contains(&depth) {
+            continue;
+        }
+        let s = (depth - 1.0) / 8.0;
+        let texel = (s * 256.0).floor().min(255.0);
+        let got = fb.pixel(32, y)[0] as f64;
+        // Allow one texel where s*256 is within 0.05 of a boundary (f32 vs f64 arithmetic).
+        let frac = s * 256.0 - (s * 256.0).floor();
+        let tol = if !(0.05..=0.95).contains(&frac) { 1.0 } else { 0.0 };
+        assert!((got - texel).abs() <= tol, "row {y}: texel {got}, expected {texel} (s = {s})");
+        checked += 1;
+    }
+    assert!(checked > 10, "{checked}");
+}
+
+#[test]
+fn projective_coordinates_divide_by_q() {
+    let tex = ramp_texture();
+    let sampler = SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, ..SamplerState::default() };
+    let render = |q: f32| {
+        let mut st = pixel_state(32, 32);
+        let mut unit = TextureUnit::new(sampler.bind(&tex).unwrap());
+        unit.env = EnvMode::Replace;
+        st.units.push(unit);
+        let mut v = [vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(32.0, 0.0, 0.0, 1.0, 0.0), vtx(32.0, 32.0, 0.0, 1.0, 1.0), vtx(0.0, 32.0, 0.0, 0.0, 1.0)];
+        for x in &mut v {
+            x.texcoords[0] *= q; // (s q, t q, 0, q)
+        }
+        let mut fb = Framebuffer::new(32, 32).unwrap();
+        pipeline::draw(&mut fb, &Mesh::quad(v), &st).unwrap();
+        fb.read_pixels().to_vec()
+    };
+    assert_eq!(render(1.0), render(3.0));
+}
+
+#[test]
+fn depth_test_keeps_the_nearer_surface_in_any_order() {
+    let quad = |z: f32| Mesh::quad([vtx(0.0, 0.0, z, 0.0, 0.0), vtx(8.0, 0.0, z, 0.0, 0.0), vtx(8.0, 8.0, z, 0.0, 0.0), vtx(0.0, 8.0, z, 0.0, 0.0)]);
+    for order in [[0.5f32, -0.5], [-0.5, 0.5]] {
+        let mut fb = Framebuffer::new(8, 8).unwrap();
+        for z in order {
+            let mut st = pixel_state(8, 8);
+            // glOrtho near -1 far 1: eye z = 0.5 is nearer (window depth 0.25) than -0.5.
+            st.color = Some(if z > 0.0 { Vec4::new(1.0, 0.0, 0.0, 1.0) } else { Vec4::new(0.0, 0.0, 1.0, 1.0) });
+            pipeline::draw(&mut fb, &quad(z), &st).unwrap();
+        }
+        assert_eq!(fb.pixel(4, 4), [255, 0, 0, 255]);
+        assert!((fb.depth_at(4, 4) - 0.25).abs() < 1e-6);
+    }
+    let mut st = pixel_state(8, 8);
+    st.depth_test = Some(CompareFunc::Greater);
+    st.color = Some(Vec4::ONE);
+    let mut fb = Framebuffer::new(8, 8).unwrap();
+    pipeline::draw(&mut fb, &quad(0.0), &st).unwrap();
+    assert_eq!(fb.pixel(4, 4), [0, 0, 0, 0], "nothing is farther than the cleared depth 1");
+}
+
+#[test]
+fn alpha_blending_and_alpha_test() {
+    let full = Mesh::quad([vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 4.0, 0.0, 0.0, 0.0), vtx(0.0, 4.0, 0.0, 0.0, 0.0)]);
+    let mut fb = Framebuffer::new(4, 4).unwrap();
+    fb.clear_color(Vec4::new(0.0, 0.0, 1.0, 1.0));
+    let mut st = pixel_state(4, 4);
+    st.depth_test = None;
+    st.color = Some(Vec4::new(1.0, 0.0, 0.0, 0.5));
+    st.blend = Some((BlendFactor::SrcAlpha, BlendFactor::OneMinusSrcAlpha));
+    pipeline::draw(&mut fb, &full, &st).unwrap();
+    // glBlendFunc applies to alpha too: 0.5 * 0.5 + 1 * 0.5 = 0.75.
+    assert_eq!(fb.pixel(1, 1), [128, 0, 128, 191]);
+    st.alpha_test = Some((CompareFunc::Greater, 0.6));
+    st.color = Some(Vec4::new(0.0, 1.0, 0.0, 0.5));
+    pipeline::draw(&mut fb, &full, &st).unwrap();
+    assert_eq!(fb.pixel(1, 1), [128, 0, 128, 191], "alpha 0.5 fails GREATER 0.6");
+}
+
+#[test]
+fn modulate_multiplies_the_lit_colour_by_the_texel() {
+    let img = Image::filled(4, 4, Vec4::new(0.5, 1.0, 0.25, 1.0)).unwrap();
+    let tex = Texture::new_2d(vec![img], BaseFormat::Rgb, Encoding::Unorm8).unwrap();
+    let sampler = SamplerState { min_filter: MinFilter::Linear, ..SamplerState::default() };
+    let mut st = pixel_state(4, 4);
+    st.color = Some(Vec4::new(0.8, 0.4, 1.0, 0.6));
+    st.units.push(TextureUnit::new(sampler.bind(&tex).unwrap()));
+    let mut fb = Framebuffer::new(4, 4).unwrap();
+    let full = Mesh::quad([vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 0.0, 0.0, 1.0, 0.0), vtx(4.0, 4.0, 0.0, 1.0, 1.0), vtx(0.0, 4.0, 0.0, 0.0, 1.0)]);
+    pipeline::draw(&mut fb, &full, &st).unwrap();
+    // Texel (128/255, 1, 64/255) as stored in RGB8: 0.8*0.50196 = 0.4016 -> 102; alpha stays 0.6.
+    let px = fb.pixel(2, 2);
+    assert_eq!(px, [102, 102, 64, 153]);
+}
+
+#[test]
+fn incomplete_texture_disables_its_unit_with_a_warning() {
+    let tex = Texture::new_2d(vec![Image::filled(4, 4, Vec4::ZERO).unwrap()], BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+    let mut st = pixel_state(4, 4);
+    st.color = Some(Vec4::new(1.0, 1.0, 0.0, 1.0));
+    st.units.push(TextureUnit::new(SamplerState::default().bind(&tex).unwrap()));
+    let mut fb = Framebuffer::new(4, 4).unwrap();
+    let full = Mesh::quad([vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 0.0, 0.0, 1.0, 0.0), vtx(4.0, 4.0, 0.0, 1.0, 1.0), vtx(0.0, 4.0, 0.0, 0.0, 1.0)]);
+    let r = pipeline::draw(&mut fb, &full, &st).unwrap();
+    assert_eq!(fb.pixel(1, 1), [255, 255, 0, 255], "the unit passes the colour through");
+    assert!(r.warnings[0].contains("unit 0") && r.warnings[0].contains("incomplete"), "{:?}", r.warnings);
+}
+
+fn floor_scene(fb: &mut Framebuffer, tex: &Texture) {
+    let sampler = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() };
+    let (w, h) = (fb.width(), fb.height());
+    let mut st = DrawState::new(w, h);
+    st.clip_from_eye = transform::perspective(60.0, w as f32 / h as f32, 0.1, 200.0);
+    st.eye_from_object = transform::look_at(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.6, -10.0), Vec3::Y);
+    let mut unit = TextureUnit::new(sampler.bind(tex).unwrap());
+    unit.env = EnvMode::Replace;
+    st.units.push(unit);
+    let mesh = Mesh::quad([vtx(-50.0, 0.0, 50.0, 0.0, 0.0), vtx(50.0, 0.0, 50.0, 50.0, 0.0), vtx(50.0, 0.0, -50.0, 50.0, 50.0), vtx(-50.0, 0.0, -50.0, 0.0, 50.0)]);
+    pipeline::draw(fb, &mesh, &st).unwrap();
+}
+
+#[test]
+fn images_are_identical_for_any_thread_count_and_the_near_plane_is_clipped() {
+    let img = Procedural::Checker { checks: 8, a: Vec4::ONE, b: Vec4::new(0.0, 0.0, 0.0, 1.0) }.generate(64, 64).unwrap();
+    let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+    let render = |threads| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let mut fb = Framebuffer::new(96, 80).unwrap();
+        pool.install(|| floor_scene(&mut fb, &tex));
+        fb
+    };
+    let one = render(1);
+    for t in [2, 3, 7] {
+        assert_eq!(one.read_pixels(), render(t).read_pixels(), "{t} threads");
+    }
+    // The floor extends behind the eye: the bottom row is covered (clipped, not dropped),
+    // and the sky above the horizon is not.
+    assert!((0..96).all(|x| one.pixel(x, 0)[3] == 255));
+    assert!((0..96).all(|x| one.pixel(x, 79)[3] == 0));
+    let _ = Mat4::IDENTITY;
+}
