@@ -10,6 +10,7 @@
 //! 2. [`sampler`]: wrap, texel selection, level of detail, mipmap and anisotropic filtering.
 //! 3. [`pipeline`]: vertex -> clip -> setup -> raster (2x2 quads) -> interpolate -> shade
 //!    (lighting, texture units, combine) -> output (depth, blend, write) into a framebuffer.
+//! 4. [`scene`]: TOML scene files, meshes (OBJ, glTF, built-in primitives), rendering them.
 //!
 //! The texture side never sees a triangle: the sampler takes a [`sampler::Footprint`]
 //! (coordinates and their screen derivatives) and nothing else.
@@ -23,6 +24,7 @@
 pub mod error;
 pub mod pipeline;
 pub mod sampler;
+pub mod scene;
 pub mod texture;
 
 pub use error::{Error, Result};

@@ -175,7 +175,7 @@ mod tests {
         let n = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
         let c = lit.shade(&m, Vec3::new(0.0, 0.0, -5.0), n);
         assert!((c.primary.x - (0.04 + 0.4)).abs() < 1e-6, "{}", c.primary);
-        assert_eq!(c.primary.w, 0.8);
+        assert_eq!(c.primary.w, 1.0, "alpha is the diffuse material alpha");
         // Facing away: ambient only.
         let c = lit.shade(&m, Vec3::ZERO, -Vec3::Z);
         assert!((c.primary.x - 0.04).abs() < 1e-6);

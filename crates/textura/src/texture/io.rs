@@ -64,9 +64,15 @@ fn decode_error(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Errors name the path: [`Error::Io`] if it cannot be opened, [`Error::Limits`] if it is
 /// over the limits, [`Error::Decode`] if it is truncated, corrupt or of an unknown format.
 pub fn load_image(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
+    let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    decode_image(&bytes, path, opts)
+}
+
+/// Decodes an image held in memory (a glTF buffer view, say); `path` names it in errors.
+/// [`load_image`] reads the file and comes here: there is one decoding path.
+pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loaded> {
     let open = || {
-        image::ImageReader::open(path)
-            .map_err(|source| Error::Io { path: path.to_path_buf(), source })?
+        image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
             .map_err(|source| Error::Io { path: path.to_path_buf(), source })
     };

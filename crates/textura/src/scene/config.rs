@@ -1,0 +1,579 @@
+//! The scene file's schema: every table and key, with its default (GL's where GL has one).
+//! Parsing is strict: unknown keys are errors (see [`super::parse`]).
+
+use serde::Deserialize;
+
+/// A colour or homogeneous vector.
+pub type V4 = [f32; 4];
+/// A 3-vector.
+pub type V3 = [f32; 3];
+
+/// The whole scene file.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct SceneFile {
+    /// `[output]`.
+    pub output: Output,
+    /// `[camera]`.
+    pub camera: Camera,
+    /// `[lighting]`.
+    pub lighting: LightModel,
+    /// `[[light]]`.
+    pub light: Vec<LightCfg>,
+    /// `[[texture]]`.
+    pub texture: Vec<TextureCfg>,
+    /// `[[object]]`.
+    pub object: Vec<ObjectCfg>,
+}
+
+/// `[output]`: image size and clear colour.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Output {
+    /// Width in pixels (default 512).
+    pub width: i64,
+    /// Height in pixels (default 512).
+    pub height: i64,
+    /// glClearColor (default opaque black).
+    pub background: V4,
+}
+
+impl Default for Output {
+    fn default() -> Self {
+        Output { width: 512, height: 512, background: [0.0, 0.0, 0.0, 1.0] }
+    }
+}
+
+/// `[camera]`: gluPerspective or glOrtho, and gluLookAt; or explicit matrices.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Camera {
+    /// "perspective" (default) or "ortho".
+    pub projection: String,
+    /// Vertical field of view in degrees (default 60).
+    pub fovy: f32,
+    /// Aspect ratio (default width/height).
+    pub aspect: Option<f32>,
+    /// Near plane (default 0.1).
+    pub near: f32,
+    /// Far plane (default 100).
+    pub far: f32,
+    /// glOrtho left (default -1).
+    pub left: f32,
+    /// glOrtho right (default 1).
+    pub right: f32,
+    /// glOrtho bottom (default -1).
+    pub bottom: f32,
+    /// glOrtho top (default 1).
+    pub top: f32,
+    /// Eye position (default (0, 0, 3): on +z looking at the origin).
+    pub eye: V3,
+    /// Look-at point (default origin).
+    pub center: V3,
+    /// Up vector (default +y).
+    pub up: V3,
+    /// A column-major projection matrix (glLoadMatrixf), replacing the above.
+    pub projection_matrix: Option<Vec<f32>>,
+    /// A column-major view matrix, replacing eye/center/up.
+    pub view_matrix: Option<Vec<f32>>,
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            projection: "perspective".into(),
+            fovy: 60.0,
+            aspect: None,
+            near: 0.1,
+            far: 100.0,
+            left: -1.0,
+            right: 1.0,
+            bottom: -1.0,
+            top: 1.0,
+            eye: [0.0, 0.0, 3.0],
+            center: [0.0; 3],
+            up: [0.0, 1.0, 0.0],
+            projection_matrix: None,
+            view_matrix: None,
+        }
+    }
+}
+
+/// `[lighting]`: the light model.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LightModel {
+    /// LIGHT_MODEL_AMBIENT (default (0.2, 0.2, 0.2, 1)).
+    pub global_ambient: V4,
+    /// LIGHT_MODEL_LOCAL_VIEWER (default false).
+    pub local_viewer: bool,
+    /// SEPARATE_SPECULAR_COLOR (default false).
+    pub separate_specular: bool,
+}
+
+impl Default for LightModel {
+    fn default() -> Self {
+        LightModel { global_ambient: [0.2, 0.2, 0.2, 1.0], local_viewer: false, separate_specular: false }
+    }
+}
+
+/// `[[light]]`: a light in world space (w = 0: directional). Defaults are GL's light 0.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LightCfg {
+    /// Position (default (0, 0, 1, 0)).
+    pub position: V4,
+    /// Ambient (default (0,0,0,1)).
+    pub ambient: V4,
+    /// Diffuse (default white).
+    pub diffuse: V4,
+    /// Specular (default white).
+    pub specular: V4,
+    /// Spot direction in world space (default (0,0,-1)).
+    pub spot_direction: V3,
+    /// Spot exponent (default 0).
+    pub spot_exponent: f32,
+    /// Spot cutoff in degrees (default 180: no spot).
+    pub spot_cutoff: f32,
+    /// k0 (default 1).
+    pub constant_attenuation: f32,
+    /// k1 (default 0).
+    pub linear_attenuation: f32,
+    /// k2 (default 0).
+    pub quadratic_attenuation: f32,
+}
+
+impl Default for LightCfg {
+    fn default() -> Self {
+        LightCfg {
+            position: [0.0, 0.0, 1.0, 0.0],
+            ambient: [0.0, 0.0, 0.0, 1.0],
+            diffuse: [1.0; 4],
+            specular: [1.0; 4],
+            spot_direction: [0.0, 0.0, -1.0],
+            spot_exponent: 0.0,
+            spot_cutoff: 180.0,
+            constant_attenuation: 1.0,
+            linear_attenuation: 0.0,
+            quadratic_attenuation: 0.0,
+        }
+    }
+}
+
+/// A procedural texture (`procedural = { kind = "checker", ... }`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProceduralCfg {
+    /// random | checker | stripes | gradient | uv_grid | bricks | value_noise | perlin | bench.
+    pub kind: String,
+    /// Width and height (default 256).
+    pub size: i64,
+    /// Width, overriding size.
+    pub width: Option<i64>,
+    /// Height, overriding size.
+    pub height: Option<i64>,
+    /// Checker squares per side (default 8).
+    pub checks: u32,
+    /// Stripe pairs (default 8).
+    pub count: u32,
+    /// UV grid cells per side (default 8).
+    pub cells: u32,
+    /// Brick courses (default 8) and bricks per course (default 4).
+    pub rows: u32,
+    /// Bricks per course.
+    pub columns: u32,
+    /// Mortar width as a fraction (default 0.1).
+    pub mortar: f32,
+    /// Noise lattice frequency (default 8) and octaves (default 4).
+    pub frequency: u32,
+    /// Noise octaves.
+    pub octaves: u32,
+    /// Seed (default 1).
+    pub seed: u32,
+    /// First colour (default white).
+    pub color_a: V4,
+    /// Second colour (default black).
+    pub color_b: V4,
+    /// Gradient along t.
+    pub vertical: bool,
+}
+
+impl Default for ProceduralCfg {
+    fn default() -> Self {
+        ProceduralCfg {
+            kind: "checker".into(),
+            size: 256,
+            width: None,
+            height: None,
+            checks: 8,
+            count: 8,
+            cells: 8,
+            rows: 8,
+            columns: 4,
+            mortar: 0.1,
+            frequency: 8,
+            octaves: 4,
+            seed: 1,
+            color_a: [1.0; 4],
+            color_b: [0.0, 0.0, 0.0, 1.0],
+            vertical: false,
+        }
+    }
+}
+
+/// Six cube faces.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CubeCfg {
+    /// +X face.
+    pub px: FaceCfg,
+    /// -X face.
+    pub nx: FaceCfg,
+    /// +Y face.
+    pub py: FaceCfg,
+    /// -Y face.
+    pub ny: FaceCfg,
+    /// +Z face.
+    pub pz: FaceCfg,
+    /// -Z face.
+    pub nz: FaceCfg,
+}
+
+/// A cube face: an image file or a procedural texture.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(untagged)]
+pub enum FaceCfg {
+    /// An image file.
+    File(String),
+    /// A procedural texture.
+    Procedural(ProceduralCfg),
+}
+
+/// `copy = { scene = "...", x, y, width, height }`: glCopyTexImage2D from another scene's
+/// colour buffer.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CopyCfg {
+    /// The scene to render first.
+    pub scene: String,
+    /// Rectangle x (from the left).
+    pub x: u32,
+    /// Rectangle y (from the bottom, GL's convention).
+    pub y: u32,
+    /// Width (default: the whole buffer).
+    pub width: Option<u32>,
+    /// Height (default: the whole buffer).
+    pub height: Option<u32>,
+}
+
+impl Default for CopyCfg {
+    fn default() -> Self {
+        CopyCfg { scene: String::new(), x: 0, y: 0, width: None, height: None }
+    }
+}
+
+/// `[[texture]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TextureCfg {
+    /// The name units refer to.
+    pub name: String,
+    /// An image file for level 0.
+    pub image: Option<String>,
+    /// A procedural texture.
+    pub procedural: Option<ProceduralCfg>,
+    /// Explicit mipmap levels, level 0 first.
+    pub levels: Option<Vec<String>>,
+    /// A cube map.
+    pub cube: Option<CubeCfg>,
+    /// glCopyTexImage2D from another scene.
+    pub copy: Option<CopyCfg>,
+    /// "generate" (default when the min filter needs them) or "none".
+    pub mipmaps: Option<String>,
+    /// Base internal format (default rgba).
+    pub format: String,
+    /// sRGB-encoded file (default false).
+    pub srgb: bool,
+    /// Make the file's bottom row t = 0 (default false: the first row is t = 0).
+    pub flip_y: bool,
+    /// TEXTURE_WRAP_S.
+    pub wrap_s: String,
+    /// TEXTURE_WRAP_T.
+    pub wrap_t: String,
+    /// TEXTURE_WRAP_R.
+    pub wrap_r: String,
+    /// TEXTURE_MIN_FILTER (default linear_mipmap_linear).
+    pub min_filter: String,
+    /// TEXTURE_MAG_FILTER (default linear).
+    pub mag_filter: String,
+    /// TEXTURE_BORDER_COLOR.
+    pub border_color: V4,
+    /// TEXTURE_MAX_ANISOTROPY.
+    pub max_anisotropy: f32,
+    /// TEXTURE_LOD_BIAS.
+    pub lod_bias: f32,
+    /// TEXTURE_MIN_LOD.
+    pub min_lod: f32,
+    /// TEXTURE_MAX_LOD.
+    pub max_lod: f32,
+    /// TEXTURE_BASE_LEVEL.
+    pub base_level: u32,
+    /// TEXTURE_MAX_LEVEL.
+    pub max_level: u32,
+    /// Seamless cube filtering (default true).
+    pub seamless: bool,
+}
+
+impl Default for TextureCfg {
+    fn default() -> Self {
+        TextureCfg {
+            name: String::new(),
+            image: None,
+            procedural: None,
+            levels: None,
+            cube: None,
+            copy: None,
+            mipmaps: None,
+            format: "rgba".into(),
+            srgb: false,
+            flip_y: false,
+            wrap_s: "repeat".into(),
+            wrap_t: "repeat".into(),
+            wrap_r: "repeat".into(),
+            min_filter: "linear_mipmap_linear".into(),
+            mag_filter: "linear".into(),
+            border_color: [0.0; 4],
+            max_anisotropy: 1.0,
+            lod_bias: 0.0,
+            min_lod: -1000.0,
+            max_lod: 1000.0,
+            base_level: 0,
+            max_level: 1000,
+            seamless: true,
+        }
+    }
+}
+
+/// A built-in primitive (`primitive = { kind = "sphere", slices = 64, stacks = 32 }`).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PrimitiveCfg {
+    /// quad | plane | cube | sphere | cylinder | cone | torus | teapot.
+    pub kind: String,
+    /// Segments around (default 48).
+    pub slices: u32,
+    /// Segments along (default 24).
+    pub stacks: u32,
+    /// Plane texture repeats (default 1).
+    pub repeat: f32,
+    /// Size (quad/plane/cube edge, default 2) or radius (sphere, cylinder, cone; default 1).
+    pub size: f32,
+    /// Height of cylinder and cone (default 2).
+    pub height: f32,
+    /// Torus tube radius (default 0.35).
+    pub minor_radius: f32,
+    /// Teapot patch subdivisions (default 10).
+    pub subdivisions: u32,
+}
+
+impl Default for PrimitiveCfg {
+    fn default() -> Self {
+        PrimitiveCfg { kind: "quad".into(), slices: 48, stacks: 24, repeat: 1.0, size: 0.0, height: 2.0, minor_radius: 0.35, subdivisions: 10 }
+    }
+}
+
+/// `transform = { translate, rotate = [x, y, z, degrees], scale }` or `{ matrix = [16] }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TransformCfg {
+    /// glTranslate.
+    pub translate: V3,
+    /// glRotate(angle, x, y, z) as [x, y, z, degrees].
+    pub rotate: V4,
+    /// glScale.
+    pub scale: V3,
+    /// A column-major matrix, replacing the above.
+    pub matrix: Option<Vec<f32>>,
+}
+
+impl Default for TransformCfg {
+    fn default() -> Self {
+        TransformCfg { translate: [0.0; 3], rotate: [0.0, 1.0, 0.0, 0.0], scale: [1.0; 3], matrix: None }
+    }
+}
+
+/// `material = { ... }` (glMaterial).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MaterialCfg {
+    /// Ambient (default (0.2, 0.2, 0.2, 1)).
+    pub ambient: V4,
+    /// Diffuse (default (0.8, 0.8, 0.8, 1)).
+    pub diffuse: V4,
+    /// Specular (default (0,0,0,1)).
+    pub specular: V4,
+    /// Emission (default (0,0,0,1)).
+    pub emission: V4,
+    /// Shininess 0..128 (default 0).
+    pub shininess: f32,
+}
+
+impl Default for MaterialCfg {
+    fn default() -> Self {
+        MaterialCfg { ambient: [0.2, 0.2, 0.2, 1.0], diffuse: [0.8, 0.8, 0.8, 1.0], specular: [0.0, 0.0, 0.0, 1.0], emission: [0.0, 0.0, 0.0, 1.0], shininess: 0.0 }
+    }
+}
+
+/// One texgen coordinate: `{ mode = "object_linear", plane = [a, b, c, d] }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GenCfg {
+    /// object_linear | eye_linear | sphere_map | reflection_map | normal_map.
+    pub mode: String,
+    /// The plane for the linear modes.
+    pub plane: Option<V4>,
+}
+
+impl Default for GenCfg {
+    fn default() -> Self {
+        GenCfg { mode: "eye_linear".into(), plane: None }
+    }
+}
+
+/// `texgen = { s = ..., t = ..., r = ..., q = ... }`.
+#[derive(Clone, Debug, Deserialize, Default)]
+#[serde(default, deny_unknown_fields)]
+pub struct TexGenCfg {
+    /// s
+    pub s: Option<GenCfg>,
+    /// t
+    pub t: Option<GenCfg>,
+    /// r
+    pub r: Option<GenCfg>,
+    /// q
+    pub q: Option<GenCfg>,
+}
+
+/// `[[object.unit]]`: a texture unit.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct UnitCfg {
+    /// The texture's name.
+    pub texture: String,
+    /// replace | modulate | decal | blend | add | combine.
+    pub env: String,
+    /// TEXTURE_ENV_COLOR.
+    pub env_color: V4,
+    /// Which vertex texcoord set feeds this unit.
+    pub texcoord: i64,
+    /// Texture-coordinate generation.
+    pub texgen: Option<TexGenCfg>,
+    /// The texture matrix, column-major.
+    pub texture_matrix: Option<Vec<f32>>,
+    /// The unit's LOD bias (TEXTURE_FILTER_CONTROL).
+    pub lod_bias: f32,
+    /// COMBINE_RGB.
+    pub combine_rgb: String,
+    /// COMBINE_ALPHA.
+    pub combine_alpha: String,
+    /// SRC0..2_RGB: texture | textureN | constant | primary_color | previous.
+    pub sources: Vec<String>,
+    /// SRC0..2_ALPHA.
+    pub sources_alpha: Vec<String>,
+    /// OPERAND0..2_RGB: src_color | one_minus_src_color | src_alpha | one_minus_src_alpha.
+    pub operands: Vec<String>,
+    /// OPERAND0..2_ALPHA.
+    pub operands_alpha: Vec<String>,
+    /// RGB_SCALE (1, 2, 4).
+    pub rgb_scale: f32,
+    /// ALPHA_SCALE (1, 2, 4).
+    pub alpha_scale: f32,
+}
+
+impl Default for UnitCfg {
+    fn default() -> Self {
+        UnitCfg {
+            texture: String::new(),
+            env: "modulate".into(),
+            env_color: [0.0; 4],
+            texcoord: 0,
+            texgen: None,
+            texture_matrix: None,
+            lod_bias: 0.0,
+            combine_rgb: "modulate".into(),
+            combine_alpha: "modulate".into(),
+            sources: vec!["texture".into(), "previous".into(), "constant".into()],
+            sources_alpha: vec!["texture".into(), "previous".into(), "constant".into()],
+            operands: vec!["src_color".into(), "src_color".into(), "src_alpha".into()],
+            operands_alpha: vec!["src_alpha".into(), "src_alpha".into(), "src_alpha".into()],
+            rgb_scale: 1.0,
+            alpha_scale: 1.0,
+        }
+    }
+}
+
+/// `alpha_test = { func = "greater", ref = 0.5 }`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AlphaTestCfg {
+    /// The comparison.
+    pub func: String,
+    /// The reference value.
+    #[serde(rename = "ref")]
+    pub reference: f32,
+}
+
+/// `[[object]]`.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ObjectCfg {
+    /// An OBJ or glTF file.
+    pub mesh: Option<String>,
+    /// A built-in primitive.
+    pub primitive: Option<PrimitiveCfg>,
+    /// OBJ: t = 1 - v (default true).
+    pub flip_v: bool,
+    /// Model transform.
+    pub transform: TransformCfg,
+    /// GL_LIGHTING (default true).
+    pub lighting: bool,
+    /// flat | gouraud | phong.
+    pub shading: String,
+    /// Primary colour when lighting is off.
+    pub color: V4,
+    /// The material.
+    pub material: MaterialCfg,
+    /// none | back | front.
+    pub cull: String,
+    /// none | alpha (SRC_ALPHA, ONE_MINUS_SRC_ALPHA) | add (ONE, ONE) | multiply (DST_COLOR, ZERO).
+    pub blend: String,
+    /// A depth function, or "none" to disable the test.
+    pub depth_test: String,
+    /// glDepthMask (default true).
+    pub depth_write: bool,
+    /// The alpha test.
+    pub alpha_test: Option<AlphaTestCfg>,
+    /// Texture units, unit 0 first.
+    pub unit: Vec<UnitCfg>,
+}
+
+impl Default for ObjectCfg {
+    fn default() -> Self {
+        ObjectCfg {
+            mesh: None,
+            primitive: None,
+            flip_v: true,
+            transform: TransformCfg::default(),
+            lighting: true,
+            shading: "gouraud".into(),
+            color: [1.0; 4],
+            material: MaterialCfg::default(),
+            cull: "none".into(),
+            blend: "none".into(),
+            depth_test: "less".into(),
+            depth_write: true,
+            alpha_test: None,
+            unit: Vec::new(),
+        }
+    }
+}

@@ -1,0 +1,339 @@
+//! Mesh files: Wavefront OBJ with its MTL (tobj) and glTF 2.0 (gltf), turned into textura
+//! meshes plus the texture units their materials ask for.
+
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::{Mat3, Mat4, Vec3, Vec4};
+
+use crate::error::{Error, Result};
+use crate::pipeline::{EnvMode, Material, Mesh, Vertex};
+use crate::sampler::{MagFilter, MinFilter, SamplerState, Wrap};
+use crate::texture::{decode_image, load_image, mipmap, LoadOptions, Texture};
+
+/// A texture unit a mesh file's material asks for.
+#[derive(Clone, Debug)]
+pub struct FileUnit {
+    /// The texture (shared between parts).
+    pub texture: Arc<Texture>,
+    /// Its sampler (glTF samplers map one to one onto GL's).
+    pub sampler: SamplerState,
+    /// How it combines.
+    pub env: EnvMode,
+    /// Which texture-coordinate set it reads.
+    pub texcoord: usize,
+    /// KHR_texture_transform as a texture matrix.
+    pub matrix: Mat4,
+}
+
+/// One drawable part of a mesh file: geometry, material, texture units.
+#[derive(Clone, Debug)]
+pub struct Part {
+    /// The triangles, in the file's object space (node transforms applied).
+    pub mesh: Mesh,
+    /// The material, if the file gave one.
+    pub material: Option<Material>,
+    /// The units, in order.
+    pub units: Vec<FileUnit>,
+}
+
+/// A loaded mesh file and what could not be honoured.
+#[derive(Clone, Debug, Default)]
+pub struct Loaded {
+    /// The parts.
+    pub parts: Vec<Part>,
+    /// Features of the file that textura did not apply.
+    pub warnings: Vec<String>,
+}
+
+fn mesh_err(path: &Path, reason: impl Into<String>) -> Error {
+    Error::Mesh { path: path.to_path_buf(), reason: reason.into() }
+}
+
+/// Smooth normals for a mesh without them: area-weighted face normals averaged over the
+/// faces whose normal is within `max_angle_degrees` of the vertex's own face (vertices on
+/// sharper creases are split).
+pub fn compute_normals(mesh: &mut Mesh, max_angle_degrees: f32) {
+    let cos_limit = max_angle_degrees.to_radians().cos();
+    let face_n: Vec<Vec3> = mesh
+        .triangles
+        .iter()
+        .map(|t| {
+            let [a, b, c] = t.map(|i| mesh.vertices[i as usize].position);
+            (b - a).cross(c - a)
+        })
+        .collect();
+    let mut around: Vec<Vec<usize>> = vec![Vec::new(); mesh.vertices.len()];
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        for &i in t {
+            around[i as usize].push(f);
+        }
+    }
+    let mut vertices = Vec::with_capacity(mesh.triangles.len() * 3);
+    let mut triangles = Vec::with_capacity(mesh.triangles.len());
+    for (f, t) in mesh.triangles.iter().enumerate() {
+        let own = face_n[f].normalize_or_zero();
+        let mut tri = [0u32; 3];
+        for (k, &i) in t.iter().enumerate() {
+            let mut n = Vec3::ZERO;
+            for &g in &around[i as usize] {
+                if face_n[g].normalize_or_zero().dot(own) >= cos_limit {
+                    n += face_n[g];
+                }
+            }
+            let mut v = mesh.vertices[i as usize];
+            v.normal = n.normalize_or(own);
+            tri[k] = vertices.len() as u32;
+            vertices.push(v);
+        }
+        triangles.push(tri);
+    }
+    mesh.vertices = vertices;
+    mesh.triangles = triangles;
+}
+
+fn texture_from(path: &Path, srgb: bool) -> Result<Arc<Texture>> {
+    let l = load_image(path, &LoadOptions { srgb, ..LoadOptions::default() })?;
+    Ok(Arc::new(Texture::new_2d(mipmap::generate(l.image, l.encoding), l.base_format, l.encoding)?))
+}
+
+/// Loads an OBJ file: positions, normals (computed when missing), texture coordinates
+/// (`t = 1 - v` if `flip_v`), and per material Kd as the diffuse colour and map_Kd as unit 0
+/// with MODULATE.
+pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
+    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
+    let (models, materials) = tobj::load_obj(path, &opts).map_err(|e| mesh_err(path, e.to_string()))?;
+    let mut out = Loaded::default();
+    let materials = match materials {
+        Ok(m) => m,
+        Err(e) => {
+            out.warnings.push(format!("{}: material library not loaded: {e}", path.display()));
+            Vec::new()
+        }
+    };
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let mut tex_cache: Vec<(String, Arc<Texture>)> = Vec::new();
+    for m in &models {
+        let mm = &m.mesh;
+        let n = mm.positions.len() / 3;
+        let mut mesh = Mesh::default();
+        for i in 0..n {
+            let p = Vec3::new(mm.positions[3 * i], mm.positions[3 * i + 1], mm.positions[3 * i + 2]);
+            let mut v = Vertex { position: p, ..Vertex::default() };
+            if mm.normals.len() >= 3 * n {
+                v.normal = Vec3::new(mm.normals[3 * i], mm.normals[3 * i + 1], mm.normals[3 * i + 2]);
+            }
+            if mm.texcoords.len() >= 2 * n {
+                let (s, t) = (mm.texcoords[2 * i], mm.texcoords[2 * i + 1]);
+                v.texcoords[0] = Vec4::new(s, if flip_v { 1.0 - t } else { t }, 0.0, 1.0);
+            }
+            mesh.vertices.push(v);
+        }
+        mesh.triangles = mm.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        if mesh.triangles.is_empty() {
+            continue;
+        }
+        if mm.normals.len() < 3 * n {
+            compute_normals(&mut mesh, 60.0);
+        }
+        let mut part = Part { mesh, material: None, units: Vec::new() };
+        if let Some(mat) = mm.material_id.and_then(|k| materials.get(k)) {
+            let kd = mat.diffuse.unwrap_or([0.8; 3]);
+            let ka = mat.ambient.unwrap_or([0.2; 3]);
+            let ks = mat.specular.unwrap_or([0.0; 3]);
+            part.material = Some(Material {
+                ambient: Vec3::from(ka).extend(1.0),
+                diffuse: Vec3::from(kd).extend(mat.dissolve.unwrap_or(1.0)),
+                specular: Vec3::from(ks).extend(1.0),
+                shininess: mat.shininess.unwrap_or(0.0).clamp(0.0, 128.0),
+                ..Material::default()
+            });
+            if let Some(map) = &mat.diffuse_texture {
+                let tex = match tex_cache.iter().find(|(k, _)| k == map) {
+                    Some((_, t)) => t.clone(),
+                    None => {
+                        let t = texture_from(&dir.join(map), false)?;
+                        tex_cache.push((map.clone(), t.clone()));
+                        t
+                    }
+                };
+                part.units.push(FileUnit {
+                    texture: tex,
+                    sampler: SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() },
+                    env: EnvMode::Modulate,
+                    texcoord: 0,
+                    matrix: Mat4::IDENTITY,
+                });
+            }
+        }
+        out.parts.push(part);
+    }
+    if out.parts.is_empty() {
+        return Err(mesh_err(path, "has no faces"));
+    }
+    Ok(out)
+}
+
+fn gl_wrap(w: gltf::texture::WrappingMode) -> Wrap {
+    match w {
+        gltf::texture::WrappingMode::ClampToEdge => Wrap::ClampToEdge,
+        gltf::texture::WrappingMode::MirroredRepeat => Wrap::MirroredRepeat,
+        gltf::texture::WrappingMode::Repeat => Wrap::Repeat,
+    }
+}
+
+fn gl_sampler(s: &gltf::texture::Sampler<'_>) -> SamplerState {
+    use gltf::texture::{MagFilter as GM, MinFilter as Gm};
+    SamplerState {
+        wrap_s: gl_wrap(s.wrap_s()),
+        wrap_t: gl_wrap(s.wrap_t()),
+        mag_filter: match s.mag_filter() {
+            Some(GM::Nearest) => MagFilter::Nearest,
+            _ => MagFilter::Linear,
+        },
+        min_filter: match s.min_filter() {
+            Some(Gm::Nearest) => MinFilter::Nearest,
+            Some(Gm::Linear) => MinFilter::Linear,
+            Some(Gm::NearestMipmapNearest) => MinFilter::NearestMipmapNearest,
+            Some(Gm::LinearMipmapNearest) => MinFilter::LinearMipmapNearest,
+            Some(Gm::NearestMipmapLinear) => MinFilter::NearestMipmapLinear,
+            // glTF leaves an absent filter to the implementation: trilinear.
+            Some(Gm::LinearMipmapLinear) | None => MinFilter::LinearMipmapLinear,
+        },
+        ..SamplerState::default()
+    }
+}
+
+/// KHR_texture_transform: `T(offset) R(rotation) S(scale)` acting on `(s, t)`.
+fn khr_matrix(t: Option<gltf::texture::TextureTransform<'_>>) -> (Mat4, Option<u32>) {
+    let Some(t) = t else { return (Mat4::IDENTITY, None) };
+    let (o, r, s) = (t.offset(), t.rotation(), t.scale());
+    let m3 = Mat3::from_cols_array(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, o[0], o[1], 1.0])
+        * Mat3::from_cols_array(&[r.cos(), -r.sin(), 0.0, r.sin(), r.cos(), 0.0, 0.0, 0.0, 1.0])
+        * Mat3::from_cols_array(&[s[0], 0.0, 0.0, 0.0, s[1], 0.0, 0.0, 0.0, 1.0]);
+    let c = m3.to_cols_array();
+    // Embed the 2D affine map in the 4x4 texture matrix: s' = m00 s + m01 t + m02 q.
+    let m4 = Mat4::from_cols(Vec4::new(c[0], c[1], 0.0, 0.0), Vec4::new(c[3], c[4], 0.0, 0.0), Vec4::Z, Vec4::new(c[6], c[7], 0.0, 1.0));
+    (m4, t.tex_coord())
+}
+
+/// Loads a glTF 2.0 file (.gltf or .glb): meshes under the default scene's node transforms,
+/// TEXCOORD_0/1, baseColorFactor and baseColorTexture (MODULATE), occlusionTexture (MODULATE),
+/// emissiveTexture (ADD), each with its sampler and KHR_texture_transform. What textura's
+/// fixed-function pipeline cannot apply is listed in the warnings, never dropped silently.
+pub fn load_gltf(path: &Path) -> Result<Loaded> {
+    let gltf = gltf::Gltf::open(path).map_err(|e| mesh_err(path, e.to_string()))?;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let buffers = gltf::import_buffers(&gltf.document, Some(dir), gltf.blob.clone()).map_err(|e| mesh_err(path, e.to_string()))?;
+    let doc = &gltf.document;
+    let mut out = Loaded::default();
+    for ext in doc.extensions_used() {
+        if ext != "KHR_texture_transform" {
+            out.warnings.push(format!("{}: extension {ext} is not supported and was ignored", path.display()));
+        }
+    }
+    let mut images: Vec<Option<Arc<Texture>>> = vec![None; doc.images().count()];
+    let mut texture = |img: gltf::image::Image<'_>, srgb: bool| -> Result<Arc<Texture>> {
+        if let Some(t) = &images[img.index()] {
+            return Ok(t.clone());
+        }
+        let opts = LoadOptions { srgb, ..LoadOptions::default() };
+        let l = match img.source() {
+            gltf::image::Source::Uri { uri, .. } => load_image(&dir.join(uri), &opts)?,
+            gltf::image::Source::View { view, .. } => {
+                let buf = &buffers[view.buffer().index()];
+                let bytes = buf.get(view.offset()..view.offset() + view.length()).ok_or_else(|| mesh_err(path, "image buffer view out of range"))?;
+                decode_image(bytes, &path.join(format!("#image{}", img.index())), &opts)?
+            }
+        };
+        let t = Arc::new(Texture::new_2d(mipmap::generate(l.image, l.encoding), l.base_format, l.encoding)?);
+        images[img.index()] = Some(t.clone());
+        Ok(t)
+    };
+    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| mesh_err(path, "has no scene"))?;
+    let mut stack: Vec<(gltf::Node<'_>, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    while let Some((node, parent)) = stack.pop() {
+        let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+        for c in node.children() {
+            stack.push((c, m));
+        }
+        let Some(gmesh) = node.mesh() else { continue };
+        let nm = Mat3::from_mat4(m).inverse().transpose();
+        for prim in gmesh.primitives() {
+            if prim.mode() != gltf::mesh::Mode::Triangles {
+                out.warnings.push(format!("{}: mesh {} uses {:?} primitives; only triangles are drawn", path.display(), gmesh.index(), prim.mode()));
+                continue;
+            }
+            let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+            let Some(pos) = reader.read_positions() else { continue };
+            let mut mesh = Mesh { vertices: pos.map(|p| Vertex { position: m.transform_point3(Vec3::from(p)), ..Vertex::default() }).collect(), triangles: Vec::new() };
+            let has_normals = if let Some(ns) = reader.read_normals() {
+                for (v, n) in mesh.vertices.iter_mut().zip(ns) {
+                    v.normal = (nm * Vec3::from(n)).normalize_or_zero();
+                }
+                true
+            } else {
+                false
+            };
+            for set in 0..2u32 {
+                if let Some(tc) = reader.read_tex_coords(set) {
+                    for (v, t) in mesh.vertices.iter_mut().zip(tc.into_f32()) {
+                        // glTF's (u, v) has v = 0 at the image's first row, as textura's t.
+                        v.texcoords[set as usize] = Vec4::new(t[0], t[1], 0.0, 1.0);
+                    }
+                }
+            }
+            if let Some(c) = reader.read_colors(0) {
+                for (v, c) in mesh.vertices.iter_mut().zip(c.into_rgba_f32()) {
+                    v.color = Vec4::from(c);
+                }
+            }
+            let idx: Vec<u32> = match reader.read_indices() {
+                Some(i) => i.into_u32().collect(),
+                None => (0..mesh.vertices.len() as u32).collect(),
+            };
+            mesh.triangles = idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+            if mesh.triangles.is_empty() {
+                continue;
+            }
+            if !has_normals {
+                compute_normals(&mut mesh, 60.0);
+            }
+            let mat = prim.material();
+            let pbr = mat.pbr_metallic_roughness();
+            let base = Vec4::from(pbr.base_color_factor());
+            let mut part = Part { mesh, material: Some(Material { diffuse: base, ambient: base * Vec4::new(0.2, 0.2, 0.2, 1.0), ..Material::default() }), units: Vec::new() };
+            let mut add_unit = |info_tex: gltf::texture::Texture<'_>, set: u32, tr, srgb: bool, env: EnvMode| -> Result<()> {
+                let (matrix, set_override) = khr_matrix(tr);
+                part.units.push(FileUnit {
+                    texture: texture(info_tex.source(), srgb)?,
+                    sampler: gl_sampler(&info_tex.sampler()),
+                    env,
+                    texcoord: set_override.unwrap_or(set) as usize,
+                    matrix,
+                });
+                Ok(())
+            };
+            if let Some(t) = pbr.base_color_texture() {
+                add_unit(t.texture(), t.tex_coord(), t.texture_transform(), true, EnvMode::Modulate)?;
+            }
+            if let Some(t) = mat.occlusion_texture() {
+                add_unit(t.texture(), t.tex_coord(), None, false, EnvMode::Modulate)?;
+            }
+            if let Some(t) = mat.emissive_texture() {
+                add_unit(t.texture(), t.tex_coord(), t.texture_transform(), true, EnvMode::Add)?;
+            }
+            if mat.normal_texture().is_some() {
+                out.warnings.push(format!("{}: material {:?} has a normalTexture; normal mapping is not applied by the fixed-function pipeline", path.display(), mat.name().unwrap_or("unnamed")));
+            }
+            if pbr.metallic_roughness_texture().is_some() {
+                out.warnings.push(format!("{}: metallicRoughnessTexture has no fixed-function meaning and was ignored", path.display()));
+            }
+            out.parts.push(part);
+        }
+    }
+    if out.parts.is_empty() {
+        return Err(mesh_err(path, "has no faces"));
+    }
+    Ok(out)
+}

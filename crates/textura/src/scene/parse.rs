@@ -1,0 +1,244 @@
+//! Reading scene files: strict TOML with every error located at `file:line:column` and named
+//! by its field path (`object[1].unit[0].env`), unknown keys answered with the nearest valid
+//! one, and `--set key=value` overrides applied before parsing.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use super::config::SceneFile;
+use crate::error::{Error, Result};
+
+/// A parsed scene file with what is needed to point at its text.
+#[derive(Clone, Debug)]
+pub struct Parsed {
+    /// The scene.
+    pub scene: SceneFile,
+    /// The file it came from (for messages and relative paths).
+    pub path: PathBuf,
+    /// Field paths and the byte ranges of their keys and values.
+    spans: Vec<(String, Range<usize>)>,
+    source: String,
+}
+
+impl Parsed {
+    /// An error at field `field` (a path such as `object[0].unit[1].texture`), located at the
+    /// field, or the nearest enclosing one present in the file.
+    #[must_use]
+    pub fn error(&self, field: &str, msg: impl std::fmt::Display) -> Error {
+        let mut probe = field.to_string();
+        let at = loop {
+            if let Some((_, r)) = self.spans.iter().find(|(p, _)| *p == probe) {
+                break Some(r.start);
+            }
+            match probe.rfind(['.', '[']) {
+                Some(k) => probe.truncate(k),
+                None => break None,
+            }
+        };
+        let loc = at.map(|o| line_col(&self.source, o)).map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default();
+        Error::Scene(format!("{}{loc}: {field}: {msg}", self.path.display()))
+    }
+
+    /// The folder relative paths in the scene are resolved against.
+    #[must_use]
+    pub fn dir(&self) -> PathBuf {
+        self.path.parent().map(Path::to_path_buf).unwrap_or_default()
+    }
+}
+
+fn line_col(src: &str, offset: usize) -> (usize, usize) {
+    let before = &src[..offset.min(src.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rfind('\n').map_or(before.len(), |k| before.len() - k - 1) + 1;
+    (line, col)
+}
+
+fn collect(item: &toml_edit::Item, path: &str, key_span: Option<Range<usize>>, out: &mut Vec<(String, Range<usize>)>) {
+    use toml_edit::Item;
+    let own = match item {
+        Item::Value(v) => v.span(),
+        Item::Table(t) => t.span(),
+        _ => None,
+    };
+    if let Some(r) = key_span.clone().or(own.clone()) {
+        let end = own.map_or(r.end, |o| o.end.max(r.end));
+        out.push((path.to_string(), r.start..end));
+    }
+    let join = |k: &str| if path.is_empty() { k.to_string() } else { format!("{path}.{k}") };
+    match item {
+        Item::Table(t) => {
+            for (k, v) in t.iter() {
+                collect(v, &join(k), t.key(k).and_then(|k| k.span()), out);
+            }
+        }
+        Item::ArrayOfTables(a) => {
+            for (i, t) in a.iter().enumerate() {
+                let p = format!("{path}[{i}]");
+                if let Some(r) = t.span() {
+                    out.push((p.clone(), r));
+                }
+                for (k, v) in t.iter() {
+                    collect(v, &format!("{p}.{k}"), t.key(k).and_then(|k| k.span()), out);
+                }
+            }
+        }
+        Item::Value(toml_edit::Value::InlineTable(t)) => {
+            for (k, v) in t.iter() {
+                collect(&Item::Value(v.clone()), &join(k), t.key(k).and_then(|k| k.span()), out);
+            }
+        }
+        Item::Value(toml_edit::Value::Array(a)) => {
+            for (i, v) in a.iter().enumerate() {
+                collect(&Item::Value(v.clone()), &format!("{path}[{i}]"), None, out);
+            }
+        }
+        _ => {}
+    }
+}
+
+/// Levenshtein distance, for "did you mean".
+fn distance(a: &str, b: &str) -> usize {
+    let b: Vec<char> = b.chars().collect();
+    let mut row: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.chars().enumerate() {
+        let mut prev = row[0];
+        row[0] = i + 1;
+        for (j, &cb) in b.iter().enumerate() {
+            let cur = row[j + 1];
+            row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+            prev = cur;
+        }
+    }
+    row[b.len()]
+}
+
+/// Rewrites serde's "unknown field `x`, expected one of `a`, `b`" into a suggestion.
+fn explain_unknown(msg: &str) -> String {
+    let Some(rest) = msg.strip_prefix("unknown field `") else { return msg.trim().to_string() };
+    let Some((field, tail)) = rest.split_once('`') else { return msg.trim().to_string() };
+    let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
+    match expected.iter().min_by_key(|e| distance(field, e)) {
+        Some(best) if distance(field, best) <= 3.max(field.len() / 2) => format!("unknown key `{field}`; did you mean `{best}`? (valid keys: {})", expected.join(", ")),
+        _ => format!("unknown key `{field}` (valid keys: {})", expected.join(", ")),
+    }
+}
+
+/// Applies `key=value` overrides (dotted paths, array indices as numbers: `object.0.shading`).
+fn apply_overrides(src: &str, path: &Path, overrides: &[String]) -> Result<String> {
+    if overrides.is_empty() {
+        return Ok(src.to_string());
+    }
+    let bad = |m: String| Error::Scene(format!("{}: {m}", path.display()));
+    let mut doc: toml_edit::DocumentMut = src.parse().map_err(|e: toml_edit::TomlError| bad(e.to_string()))?;
+    for o in overrides {
+        let (key, value) = o.split_once('=').ok_or_else(|| bad(format!("--set {o}: expected key=value")))?;
+        let value: toml_edit::Value = value.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
+        let parts: Vec<&str> = key.trim().split('.').collect();
+        set(doc.as_item_mut(), &parts, value).map_err(|m| bad(format!("--set {key}: {m}")))?;
+    }
+    Ok(doc.to_string())
+}
+
+/// Sets the scalar at `parts` below `item`, creating tables on the way.
+fn set(item: &mut toml_edit::Item, parts: &[&str], value: toml_edit::Value) -> std::result::Result<(), String> {
+    let (first, rest) = parts.split_first().ok_or("empty key")?;
+    if let Ok(i) = first.parse::<usize>() {
+        let arr = item.as_array_of_tables_mut().ok_or("an index needs an array of tables ([[...]])")?;
+        let len = arr.len();
+        let t = arr.get_mut(i).ok_or(format!("index {i} is out of range ({len} entries)"))?;
+        if rest.is_empty() {
+            return Err("cannot replace a whole table".into());
+        }
+        let (k, more) = rest.split_first().ok_or("empty key")?;
+        if more.is_empty() {
+            t[*k] = toml_edit::value(value);
+            return Ok(());
+        }
+        return set(&mut t[*k], more, value);
+    }
+    if !(item.is_table() || item.is_inline_table() || item.is_none()) {
+        return Err(format!("`{first}` is inside a value that is not a table"));
+    }
+    if rest.is_empty() {
+        item[*first] = toml_edit::value(value);
+        return Ok(());
+    }
+    if item.get(first).is_none() {
+        item[*first] = toml_edit::table();
+    }
+    set(&mut item[*first], rest, value)
+}
+
+/// Parses scene text (as if read from `path`) with overrides.
+pub fn parse_str(src: &str, path: &Path, overrides: &[String]) -> Result<Parsed> {
+    let src = apply_overrides(src, path, overrides)?;
+    let scene: SceneFile = toml::from_str(&src).map_err(|e| {
+        let loc = e.span().map(|r| line_col(&src, r.start)).map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default();
+        let field = e.span().and_then(|r| field_at(&src, r.start)).map(|f| format!("{f}: ")).unwrap_or_default();
+        Error::Scene(format!("{}{loc}: {field}{}", path.display(), explain_unknown(e.message())))
+    })?;
+    let mut spans = Vec::new();
+    if let Ok(doc) = toml_edit::ImDocument::parse(src.clone()) {
+        collect(doc.as_item(), "", None, &mut spans);
+    }
+    Ok(Parsed { scene, path: path.to_path_buf(), spans, source: src })
+}
+
+/// The innermost field whose text contains `offset`.
+fn field_at(src: &str, offset: usize) -> Option<String> {
+    let doc = toml_edit::ImDocument::parse(src.to_string()).ok()?;
+    let mut spans = Vec::new();
+    collect(doc.as_item(), "", None, &mut spans);
+    spans.into_iter().filter(|(_, r)| r.start <= offset && offset < r.end.max(r.start + 1)).min_by_key(|(_, r)| r.end - r.start).map(|(p, _)| p)
+}
+
+/// Reads and parses a scene file.
+pub fn parse_file(path: &Path, overrides: &[String]) -> Result<Parsed> {
+    let src = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    parse_str(&src, path, overrides)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(src: &str) -> String {
+        parse_str(src, Path::new("s.toml"), &[]).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn unknown_keys_suggest_the_nearest() {
+        let e = err("[output]\nwidht = 3\n");
+        assert!(e.starts_with("s.toml:2:1: output.widht: unknown key `widht`; did you mean `width`?"), "{e}");
+    }
+
+    #[test]
+    fn wrong_types_are_located() {
+        let e = err("[output]\nwidth = 3\n\n[[object]]\nlighting = \"yes\"\n");
+        assert!(e.contains("s.toml:5:") && e.contains("object[0].lighting") && e.contains("bool"), "{e}");
+    }
+
+    #[test]
+    fn defaults_keep_a_small_scene_small() {
+        let p = parse_str("[[object]]\nprimitive = { kind = \"sphere\" }\n", Path::new("s.toml"), &[]).unwrap();
+        assert_eq!(p.scene.output.width, 512);
+        assert_eq!(p.scene.camera.fovy, 60.0);
+        assert_eq!(p.scene.camera.eye, [0.0, 0.0, 3.0]);
+        assert_eq!(p.scene.object[0].primitive.as_ref().unwrap().slices, 48);
+        assert!(p.scene.object[0].lighting);
+    }
+
+    #[test]
+    fn overrides_and_located_validation_errors() {
+        let src = "[output]\nwidth = 64\n\n[[object]]\nshading = \"flat\"\n";
+        let p = parse_str(src, Path::new("s.toml"), &["output.width=128".into(), "object.0.shading=\"phong\"".into(), "camera.fovy=45".into()]).unwrap();
+        assert_eq!(p.scene.output.width, 128);
+        assert_eq!(p.scene.object[0].shading, "phong");
+        assert_eq!(p.scene.camera.fovy, 45.0);
+        let e = p.error("object[0].shading", "bad").to_string();
+        assert!(e.starts_with("s.toml:5:1: object[0].shading: bad"), "{e}");
+        let e = p.error("object[0].unit[3].env", "nope").to_string();
+        assert!(e.starts_with("s.toml:4:"), "{e}");
+        assert!(parse_str(src, Path::new("s.toml"), &["object.5.shading=1".into()]).is_err());
+    }
+}
