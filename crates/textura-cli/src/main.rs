@@ -3,6 +3,8 @@
 //! Every failure is reported as one `error: ...` line naming the file and the field, with a
 //! non-zero exit; the library's typed errors are carried through `anyhow`.
 
+mod gallery;
+mod render;
 mod sample;
 
 use std::process::ExitCode;
@@ -19,6 +21,32 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
+    /// Render a scene file to a PNG.
+    ///
+    /// Examples:
+    ///   textura render scenes/wrap_modes.toml -o wrap.png
+    ///   textura render scene.toml -o big.png --set output.width=1024 --set output.height=1024
+    #[command(verbatim_doc_comment)]
+    Render(render::RenderArgs),
+    /// Render the lecture gallery: gallery/index.html and its images.
+    ///
+    /// Examples:
+    ///   textura gallery
+    ///   textura gallery -o /tmp/gallery
+    #[command(verbatim_doc_comment)]
+    Gallery(gallery::GalleryArgs),
+    /// Show an image's size, texel format and mipmap levels.
+    ///
+    /// Example:
+    ///   textura info wall.png
+    #[command(verbatim_doc_comment)]
+    Info(render::InfoArgs),
+    /// Write an image's mipmap levels as level0.png, level1.png, ...
+    ///
+    /// Example:
+    ///   textura mipmaps wall.png -o levels/ --srgb
+    #[command(verbatim_doc_comment)]
+    Mipmaps(render::MipmapsArgs),
     /// Sample a texture at the points of a coordinates file, exactly as GL's sampler would.
     ///
     /// Examples:
@@ -27,7 +55,7 @@ enum Command {
     ///   textura sample --cube px.png,nx.png,py.png,ny.png,pz.png,nz.png --coords dirs.f32 --out out.f32
     #[command(verbatim_doc_comment)]
     Sample(sample::SampleArgs),
-    /// Measure speed: `bench sample` (texture sampling rate).
+    /// Measure speed: `bench sample` (sampling rate) and `bench render` (frame time).
     #[command(subcommand)]
     Bench(BenchCommand),
 }
@@ -40,13 +68,38 @@ enum BenchCommand {
     ///   textura bench sample --texture tex.png --min-filter linear --coords in.f32 --threads 1
     #[command(verbatim_doc_comment)]
     Sample(sample::BenchSampleArgs),
+    /// Render a scene N times after a warm-up (file loading excluded); print `<ms> ms/frame` last.
+    ///
+    /// Example:
+    ///   textura bench render scenes/bench_floor.toml --frames 20 --threads 2
+    #[command(verbatim_doc_comment)]
+    Render(render::BenchRenderArgs),
+}
+
+/// A progress bar on stderr when it is a terminal and the work is long enough to want one;
+/// hidden otherwise (pipes, CI).
+pub(crate) fn progress(len: u64, msg: &'static str) -> indicatif::ProgressBar {
+    use std::io::IsTerminal;
+    if !std::io::stderr().is_terminal() {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(len).with_message(msg);
+    if let Ok(style) = indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} ({elapsed})") {
+        bar.set_style(style.progress_chars("=> "));
+    }
+    bar
 }
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Render(a) => render::render(&a),
+        Command::Gallery(a) => gallery::run(&a),
+        Command::Info(a) => render::info(&a),
+        Command::Mipmaps(a) => render::mipmaps(&a),
         Command::Sample(a) => sample::run(&a),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
+        Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -107,9 +107,10 @@ fn procedural(p: &Parsed, field: &str, c: &ProceduralCfg) -> Result<texture::Ima
         "bricks" => Procedural::Bricks { rows: c.rows, columns: c.columns, mortar: c.mortar, brick: a, mortar_color: b, seed: c.seed },
         "value_noise" => Procedural::ValueNoise { frequency: c.frequency, octaves: c.octaves, seed: c.seed },
         "perlin" => Procedural::Perlin { frequency: c.frequency, octaves: c.octaves, seed: c.seed },
+        "spot" => Procedural::Spot { a, b, radius: c.radius, center: c.center },
         "bench" => Procedural::BenchPattern { seed: c.seed },
         k => {
-            return Err(p.error(&format!("{field}.kind"), format!("unknown procedural kind \"{k}\" (use random, checker, stripes, gradient, uv_grid, bricks, value_noise, perlin, bench)")))
+            return Err(p.error(&format!("{field}.kind"), format!("unknown procedural kind \"{k}\" (use random, checker, stripes, gradient, uv_grid, bricks, value_noise, perlin, spot, bench)")))
         }
     };
     let w = c.width.unwrap_or(c.size);
@@ -200,6 +201,9 @@ fn build_texture(p: &Parsed, i: usize, t: &TextureCfg, depth: usize) -> Result<(
         let (fb, _) = prepare(&inner, depth + 1)?.render()?;
         let (w, h) = (c.width.unwrap_or(fb.width()), c.height.unwrap_or(fb.height()));
         let img = fb.copy_to_image(c.x, c.y, w, h).map_err(|e| p.error(&f("copy"), e))?;
+        // glCopyTexImage2D puts the bottom row at t = 0; textura's convention for every source
+        // is t = 0 at the picture's top unless flip_y, so the copy is flipped by default.
+        let img = if t.flip_y { img } else { img.flipped_rows() };
         Texture::new_2d(chain(expand(img)?, Encoding::Unorm8), format, Encoding::Unorm8).map_err(at)?
     };
     tex.set_level_range(t.base_level, t.max_level);

@@ -164,7 +164,7 @@ impl Default for LightCfg {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProceduralCfg {
-    /// random | checker | stripes | gradient | uv_grid | bricks | value_noise | perlin | bench.
+    /// random | checker | stripes | gradient | uv_grid | bricks | value_noise | perlin | spot | bench.
     pub kind: String,
     /// Width and height (default 256).
     pub size: i64,
@@ -196,6 +196,10 @@ pub struct ProceduralCfg {
     pub color_b: V4,
     /// Gradient along t.
     pub vertical: bool,
+    /// Spot radius as a fraction of the width (default 0.5).
+    pub radius: f32,
+    /// Spot centre (s, t) (default the middle).
+    pub center: [f32; 2],
 }
 
 impl Default for ProceduralCfg {
@@ -217,6 +221,8 @@ impl Default for ProceduralCfg {
             color_a: [1.0; 4],
             color_b: [0.0, 0.0, 0.0, 1.0],
             vertical: false,
+            radius: 0.5,
+            center: [0.5, 0.5],
         }
     }
 }
@@ -294,7 +300,8 @@ pub struct TextureCfg {
     pub format: String,
     /// sRGB-encoded file (default false).
     pub srgb: bool,
-    /// Make the file's bottom row t = 0 (default false: the first row is t = 0).
+    /// Make the picture's bottom row t = 0 (default false: its top row, the file's first, is
+    /// t = 0; for `copy`, true keeps glCopyTexImage2D's own bottom-up order).
     pub flip_y: bool,
     /// TEXTURE_WRAP_S.
     pub wrap_s: String,

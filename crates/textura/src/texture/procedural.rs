@@ -96,6 +96,18 @@ pub enum Procedural {
         /// Seed.
         seed: u32,
     },
+    /// A round light spot: colour `a` at the centre fading smoothly to `b` at `radius`
+    /// (a fraction of the width), the classic light-map texture.
+    Spot {
+        /// Centre colour.
+        a: Vec4,
+        /// Colour outside the spot.
+        b: Vec4,
+        /// Radius as a fraction of the width.
+        radius: f32,
+        /// Centre (s, t).
+        center: [f32; 2],
+    },
     /// The benchmark texture of `shared/bench/common.py` (`make_texture(w, h, seed)`):
     /// seeded noise, gradients and a 16-texel checker, reproduced bit for bit.
     BenchPattern {
@@ -250,6 +262,19 @@ impl Procedural {
                     }
                     let v = (sum / norm).clamp(0.0, 1.0);
                     Vec4::new(v, v, v, 1.0)
+                })
+            }
+            Procedural::Spot { a, b, radius, center } => {
+                if !(*radius > 0.0) {
+                    return Err(Error::invalid("radius", "must be positive"));
+                }
+                Image::from_fn(w, h, |i, j| {
+                    let (x, y) = ((i as f32 + 0.5) / w as f32 - center[0], (j as f32 + 0.5) / h as f32 - center[1]);
+                    let d = ((x * x + y * y).sqrt() / radius).min(1.0);
+                    // Smoothstep falloff from the centre to the rim.
+                    let k = 1.0 - d * d * (3.0 - 2.0 * d);
+                    let c = *b + (*a - *b) * k;
+                    c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() / 255.0)
                 })
             }
             Procedural::BenchPattern { seed } => {

@@ -1,0 +1,123 @@
+//! `textura gallery`: every idea of the lecture, rendered, on one page.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::{anyhow, Context, Result};
+use clap::Args;
+use rayon::prelude::*;
+use serde::Deserialize;
+
+include!(concat!(env!("OUT_DIR"), "/scenes.rs"));
+
+/// `textura gallery`.
+#[derive(Args, Debug)]
+pub struct GalleryArgs {
+    /// Output folder (default `gallery`).
+    #[arg(short, long, default_value = "gallery")]
+    out: PathBuf,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Manifest {
+    section: Vec<Section>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Section {
+    title: String,
+    caption: String,
+    image: Vec<Entry>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Entry {
+    scene: String,
+    label: String,
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+/// The manifest and scene texts, checked against each other.
+fn manifest() -> Result<Manifest> {
+    let text = SCENES.iter().find(|(n, _)| *n == "gallery.toml").map(|(_, t)| *t).ok_or_else(|| anyhow!("scenes/gallery.toml is missing from the build"))?;
+    let m: Manifest = toml::from_str(text).context("scenes/gallery.toml")?;
+    for s in &m.section {
+        for e in &s.image {
+            if !SCENES.iter().any(|(n, _)| *n == e.scene) {
+                return Err(anyhow!("scenes/gallery.toml: section \"{}\" lists {}, which is not in scenes/", s.title, e.scene));
+            }
+        }
+    }
+    Ok(m)
+}
+
+/// `textura gallery`.
+pub fn run(a: &GalleryArgs) -> Result<()> {
+    let m = manifest()?;
+    let scenes_dir = a.out.join("scenes");
+    std::fs::create_dir_all(&scenes_dir).with_context(|| format!("{}: cannot create the folder", scenes_dir.display()))?;
+    for (name, text) in SCENES {
+        textura::texture::io::write_atomically(&scenes_dir.join(name), |w| w.write_all(text.as_bytes()))?;
+    }
+    let jobs: Vec<&Entry> = m.section.iter().flat_map(|s| s.image.iter()).collect();
+    let bar = crate::progress(jobs.len() as u64, "rendering the gallery");
+    let t0 = Instant::now();
+    let results: Vec<Result<Vec<String>>> = jobs
+        .par_iter()
+        .map(|e| {
+            let png = a.out.join(e.scene.replace(".toml", ".png"));
+            let r = crate::render::render_to(&scenes_dir.join(&e.scene), &png, &[]).with_context(|| format!("gallery image {}", e.scene));
+            bar.inc(1);
+            r
+        })
+        .collect();
+    bar.finish_and_clear();
+    for r in results {
+        for w in r? {
+            eprintln!("warning: {w}");
+        }
+    }
+    let mut html = String::from(
+        "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>textura: the lecture, rendered</title>\n<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;background:#fafafa;color:#222}figure{display:inline-block;margin:.5em;text-align:center}figure img{display:block;image-rendering:pixelated;border:1px solid #ccc}figcaption{font-size:.85em;max-width:260px}section{margin-bottom:2.5em}p.caption{max-width:900px}code{background:#eee;padding:0 .2em}</style></head><body>\n<h1>textura: texture mapping, rendered</h1>\n<p>Every image below was rendered by <code>textura render</code> from the scene file under it (in <code>scenes/</code>), following the OpenGL 4.6 compatibility rules. The sections follow the lecture <em>Cap. 9 Texturas</em>.</p>\n",
+    );
+    for s in &m.section {
+        html.push_str(&format!("<section><h2>{}</h2>\n<p class=\"caption\">{}</p>\n", html_escape(&s.title), html_escape(&s.caption)));
+        for e in &s.image {
+            let png = e.scene.replace(".toml", ".png");
+            html.push_str(&format!(
+                "<figure><img src=\"{png}\" alt=\"{label}\"><figcaption>{label}<br><a href=\"scenes/{scene}\"><code>{scene}</code></a></figcaption></figure>\n",
+                label = html_escape(&e.label),
+                scene = html_escape(&e.scene)
+            ));
+        }
+        html.push_str("</section>\n");
+    }
+    html.push_str("</body></html>\n");
+    let index = a.out.join("index.html");
+    textura::texture::io::write_atomically(&index, |w| w.write_all(html.as_bytes()))?;
+    eprintln!("{} images in {:.1} s", jobs.len(), t0.elapsed().as_secs_f64());
+    println!("{}", index.display());
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_scene_is_in_the_gallery_or_a_benchmark() {
+        let m = manifest().unwrap();
+        let listed: Vec<&str> = m.section.iter().flat_map(|s| s.image.iter().map(|e| e.scene.as_str())).collect();
+        for (n, _) in SCENES {
+            if *n != "gallery.toml" && !n.starts_with("bench_") {
+                assert!(listed.contains(n), "scenes/{n} is not shown in scenes/gallery.toml");
+            }
+        }
+    }
+}
