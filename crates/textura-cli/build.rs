@@ -7,14 +7,26 @@ fn main() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
     println!("cargo:rerun-if-changed={}", dir.display());
     let mut names: Vec<String> = std::fs::read_dir(&dir)
-        .map(|rd| rd.filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().into_owned()).filter(|n| n.ends_with(".toml")).collect())
+        .map(|rd| {
+            rd.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".toml"))
+                .collect()
+        })
         .unwrap_or_default();
     names.sort();
-    let mut out = String::from("/// Every file of `scenes/`: (name, text).\npub const SCENES: &[(&str, &str)] = &[\n");
+    let mut out = String::from(
+        "/// Every file of `scenes/`: (name, text).\npub const SCENES: &[(&str, &str)] = &[\n",
+    );
     for n in &names {
         let p = dir.join(n).canonicalize().expect("scene file exists");
         println!("cargo:rerun-if-changed={}", p.display());
-        writeln!(out, "    ({n:?}, include_str!({:?})),", p.display().to_string()).unwrap();
+        writeln!(
+            out,
+            "    ({n:?}, include_str!({:?})),",
+            p.display().to_string()
+        )
+        .unwrap();
     }
     out.push_str("];\n");
     let dest = Path::new(&std::env::var("OUT_DIR").expect("OUT_DIR")).join("scenes.rs");

@@ -40,17 +40,28 @@ struct Entry {
 }
 
 fn html_escape(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// The manifest and scene texts, checked against each other.
 fn manifest() -> Result<Manifest> {
-    let text = SCENES.iter().find(|(n, _)| *n == "gallery.toml").map(|(_, t)| *t).ok_or_else(|| anyhow!("scenes/gallery.toml is missing from the build"))?;
+    let text = SCENES
+        .iter()
+        .find(|(n, _)| *n == "gallery.toml")
+        .map(|(_, t)| *t)
+        .ok_or_else(|| anyhow!("scenes/gallery.toml is missing from the build"))?;
     let m: Manifest = toml::from_str(text).context("scenes/gallery.toml")?;
     for s in &m.section {
         for e in &s.image {
             if !SCENES.iter().any(|(n, _)| *n == e.scene) {
-                return Err(anyhow!("scenes/gallery.toml: section \"{}\" lists {}, which is not in scenes/", s.title, e.scene));
+                return Err(anyhow!(
+                    "scenes/gallery.toml: section \"{}\" lists {}, which is not in scenes/",
+                    s.title,
+                    e.scene
+                ));
             }
         }
     }
@@ -61,9 +72,12 @@ fn manifest() -> Result<Manifest> {
 pub fn run(a: &GalleryArgs) -> Result<()> {
     let m = manifest()?;
     let scenes_dir = a.out.join("scenes");
-    std::fs::create_dir_all(&scenes_dir).with_context(|| format!("{}: cannot create the folder", scenes_dir.display()))?;
+    std::fs::create_dir_all(&scenes_dir)
+        .with_context(|| format!("{}: cannot create the folder", scenes_dir.display()))?;
     for (name, text) in SCENES {
-        textura::texture::io::write_atomically(&scenes_dir.join(name), |w| w.write_all(text.as_bytes()))?;
+        textura::texture::io::write_atomically(&scenes_dir.join(name), |w| {
+            w.write_all(text.as_bytes())
+        })?;
     }
     let jobs: Vec<&Entry> = m.section.iter().flat_map(|s| s.image.iter()).collect();
     let bar = crate::progress(jobs.len() as u64, "rendering the gallery");
@@ -72,7 +86,8 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
         .par_iter()
         .map(|e| {
             let png = a.out.join(e.scene.replace(".toml", ".png"));
-            let r = crate::render::render_to(&scenes_dir.join(&e.scene), &png, &[]).with_context(|| format!("gallery image {}", e.scene));
+            let r = crate::render::render_to(&scenes_dir.join(&e.scene), &png, &[])
+                .with_context(|| format!("gallery image {}", e.scene));
             bar.inc(1);
             r
         })
@@ -87,7 +102,11 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
         "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>textura: the lecture, rendered</title>\n<style>body{font-family:system-ui,sans-serif;max-width:1200px;margin:2em auto;padding:0 1em;background:#fafafa;color:#222}figure{display:inline-block;margin:.5em;text-align:center}figure img{display:block;image-rendering:pixelated;border:1px solid #ccc}figcaption{font-size:.85em;max-width:260px}section{margin-bottom:2.5em}p.caption{max-width:900px}code{background:#eee;padding:0 .2em}</style></head><body>\n<h1>textura: texture mapping, rendered</h1>\n<p>Every image below was rendered by <code>textura render</code> from the scene file under it (in <code>scenes/</code>), following the OpenGL 4.6 compatibility rules. The sections follow the lecture <em>Cap. 9 Texturas</em>.</p>\n",
     );
     for s in &m.section {
-        html.push_str(&format!("<section><h2>{}</h2>\n<p class=\"caption\">{}</p>\n", html_escape(&s.title), html_escape(&s.caption)));
+        html.push_str(&format!(
+            "<section><h2>{}</h2>\n<p class=\"caption\">{}</p>\n",
+            html_escape(&s.title),
+            html_escape(&s.caption)
+        ));
         for e in &s.image {
             let png = e.scene.replace(".toml", ".png");
             html.push_str(&format!(
@@ -101,7 +120,11 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
     html.push_str("</body></html>\n");
     let index = a.out.join("index.html");
     textura::texture::io::write_atomically(&index, |w| w.write_all(html.as_bytes()))?;
-    eprintln!("{} images in {:.1} s", jobs.len(), t0.elapsed().as_secs_f64());
+    eprintln!(
+        "{} images in {:.1} s",
+        jobs.len(),
+        t0.elapsed().as_secs_f64()
+    );
     println!("{}", index.display());
     Ok(())
 }
@@ -113,10 +136,17 @@ mod tests {
     #[test]
     fn every_scene_is_in_the_gallery_or_a_benchmark() {
         let m = manifest().unwrap();
-        let listed: Vec<&str> = m.section.iter().flat_map(|s| s.image.iter().map(|e| e.scene.as_str())).collect();
+        let listed: Vec<&str> = m
+            .section
+            .iter()
+            .flat_map(|s| s.image.iter().map(|e| e.scene.as_str()))
+            .collect();
         for (n, _) in SCENES {
             if *n != "gallery.toml" && !n.starts_with("bench_") {
-                assert!(listed.contains(n), "scenes/{n} is not shown in scenes/gallery.toml");
+                assert!(
+                    listed.contains(n),
+                    "scenes/{n} is not shown in scenes/gallery.toml"
+                );
             }
         }
     }

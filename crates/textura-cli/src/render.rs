@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use textura::scene;
-use textura::texture::{self, mipmap, LoadOptions, Limits};
+use textura::texture::{self, mipmap, Limits, LoadOptions};
 
 /// `textura render`.
 #[derive(Args, Debug)]
@@ -64,7 +64,9 @@ pub struct MipmapsArgs {
 }
 
 pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
-    Ok(rayon::ThreadPoolBuilder::new().num_threads(threads.unwrap_or(0)).build()?)
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?)
 }
 
 pub(crate) fn render_to(scene_path: &Path, out: &Path, set: &[String]) -> Result<Vec<String>> {
@@ -101,7 +103,13 @@ pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
     })?;
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
-    println!("{}x{}  frames: {}  threads: {threads}  min: {:.3} ms", prepared.width, prepared.height, times.len(), times[0] * 1e3);
+    println!(
+        "{}x{}  frames: {}  threads: {threads}  min: {:.3} ms",
+        prepared.width,
+        prepared.height,
+        times.len(),
+        times[0] * 1e3
+    );
     println!("{:.3} ms/frame", median * 1e3);
     Ok(())
 }
@@ -114,7 +122,13 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         limits.max_height = m;
         limits.max_alloc = (m as u64 * m as u64 * 16).max(limits.max_alloc);
     }
-    let l = texture::load_image(&a.image, &LoadOptions { limits, ..LoadOptions::default() })?;
+    let l = texture::load_image(
+        &a.image,
+        &LoadOptions {
+            limits,
+            ..LoadOptions::default()
+        },
+    )?;
     let (w, h) = (l.image.width(), l.image.height());
     println!("{}: {w}x{h}, {:?} texels", a.image.display(), l.encoding);
     let n = mipmap::level_count(w, h);
@@ -125,14 +139,24 @@ pub fn info(a: &InfoArgs) -> Result<()> {
         total += lw as u64 * lh as u64;
         println!("  level {k}: {lw}x{lh}");
     }
-    println!("texels in the full chain: {total} ({:.4} x level 0)", total as f64 / (w as f64 * h as f64));
+    println!(
+        "texels in the full chain: {total} ({:.4} x level 0)",
+        total as f64 / (w as f64 * h as f64)
+    );
     Ok(())
 }
 
 /// `textura mipmaps`.
 pub fn mipmaps(a: &MipmapsArgs) -> Result<()> {
-    let l = texture::load_image(&a.image, &LoadOptions { srgb: a.srgb, ..LoadOptions::default() })?;
-    std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
+    let l = texture::load_image(
+        &a.image,
+        &LoadOptions {
+            srgb: a.srgb,
+            ..LoadOptions::default()
+        },
+    )?;
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
     let levels = mipmap::generate(l.image, l.encoding);
     for (k, img) in levels.iter().enumerate() {
         let p = a.out.join(format!("level{k}.png"));

@@ -87,16 +87,30 @@ pub struct BenchSampleArgs {
 }
 
 fn parse_wrap(s: &str) -> Result<Wrap, String> {
-    Wrap::from_name(s).ok_or_else(|| format!("unknown wrap mode '{s}' (use {})", Wrap::ALL.map(|w| w.name()).join(", ")))
+    Wrap::from_name(s).ok_or_else(|| {
+        format!(
+            "unknown wrap mode '{s}' (use {})",
+            Wrap::ALL.map(|w| w.name()).join(", ")
+        )
+    })
 }
 fn parse_min(s: &str) -> Result<MinFilter, String> {
-    MinFilter::from_name(s).ok_or_else(|| format!("unknown min filter '{s}' (use {})", MinFilter::ALL.map(|w| w.name()).join(", ")))
+    MinFilter::from_name(s).ok_or_else(|| {
+        format!(
+            "unknown min filter '{s}' (use {})",
+            MinFilter::ALL.map(|w| w.name()).join(", ")
+        )
+    })
 }
 fn parse_mag(s: &str) -> Result<MagFilter, String> {
-    MagFilter::from_name(s).ok_or_else(|| format!("unknown mag filter '{s}' (use nearest or linear)"))
+    MagFilter::from_name(s)
+        .ok_or_else(|| format!("unknown mag filter '{s}' (use nearest or linear)"))
 }
 pub(crate) fn parse_color(s: &str) -> Result<Vec4, String> {
-    let v: Vec<f32> = s.split(',').map(|x| x.trim().parse::<f32>().map_err(|e| format!("'{x}': {e}"))).collect::<Result<_, _>>()?;
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|x| x.trim().parse::<f32>().map_err(|e| format!("'{x}': {e}")))
+        .collect::<Result<_, _>>()?;
     match v.as_slice() {
         [r, g, b, a] => Ok(Vec4::new(*r, *g, *b, *a)),
         _ => Err(format!("expected R,G,B,A (four numbers), got {}", v.len())),
@@ -125,31 +139,58 @@ impl TextureArgs {
             (Some(p), _, _) => Source::Image(p.clone()),
             (_, Some(l), _) => Source::Levels(l.clone()),
             (_, _, Some(c)) => {
-                let faces: [PathBuf; 6] = c.clone().try_into().map_err(|v: Vec<_>| anyhow::anyhow!("--cube needs six files (+X,-X,+Y,-Y,+Z,-Z), got {}", v.len()))?;
+                let faces: [PathBuf; 6] = c.clone().try_into().map_err(|v: Vec<_>| {
+                    anyhow::anyhow!(
+                        "--cube needs six files (+X,-X,+Y,-Y,+Z,-Z), got {}",
+                        v.len()
+                    )
+                })?;
                 Source::Cube(faces)
             }
             _ => bail!("give the texture with --texture, --levels or --cube"),
         };
         let generate = self.levels.is_none() && self.min_filter.uses_mipmaps();
-        Ok(load_texture(&source, &LoadOptions { srgb: self.srgb, ..LoadOptions::default() }, generate)?)
+        Ok(load_texture(
+            &source,
+            &LoadOptions {
+                srgb: self.srgb,
+                ..LoadOptions::default()
+            },
+            generate,
+        )?)
     }
 
     fn record_len(&self) -> usize {
-        if self.cube.is_some() { 9 } else { 6 }
+        if self.cube.is_some() {
+            9
+        } else {
+            6
+        }
     }
 }
 
 /// Reads little-endian f32 records of `n` numbers.
 fn read_records(path: &Path, n: usize) -> Result<Vec<f32>> {
-    let bytes = std::fs::read(path).with_context(|| format!("{}: cannot read coordinates", path.display()))?;
+    let bytes = std::fs::read(path)
+        .with_context(|| format!("{}: cannot read coordinates", path.display()))?;
     if bytes.len() % (4 * n) != 0 {
-        bail!("{}: {} bytes is not a whole number of {n}-float records ({} bytes each)", path.display(), bytes.len(), 4 * n);
+        bail!(
+            "{}: {} bytes is not a whole number of {n}-float records ({} bytes each)",
+            path.display(),
+            bytes.len(),
+            4 * n
+        );
     }
-    Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+    Ok(bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect())
 }
 
 fn footprints(v: &[f32]) -> Vec<Footprint> {
-    v.chunks_exact(6).map(|r| Footprint::new(r[0], r[1], r[2], r[3], r[4], r[5])).collect()
+    v.chunks_exact(6)
+        .map(|r| Footprint::new(r[0], r[1], r[2], r[3], r[4], r[5]))
+        .collect()
 }
 
 fn v3(r: &[f32]) -> Vec3 {
@@ -169,10 +210,16 @@ pub fn run(a: &SampleArgs) -> Result<()> {
     for (k, r) in recs.chunks_exact(n).enumerate() {
         let (c, e) = if n == 9 {
             let (d, dx, dy) = (v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]));
-            (bound.sample_cube(d, dx, dy, 0.0), a.explain.then(|| bound.explain_cube(d, dx, dy, 0.0)))
+            (
+                bound.sample_cube(d, dx, dy, 0.0),
+                a.explain.then(|| bound.explain_cube(d, dx, dy, 0.0)),
+            )
         } else {
             let fp = Footprint::new(r[0], r[1], r[2], r[3], r[4], r[5]);
-            (bound.sample(&fp, 0.0), a.explain.then(|| bound.explain(&fp, 0.0)))
+            (
+                bound.sample(&fp, 0.0),
+                a.explain.then(|| bound.explain(&fp, 0.0)),
+            )
         };
         if let Some(e) = e {
             println!("record {k}: {r:?}\n{e}");
@@ -199,21 +246,31 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
     if count == 0 {
         bail!("{}: no records", a.tex.coords.display());
     }
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(a.threads.unwrap_or(0)).build()?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(a.threads.unwrap_or(0))
+        .build()?;
     let threads = pool.current_num_threads();
-    let fps = if n == 6 { footprints(&recs) } else { Vec::new() };
+    let fps = if n == 6 {
+        footprints(&recs)
+    } else {
+        Vec::new()
+    };
     let mut out = vec![Vec4::ZERO; count];
     const CHUNK: usize = 16384;
     let run_once = |out: &mut [Vec4]| {
         pool.install(|| {
             if n == 6 {
-                out.par_chunks_mut(CHUNK).zip(fps.par_chunks(CHUNK)).for_each(|(o, f)| bound.sample_many(f, 0.0, o));
+                out.par_chunks_mut(CHUNK)
+                    .zip(fps.par_chunks(CHUNK))
+                    .for_each(|(o, f)| bound.sample_many(f, 0.0, o));
             } else {
-                out.par_chunks_mut(CHUNK).zip(recs.par_chunks(CHUNK * 9)).for_each(|(o, r)| {
-                    for (o, r) in o.iter_mut().zip(r.chunks_exact(9)) {
-                        *o = bound.sample_cube(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]), 0.0);
-                    }
-                })
+                out.par_chunks_mut(CHUNK)
+                    .zip(recs.par_chunks(CHUNK * 9))
+                    .for_each(|(o, r)| {
+                        for (o, r) in o.iter_mut().zip(r.chunks_exact(9)) {
+                            *o = bound.sample_cube(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]), 0.0);
+                        }
+                    })
             }
         })
     };
@@ -227,7 +284,10 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
     let checksum: f64 = out.iter().map(|c| c.x as f64 + c.w as f64).sum();
-    println!("samples: {count}  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}", median * 1e3);
+    println!(
+        "samples: {count}  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}",
+        median * 1e3
+    );
     println!("{:.1} Msamples/s", count as f64 / median / 1e6);
     Ok(())
 }

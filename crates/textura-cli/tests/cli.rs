@@ -9,7 +9,11 @@ fn bin() -> Command {
 
 fn run(args: &[&str]) -> (i32, String, String) {
     let o = bin().args(args).output().unwrap();
-    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stdout).into(), String::from_utf8_lossy(&o.stderr).into())
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).into(),
+        String::from_utf8_lossy(&o.stderr).into(),
+    )
 }
 
 const QUAD: &str = r#"
@@ -56,7 +60,11 @@ fn fails(text: &str, set: &[&str]) -> String {
     assert!(err.starts_with("error: "), "{err}");
     assert!(!err.contains("panicked"), "{err}");
     assert!(!out.exists(), "no output file after a failure");
-    let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().contains("tmp")).collect();
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().contains("tmp"))
+        .collect();
     assert!(leftovers.is_empty(), "temporary files left: {leftovers:?}");
     err
 }
@@ -66,7 +74,14 @@ fn renders_a_scene_to_png() {
     let dir = tempfile::tempdir().unwrap();
     let s = scene(dir.path(), "s.toml", QUAD);
     let out = dir.path().join("out.png");
-    let (code, _, err) = run(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap(), "--set", "output.width=16"]);
+    let (code, _, err) = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+        "--set",
+        "output.width=16",
+    ]);
     assert_eq!(code, 0, "{err}");
     let img = image::open(&out).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (16, 32));
@@ -79,21 +94,42 @@ fn renders_a_scene_to_png() {
 #[test]
 fn scene_errors_name_file_line_column_and_field() {
     let e = fails(&QUAD.replace("width = 32", "widht = 32"), &[]);
-    assert!(e.contains("s.toml:3:1: output.widht: unknown key `widht`; did you mean `width`?"), "{e}");
+    assert!(
+        e.contains("s.toml:3:1: output.widht: unknown key `widht`; did you mean `width`?"),
+        "{e}"
+    );
     let e = fails(&QUAD.replace("lighting = false", "lighting = \"no\""), &[]);
-    assert!(e.contains("object[0].lighting") && e.contains("s.toml:18:"), "{e}");
+    assert!(
+        e.contains("object[0].lighting") && e.contains("s.toml:18:"),
+        "{e}"
+    );
     let e = fails(QUAD, &["output.width=-5"]);
     assert!(e.contains("output.width: -5 is outside 1..=16384"), "{e}");
     let e = fails(QUAD, &["output.width=0"]);
     assert!(e.contains("output.width: 0 is outside"), "{e}");
     let e = fails(QUAD, &["output.height=100000"]);
     assert!(e.contains("output.height: 100000 is outside"), "{e}");
-    let e = fails(&QUAD.replace("texture = \"c\"", "texture = \"chekcer\""), &[]);
-    assert!(e.contains("object[0].unit[0].texture: no texture named \"chekcer\" (textures: c)"), "{e}");
-    let e = fails(&QUAD.replace("env = \"replace\"", "env = \"replace\"\ntexcoord = 9"), &[]);
-    assert!(e.contains("object[0].unit[0].texcoord: 9 is out of range"), "{e}");
+    let e = fails(
+        &QUAD.replace("texture = \"c\"", "texture = \"chekcer\""),
+        &[],
+    );
+    assert!(
+        e.contains("object[0].unit[0].texture: no texture named \"chekcer\" (textures: c)"),
+        "{e}"
+    );
+    let e = fails(
+        &QUAD.replace("env = \"replace\"", "env = \"replace\"\ntexcoord = 9"),
+        &[],
+    );
+    assert!(
+        e.contains("object[0].unit[0].texcoord: 9 is out of range"),
+        "{e}"
+    );
     let e = fails(&QUAD.replace("env = \"replace\"", "env = \"sepia\""), &[]);
-    assert!(e.contains("object[0].unit[0].env: unknown value \"sepia\""), "{e}");
+    assert!(
+        e.contains("object[0].unit[0].env: unknown value \"sepia\""),
+        "{e}"
+    );
     let e = fails("[output\nwidth = 3\n", &[]);
     assert!(e.contains("s.toml:1:"), "{e}");
 }
@@ -101,33 +137,70 @@ fn scene_errors_name_file_line_column_and_field() {
 #[test]
 fn file_errors_name_the_file() {
     let dir = tempfile::tempdir().unwrap();
-    let missing = QUAD.replace("procedural = { kind = \"checker\", size = 8, checks = 2 }", "image = \"nothere.png\"");
+    let missing = QUAD.replace(
+        "procedural = { kind = \"checker\", size = 8, checks = 2 }",
+        "image = \"nothere.png\"",
+    );
     let e = fails(&missing, &[]);
     assert!(e.contains("texture[0]") && e.contains("nothere.png"), "{e}");
     // A corrupt image beside the scene.
-    let s = scene(dir.path(), "s.toml", &QUAD.replace("procedural = { kind = \"checker\", size = 8, checks = 2 }", "image = \"bad.png\""));
+    let s = scene(
+        dir.path(),
+        "s.toml",
+        &QUAD.replace(
+            "procedural = { kind = \"checker\", size = 8, checks = 2 }",
+            "image = \"bad.png\"",
+        ),
+    );
     std::fs::write(dir.path().join("bad.png"), b"\x89PNG\r\n\x1a\nnot really").unwrap();
-    let (code, _, err) = run(&["render", s.to_str().unwrap(), "-o", dir.path().join("o.png").to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "render",
+        s.to_str().unwrap(),
+        "-o",
+        dir.path().join("o.png").to_str().unwrap(),
+    ]);
     assert_eq!(code, 1);
-    assert!(err.contains("bad.png") && err.contains("cannot decode"), "{err}");
+    assert!(
+        err.contains("bad.png") && err.contains("cannot decode"),
+        "{err}"
+    );
 }
 
 #[test]
 fn mesh_errors() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("empty.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
-    std::fs::write(dir.path().join("nan.obj"), "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(
+        dir.path().join("nan.obj"),
+        "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n",
+    )
+    .unwrap();
     for (file, want) in [("empty.obj", "has no faces"), ("nan.obj", "not finite")] {
-        let text = QUAD.replace("primitive = { kind = \"quad\", size = 2.0 }", &format!("mesh = \"{file}\""));
+        let text = QUAD.replace(
+            "primitive = { kind = \"quad\", size = 2.0 }",
+            &format!("mesh = \"{file}\""),
+        );
         let s = scene(dir.path(), "s.toml", &text);
-        let (code, _, err) = run(&["render", s.to_str().unwrap(), "-o", dir.path().join("o.png").to_str().unwrap()]);
+        let (code, _, err) = run(&[
+            "render",
+            s.to_str().unwrap(),
+            "-o",
+            dir.path().join("o.png").to_str().unwrap(),
+        ]);
         assert_eq!(code, 1, "{err}");
-        assert!(err.contains(file) && err.contains(want) && err.contains("object[0].mesh"), "{err}");
+        assert!(
+            err.contains(file) && err.contains(want) && err.contains("object[0].mesh"),
+            "{err}"
+        );
     }
 }
 
 fn write_f32(path: &Path, v: &[f32]) {
-    std::fs::write(path, v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+    std::fs::write(
+        path,
+        v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>(),
+    )
+    .unwrap();
 }
 
 #[test]
@@ -135,33 +208,76 @@ fn sample_command_reads_and_writes_records_and_explains() {
     let dir = tempfile::tempdir().unwrap();
     // A 2x1 texture: black and white.
     let png = dir.path().join("t.png");
-    image::RgbaImage::from_raw(2, 1, vec![0, 0, 0, 255, 255, 255, 255, 255]).unwrap().save(&png).unwrap();
+    image::RgbaImage::from_raw(2, 1, vec![0, 0, 0, 255, 255, 255, 255, 255])
+        .unwrap()
+        .save(&png)
+        .unwrap();
     let coords = dir.path().join("in.f32");
     // s = 0.5 sits between the texel centres 0.25 and 0.75: LINEAR gives 0.5.
-    write_f32(&coords, &[0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.25, 0.5, 0.0, 0.0, 0.0, 0.0]);
+    write_f32(
+        &coords,
+        &[0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.25, 0.5, 0.0, 0.0, 0.0, 0.0],
+    );
     let out = dir.path().join("out.f32");
     let (code, stdout, err) = run(&[
-        "sample", "--texture", png.to_str().unwrap(), "--min-filter", "linear", "--wrap-s", "clamp_to_edge",
-        "--coords", coords.to_str().unwrap(), "--out", out.to_str().unwrap(), "--explain",
+        "sample",
+        "--texture",
+        png.to_str().unwrap(),
+        "--min-filter",
+        "linear",
+        "--wrap-s",
+        "clamp_to_edge",
+        "--coords",
+        coords.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--explain",
     ]);
     assert_eq!(code, 0, "{err}");
     let bytes = std::fs::read(&out).unwrap();
-    let v: Vec<f32> = bytes.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect();
+    let v: Vec<f32> = bytes
+        .chunks_exact(4)
+        .map(|c| f32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
     assert_eq!(v.len(), 8);
-    assert!((v[0] - 0.5).abs() < 1e-6 && v[3] == 1.0 && v[4] == 0.0, "{v:?}");
-    assert!(stdout.contains("magnification") && stdout.contains("texel (0, 0) weight 0.5"), "{stdout}");
+    assert!(
+        (v[0] - 0.5).abs() < 1e-6 && v[3] == 1.0 && v[4] == 0.0,
+        "{v:?}"
+    );
+    assert!(
+        stdout.contains("magnification") && stdout.contains("texel (0, 0) weight 0.5"),
+        "{stdout}"
+    );
     // A bad record length is an error naming the file.
     write_f32(&coords, &[0.5; 5]);
-    let (code, _, err) = run(&["sample", "--texture", png.to_str().unwrap(), "--coords", coords.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "sample",
+        "--texture",
+        png.to_str().unwrap(),
+        "--coords",
+        coords.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 1);
-    assert!(err.contains("in.f32") && err.contains("6-float records"), "{err}");
+    assert!(
+        err.contains("in.f32") && err.contains("6-float records"),
+        "{err}"
+    );
     // An incomplete mipmap chain warns.
     // Level 1 of a 2x1 texture must be 1x1; giving the 2x1 image again is incomplete.
     let l1 = png.clone();
     write_f32(&coords, &[0.5, 0.5, 4.0, 0.0, 0.0, 4.0]);
     let (code, _, err) = run(&[
-        "sample", "--levels", &format!("{},{}", png.display(), l1.display()), "--min-filter", "linear_mipmap_linear",
-        "--coords", coords.to_str().unwrap(), "--out", out.to_str().unwrap(),
+        "sample",
+        "--levels",
+        &format!("{},{}", png.display(), l1.display()),
+        "--min-filter",
+        "linear_mipmap_linear",
+        "--coords",
+        coords.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
     ]);
     assert_eq!(code, 0);
     assert!(err.contains("warning: texture is incomplete"), "{err}");
@@ -171,28 +287,75 @@ fn sample_command_reads_and_writes_records_and_explains() {
 fn bench_commands_print_their_rate_last() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("t.png");
-    image::RgbaImage::from_raw(2, 2, vec![255; 16]).unwrap().save(&png).unwrap();
+    image::RgbaImage::from_raw(2, 2, vec![255; 16])
+        .unwrap()
+        .save(&png)
+        .unwrap();
     let coords = dir.path().join("in.f32");
     write_f32(&coords, &[0.3, 0.3, 0.1, 0.0, 0.0, 0.1].repeat(100));
-    let (code, out, err) = run(&["bench", "sample", "--texture", png.to_str().unwrap(), "--coords", coords.to_str().unwrap(), "--threads", "1", "--reps", "2"]);
+    let (code, out, err) = run(&[
+        "bench",
+        "sample",
+        "--texture",
+        png.to_str().unwrap(),
+        "--coords",
+        coords.to_str().unwrap(),
+        "--threads",
+        "1",
+        "--reps",
+        "2",
+    ]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.trim_end().lines().last().unwrap().ends_with(" Msamples/s"), "{out}");
+    assert!(
+        out.trim_end()
+            .lines()
+            .last()
+            .unwrap()
+            .ends_with(" Msamples/s"),
+        "{out}"
+    );
     let s = scene(dir.path(), "s.toml", QUAD);
-    let (code, out, err) = run(&["bench", "render", s.to_str().unwrap(), "--frames", "2", "--threads", "2"]);
+    let (code, out, err) = run(&[
+        "bench",
+        "render",
+        s.to_str().unwrap(),
+        "--frames",
+        "2",
+        "--threads",
+        "2",
+    ]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.trim_end().lines().last().unwrap().ends_with(" ms/frame"), "{out}");
+    assert!(
+        out.trim_end()
+            .lines()
+            .last()
+            .unwrap()
+            .ends_with(" ms/frame"),
+        "{out}"
+    );
 }
 
 #[test]
 fn info_and_mipmaps() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("t.png");
-    image::RgbaImage::from_raw(5, 3, vec![128; 60]).unwrap().save(&png).unwrap();
+    image::RgbaImage::from_raw(5, 3, vec![128; 60])
+        .unwrap()
+        .save(&png)
+        .unwrap();
     let (code, out, _) = run(&["info", png.to_str().unwrap()]);
     assert_eq!(code, 0);
-    assert!(out.contains("5x3") && out.contains("mipmap levels: 3") && out.contains("level 2: 1x1"), "{out}");
+    assert!(
+        out.contains("5x3") && out.contains("mipmap levels: 3") && out.contains("level 2: 1x1"),
+        "{out}"
+    );
     let levels = dir.path().join("levels");
-    let (code, _, err) = run(&["mipmaps", png.to_str().unwrap(), "-o", levels.to_str().unwrap()]);
+    let (code, _, err) = run(&[
+        "mipmaps",
+        png.to_str().unwrap(),
+        "-o",
+        levels.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(image::open(levels.join("level1.png")).unwrap().width(), 2);
     let (code, _, err) = run(&["info", dir.path().join("nope.png").to_str().unwrap()]);
@@ -206,7 +369,14 @@ fn gallery_renders_every_section() {
     let (code, _, err) = run(&["gallery", "-o", dir.path().to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let html = std::fs::read_to_string(dir.path().join("index.html")).unwrap();
-    for s in ["Wrap modes", "REPLACE", "Magnification", "Minification", "Environment mapping", "Light maps"] {
+    for s in [
+        "Wrap modes",
+        "REPLACE",
+        "Magnification",
+        "Minification",
+        "Environment mapping",
+        "Light maps",
+    ] {
         assert!(html.contains(s), "{s}");
     }
     assert!(dir.path().join("wrap_clamp_to_border.png").exists());

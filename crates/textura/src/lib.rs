@@ -20,6 +20,9 @@
 //! `floor(u - 1/2)` and `frac(u - 1/2)`.
 
 #![warn(missing_docs)]
+// Lane-parallel loops index several arrays by the lane number on purpose (they vectorise);
+// the kernels take (level, coordinates, border, trace) and a few more by value for speed.
+#![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
 pub mod error;
 pub mod pipeline;

@@ -6,12 +6,18 @@ use textura::sampler::{MagFilter, MinFilter, SamplerState};
 use textura::texture::{BaseFormat, CubeFace, Encoding, Image, Texture};
 
 fn cube_from(n: u32, f: impl Fn(usize, u32, u32) -> Vec4) -> Texture {
-    let faces: [Vec<Image>; 6] = std::array::from_fn(|k| vec![Image::from_fn(n, n, |i, j| f(k, i, j)).unwrap()]);
+    let faces: [Vec<Image>; 6] =
+        std::array::from_fn(|k| vec![Image::from_fn(n, n, |i, j| f(k, i, j)).unwrap()]);
     Texture::new_cube(faces, BaseFormat::Rgba, Encoding::Float32).unwrap()
 }
 
 fn state(seamless: bool) -> SamplerState {
-    SamplerState { min_filter: MinFilter::Linear, mag_filter: MagFilter::Linear, cube_seamless: seamless, ..SamplerState::default() }
+    SamplerState {
+        min_filter: MinFilter::Linear,
+        mag_filter: MagFilter::Linear,
+        cube_seamless: seamless,
+        ..SamplerState::default()
+    }
 }
 
 const COLORS: [Vec4; 6] = [
@@ -37,7 +43,11 @@ fn seamless_edges_blend_two_faces_and_corners_three() {
     assert!((c - want).abs().max_element() < 1e-6, "{c} vs {want}");
     // Without seamless filtering each face clamps to its own edge: no blending.
     let b = state(false).bind(&tex).unwrap();
-    let st = SamplerState { wrap_s: textura::sampler::Wrap::ClampToEdge, wrap_t: textura::sampler::Wrap::ClampToEdge, ..state(false) };
+    let st = SamplerState {
+        wrap_s: textura::sampler::Wrap::ClampToEdge,
+        wrap_t: textura::sampler::Wrap::ClampToEdge,
+        ..state(false)
+    };
     let b2 = st.bind(&tex).unwrap();
     let c = b2.sample_cube(Vec3::new(1.0, 0.0, 1.0), Vec3::ZERO, Vec3::ZERO, 0.0);
     assert_eq!(c, COLORS[0], "tie goes to x, and the face keeps to itself");
@@ -59,7 +69,10 @@ fn seamless_filtering_is_continuous_across_every_edge() {
     let mut worst = 0.0f32;
     for a in 0..200 {
         for e in 0..100 {
-            let (theta, phi) = (a as f32 / 200.0 * std::f32::consts::TAU, (e as f32 + 0.5) / 100.0 * std::f32::consts::PI);
+            let (theta, phi) = (
+                a as f32 / 200.0 * std::f32::consts::TAU,
+                (e as f32 + 0.5) / 100.0 * std::f32::consts::PI,
+            );
             let d = Vec3::new(phi.sin() * theta.cos(), phi.cos(), phi.sin() * theta.sin());
             let c = b.sample_cube(d, Vec3::ZERO, Vec3::ZERO, 0.0);
             let want = (d.normalize() * 0.5 + 0.5).extend(1.0);
@@ -73,14 +86,32 @@ fn seamless_filtering_is_continuous_across_every_edge() {
 #[test]
 fn cube_lod_follows_the_face_derivatives() {
     let n = 64;
-    let faces: [Vec<Image>; 6] = std::array::from_fn(|_| textura::texture::mipmap::generate(Image::filled(n, n, Vec4::ONE).unwrap(), Encoding::Float32));
+    let faces: [Vec<Image>; 6] = std::array::from_fn(|_| {
+        textura::texture::mipmap::generate(
+            Image::filled(n, n, Vec4::ONE).unwrap(),
+            Encoding::Float32,
+        )
+    });
     let tex = Texture::new_cube(faces, BaseFormat::Rgba, Encoding::Float32).unwrap();
-    let st = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..state(true) };
+    let st = SamplerState {
+        min_filter: MinFilter::LinearMipmapLinear,
+        ..state(true)
+    };
     let b = st.bind(&tex).unwrap();
     // At the centre of +Z, a step of 2/n in x moves s by 1/n: one texel per pixel, lambda 0.
-    let e = b.explain_cube(Vec3::Z, Vec3::new(2.0 / n as f32, 0.0, 0.0), Vec3::ZERO, 0.0);
+    let e = b.explain_cube(
+        Vec3::Z,
+        Vec3::new(2.0 / n as f32, 0.0, 0.0),
+        Vec3::ZERO,
+        0.0,
+    );
     assert!(e.lambda.unwrap().abs() < 1e-5, "{e}");
-    let e = b.explain_cube(Vec3::Z * 3.0, Vec3::new(8.0 * 3.0 / n as f32, 0.0, 0.0), Vec3::ZERO, 0.0);
+    let e = b.explain_cube(
+        Vec3::Z * 3.0,
+        Vec3::new(8.0 * 3.0 / n as f32, 0.0, 0.0),
+        Vec3::ZERO,
+        0.0,
+    );
     assert!((e.lambda.unwrap() - 2.0).abs() < 1e-5, "{e}");
 }
 
@@ -89,6 +120,8 @@ fn cube_faces_must_be_square_and_equal() {
     let sq = || vec![Image::filled(4, 4, Vec4::ONE).unwrap()];
     let mut faces: [Vec<Image>; 6] = std::array::from_fn(|_| sq());
     faces[3] = vec![Image::filled(4, 2, Vec4::ONE).unwrap()];
-    let e = Texture::new_cube(faces, BaseFormat::Rgba, Encoding::Unorm8).unwrap_err().to_string();
+    let e = Texture::new_cube(faces, BaseFormat::Rgba, Encoding::Unorm8)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("-y") && e.contains("square"), "{e}");
 }

@@ -2,7 +2,10 @@
 //! interpolation, depth, blending, texenv on real draws, clipping, and determinism.
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use textura::pipeline::{self, transform, BlendFactor, CompareFunc, DrawState, EnvMode, Framebuffer, Mesh, TextureUnit, Vertex};
+use textura::pipeline::{
+    self, transform, BlendFactor, CompareFunc, DrawState, EnvMode, Framebuffer, Mesh, TextureUnit,
+    Vertex,
+};
 use textura::sampler::{MagFilter, MinFilter, SamplerState, Wrap};
 use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Image, Texture};
 
@@ -27,9 +30,16 @@ fn shared_edges_have_no_gaps_and_no_double_hits() {
     for j in 0..=ny {
         for i in 0..=nx {
             let jitter = |k: u32| ((k.wrapping_mul(2654435761) >> 16) % 97) as f32 / 97.0 - 0.5;
-            let (fx, fy) = (i as f32 / nx as f32 * w as f32, j as f32 / ny as f32 * h as f32);
+            let (fx, fy) = (
+                i as f32 / nx as f32 * w as f32,
+                j as f32 / ny as f32 * h as f32,
+            );
             let inner = i > 0 && i < nx && j > 0 && j < ny;
-            let (dx, dy) = if inner { (jitter(i * 31 + j) * 5.0, jitter(i * 7 + j * 13 + 5) * 5.0) } else { (0.0, 0.0) };
+            let (dx, dy) = if inner {
+                (jitter(i * 31 + j) * 5.0, jitter(i * 7 + j * 13 + 5) * 5.0)
+            } else {
+                (0.0, 0.0)
+            };
             mesh.vertices.push(vtx(fx + dx, fy + dy, 0.0, 0.0, 0.0));
         }
     }
@@ -55,7 +65,12 @@ fn shared_edges_have_no_gaps_and_no_double_hits() {
     pipeline::draw(&mut fb, &mesh, &st).unwrap();
     for y in 0..h {
         for x in 0..w {
-            assert_eq!(fb.pixel(x, y)[0], 51, "pixel ({x},{y}) hit {} times", fb.pixel(x, y)[0] as f32 / 51.0);
+            assert_eq!(
+                fb.pixel(x, y)[0],
+                51,
+                "pixel ({x},{y}) hit {} times",
+                fb.pixel(x, y)[0] as f32 / 51.0
+            );
         }
     }
 }
@@ -66,14 +81,27 @@ fn top_left_rule_on_an_axis_aligned_square() {
     // coordinates never pass through centres, so exactly 4x4 pixels.
     let mut st = pixel_state(8, 8);
     st.color = Some(Vec4::ONE);
-    let mesh = Mesh::quad([vtx(2.0, 2.0, 0.0, 0.0, 0.0), vtx(6.0, 2.0, 0.0, 0.0, 0.0), vtx(6.0, 6.0, 0.0, 0.0, 0.0), vtx(2.0, 6.0, 0.0, 0.0, 0.0)]);
+    let mesh = Mesh::quad([
+        vtx(2.0, 2.0, 0.0, 0.0, 0.0),
+        vtx(6.0, 2.0, 0.0, 0.0, 0.0),
+        vtx(6.0, 6.0, 0.0, 0.0, 0.0),
+        vtx(2.0, 6.0, 0.0, 0.0, 0.0),
+    ]);
     let mut fb = Framebuffer::new(8, 8).unwrap();
     pipeline::draw(&mut fb, &mesh, &st).unwrap();
-    let count = (0..8).flat_map(|y| (0..8).map(move |x| (x, y))).filter(|&(x, y)| fb.pixel(x, y)[0] == 255).count();
+    let count = (0..8)
+        .flat_map(|y| (0..8).map(move |x| (x, y)))
+        .filter(|&(x, y)| fb.pixel(x, y)[0] == 255)
+        .count();
     assert_eq!(count, 16);
     // A square whose edges pass through centres (x from 2.5 to 5.5): the left edge x = 2.5 is
     // included, the right x = 5.5 excluded; bottom y = 2.5 excluded, top y = 5.5 included.
-    let mesh = Mesh::quad([vtx(2.5, 2.5, 0.0, 0.0, 0.0), vtx(5.5, 2.5, 0.0, 0.0, 0.0), vtx(5.5, 5.5, 0.0, 0.0, 0.0), vtx(2.5, 5.5, 0.0, 0.0, 0.0)]);
+    let mesh = Mesh::quad([
+        vtx(2.5, 2.5, 0.0, 0.0, 0.0),
+        vtx(5.5, 2.5, 0.0, 0.0, 0.0),
+        vtx(5.5, 5.5, 0.0, 0.0, 0.0),
+        vtx(2.5, 5.5, 0.0, 0.0, 0.0),
+    ]);
     let mut fb = Framebuffer::new(8, 8).unwrap();
     pipeline::draw(&mut fb, &mesh, &st).unwrap();
     assert_eq!(fb.pixel(2, 3)[0], 255, "left edge included");
@@ -92,7 +120,12 @@ fn ramp_texture() -> Texture {
 fn texture_coordinates_are_interpolated_perspective_correctly() {
     // A plane receding from z = -1 to z = -9 under gluPerspective; s runs 0..1 along depth.
     let tex = ramp_texture();
-    let sampler = SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, wrap_s: Wrap::ClampToEdge, ..SamplerState::default() };
+    let sampler = SamplerState {
+        min_filter: MinFilter::Nearest,
+        mag_filter: MagFilter::Nearest,
+        wrap_s: Wrap::ClampToEdge,
+        ..SamplerState::default()
+    };
     let (w, h) = (64u32, 64u32);
     let mut st = DrawState::new(w, h);
     st.clip_from_eye = transform::perspective(90.0, 1.0, 0.5, 20.0);
@@ -100,7 +133,12 @@ fn texture_coordinates_are_interpolated_perspective_correctly() {
     unit.env = EnvMode::Replace;
     st.units.push(unit);
     // Floor y = -1, x in [-1, 1], z from -1 (s = 0) to -9 (s = 1).
-    let mesh = Mesh::quad([vtx(-1.0, -1.0, -1.0, 0.0, 0.5), vtx(1.0, -1.0, -1.0, 0.0, 0.5), vtx(1.0, -1.0, -9.0, 1.0, 0.5), vtx(-1.0, -1.0, -9.0, 1.0, 0.5)]);
+    let mesh = Mesh::quad([
+        vtx(-1.0, -1.0, -1.0, 0.0, 0.5),
+        vtx(1.0, -1.0, -1.0, 0.0, 0.5),
+        vtx(1.0, -1.0, -9.0, 1.0, 0.5),
+        vtx(-1.0, -1.0, -9.0, 1.0, 0.5),
+    ]);
     let mut fb = Framebuffer::new(w, h).unwrap();
     pipeline::draw(&mut fb, &mesh, &st).unwrap();
     // For the pixel centre (32.5, y + 0.5): the eye ray hits y = -1 at depth z = -1/ndc_y
@@ -117,8 +155,15 @@ fn texture_coordinates_are_interpolated_perspective_correctly() {
         let got = fb.pixel(32, y)[0] as f64;
         // Allow one texel where s*256 is within 0.05 of a boundary (f32 vs f64 arithmetic).
         let frac = s * 256.0 - (s * 256.0).floor();
-        let tol = if !(0.05..=0.95).contains(&frac) { 1.0 } else { 0.0 };
-        assert!((got - texel).abs() <= tol, "row {y}: texel {got}, expected {texel} (s = {s})");
+        let tol = if !(0.05..=0.95).contains(&frac) {
+            1.0
+        } else {
+            0.0
+        };
+        assert!(
+            (got - texel).abs() <= tol,
+            "row {y}: texel {got}, expected {texel} (s = {s})"
+        );
         checked += 1;
     }
     assert!(checked > 10, "{checked}");
@@ -127,13 +172,22 @@ fn texture_coordinates_are_interpolated_perspective_correctly() {
 #[test]
 fn projective_coordinates_divide_by_q() {
     let tex = ramp_texture();
-    let sampler = SamplerState { min_filter: MinFilter::Nearest, mag_filter: MagFilter::Nearest, ..SamplerState::default() };
+    let sampler = SamplerState {
+        min_filter: MinFilter::Nearest,
+        mag_filter: MagFilter::Nearest,
+        ..SamplerState::default()
+    };
     let render = |q: f32| {
         let mut st = pixel_state(32, 32);
         let mut unit = TextureUnit::new(sampler.bind(&tex).unwrap());
         unit.env = EnvMode::Replace;
         st.units.push(unit);
-        let mut v = [vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(32.0, 0.0, 0.0, 1.0, 0.0), vtx(32.0, 32.0, 0.0, 1.0, 1.0), vtx(0.0, 32.0, 0.0, 0.0, 1.0)];
+        let mut v = [
+            vtx(0.0, 0.0, 0.0, 0.0, 0.0),
+            vtx(32.0, 0.0, 0.0, 1.0, 0.0),
+            vtx(32.0, 32.0, 0.0, 1.0, 1.0),
+            vtx(0.0, 32.0, 0.0, 0.0, 1.0),
+        ];
         for x in &mut v {
             x.texcoords[0] *= q; // (s q, t q, 0, q)
         }
@@ -146,13 +200,24 @@ fn projective_coordinates_divide_by_q() {
 
 #[test]
 fn depth_test_keeps_the_nearer_surface_in_any_order() {
-    let quad = |z: f32| Mesh::quad([vtx(0.0, 0.0, z, 0.0, 0.0), vtx(8.0, 0.0, z, 0.0, 0.0), vtx(8.0, 8.0, z, 0.0, 0.0), vtx(0.0, 8.0, z, 0.0, 0.0)]);
+    let quad = |z: f32| {
+        Mesh::quad([
+            vtx(0.0, 0.0, z, 0.0, 0.0),
+            vtx(8.0, 0.0, z, 0.0, 0.0),
+            vtx(8.0, 8.0, z, 0.0, 0.0),
+            vtx(0.0, 8.0, z, 0.0, 0.0),
+        ])
+    };
     for order in [[0.5f32, -0.5], [-0.5, 0.5]] {
         let mut fb = Framebuffer::new(8, 8).unwrap();
         for z in order {
             let mut st = pixel_state(8, 8);
             // glOrtho near -1 far 1: eye z = 0.5 is nearer (window depth 0.25) than -0.5.
-            st.color = Some(if z > 0.0 { Vec4::new(1.0, 0.0, 0.0, 1.0) } else { Vec4::new(0.0, 0.0, 1.0, 1.0) });
+            st.color = Some(if z > 0.0 {
+                Vec4::new(1.0, 0.0, 0.0, 1.0)
+            } else {
+                Vec4::new(0.0, 0.0, 1.0, 1.0)
+            });
             pipeline::draw(&mut fb, &quad(z), &st).unwrap();
         }
         assert_eq!(fb.pixel(4, 4), [255, 0, 0, 255]);
@@ -163,12 +228,21 @@ fn depth_test_keeps_the_nearer_surface_in_any_order() {
     st.color = Some(Vec4::ONE);
     let mut fb = Framebuffer::new(8, 8).unwrap();
     pipeline::draw(&mut fb, &quad(0.0), &st).unwrap();
-    assert_eq!(fb.pixel(4, 4), [0, 0, 0, 0], "nothing is farther than the cleared depth 1");
+    assert_eq!(
+        fb.pixel(4, 4),
+        [0, 0, 0, 0],
+        "nothing is farther than the cleared depth 1"
+    );
 }
 
 #[test]
 fn alpha_blending_and_alpha_test() {
-    let full = Mesh::quad([vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 4.0, 0.0, 0.0, 0.0), vtx(0.0, 4.0, 0.0, 0.0, 0.0)]);
+    let full = Mesh::quad([
+        vtx(0.0, 0.0, 0.0, 0.0, 0.0),
+        vtx(4.0, 0.0, 0.0, 0.0, 0.0),
+        vtx(4.0, 4.0, 0.0, 0.0, 0.0),
+        vtx(0.0, 4.0, 0.0, 0.0, 0.0),
+    ]);
     let mut fb = Framebuffer::new(4, 4).unwrap();
     fb.clear_color(Vec4::new(0.0, 0.0, 1.0, 1.0));
     let mut st = pixel_state(4, 4);
@@ -181,19 +255,31 @@ fn alpha_blending_and_alpha_test() {
     st.alpha_test = Some((CompareFunc::Greater, 0.6));
     st.color = Some(Vec4::new(0.0, 1.0, 0.0, 0.5));
     pipeline::draw(&mut fb, &full, &st).unwrap();
-    assert_eq!(fb.pixel(1, 1), [128, 0, 128, 191], "alpha 0.5 fails GREATER 0.6");
+    assert_eq!(
+        fb.pixel(1, 1),
+        [128, 0, 128, 191],
+        "alpha 0.5 fails GREATER 0.6"
+    );
 }
 
 #[test]
 fn modulate_multiplies_the_lit_colour_by_the_texel() {
     let img = Image::filled(4, 4, Vec4::new(0.5, 1.0, 0.25, 1.0)).unwrap();
     let tex = Texture::new_2d(vec![img], BaseFormat::Rgb, Encoding::Unorm8).unwrap();
-    let sampler = SamplerState { min_filter: MinFilter::Linear, ..SamplerState::default() };
+    let sampler = SamplerState {
+        min_filter: MinFilter::Linear,
+        ..SamplerState::default()
+    };
     let mut st = pixel_state(4, 4);
     st.color = Some(Vec4::new(0.8, 0.4, 1.0, 0.6));
     st.units.push(TextureUnit::new(sampler.bind(&tex).unwrap()));
     let mut fb = Framebuffer::new(4, 4).unwrap();
-    let full = Mesh::quad([vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 0.0, 0.0, 1.0, 0.0), vtx(4.0, 4.0, 0.0, 1.0, 1.0), vtx(0.0, 4.0, 0.0, 0.0, 1.0)]);
+    let full = Mesh::quad([
+        vtx(0.0, 0.0, 0.0, 0.0, 0.0),
+        vtx(4.0, 0.0, 0.0, 1.0, 0.0),
+        vtx(4.0, 4.0, 0.0, 1.0, 1.0),
+        vtx(0.0, 4.0, 0.0, 0.0, 1.0),
+    ]);
     pipeline::draw(&mut fb, &full, &st).unwrap();
     // Texel (128/255, 1, 64/255) as stored in RGB8: 0.8*0.50196 = 0.4016 -> 102; alpha stays 0.6.
     let px = fb.pixel(2, 2);
@@ -202,36 +288,77 @@ fn modulate_multiplies_the_lit_colour_by_the_texel() {
 
 #[test]
 fn incomplete_texture_disables_its_unit_with_a_warning() {
-    let tex = Texture::new_2d(vec![Image::filled(4, 4, Vec4::ZERO).unwrap()], BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+    let tex = Texture::new_2d(
+        vec![Image::filled(4, 4, Vec4::ZERO).unwrap()],
+        BaseFormat::Rgba,
+        Encoding::Unorm8,
+    )
+    .unwrap();
     let mut st = pixel_state(4, 4);
     st.color = Some(Vec4::new(1.0, 1.0, 0.0, 1.0));
-    st.units.push(TextureUnit::new(SamplerState::default().bind(&tex).unwrap()));
+    st.units.push(TextureUnit::new(
+        SamplerState::default().bind(&tex).unwrap(),
+    ));
     let mut fb = Framebuffer::new(4, 4).unwrap();
-    let full = Mesh::quad([vtx(0.0, 0.0, 0.0, 0.0, 0.0), vtx(4.0, 0.0, 0.0, 1.0, 0.0), vtx(4.0, 4.0, 0.0, 1.0, 1.0), vtx(0.0, 4.0, 0.0, 0.0, 1.0)]);
+    let full = Mesh::quad([
+        vtx(0.0, 0.0, 0.0, 0.0, 0.0),
+        vtx(4.0, 0.0, 0.0, 1.0, 0.0),
+        vtx(4.0, 4.0, 0.0, 1.0, 1.0),
+        vtx(0.0, 4.0, 0.0, 0.0, 1.0),
+    ]);
     let r = pipeline::draw(&mut fb, &full, &st).unwrap();
-    assert_eq!(fb.pixel(1, 1), [255, 255, 0, 255], "the unit passes the colour through");
-    assert!(r.warnings[0].contains("unit 0") && r.warnings[0].contains("incomplete"), "{:?}", r.warnings);
+    assert_eq!(
+        fb.pixel(1, 1),
+        [255, 255, 0, 255],
+        "the unit passes the colour through"
+    );
+    assert!(
+        r.warnings[0].contains("unit 0") && r.warnings[0].contains("incomplete"),
+        "{:?}",
+        r.warnings
+    );
 }
 
 fn floor_scene(fb: &mut Framebuffer, tex: &Texture) {
-    let sampler = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() };
+    let sampler = SamplerState {
+        min_filter: MinFilter::LinearMipmapLinear,
+        ..SamplerState::default()
+    };
     let (w, h) = (fb.width(), fb.height());
     let mut st = DrawState::new(w, h);
     st.clip_from_eye = transform::perspective(60.0, w as f32 / h as f32, 0.1, 200.0);
-    st.eye_from_object = transform::look_at(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.6, -10.0), Vec3::Y);
+    st.eye_from_object = transform::look_at(
+        Vec3::new(0.0, 1.0, 0.0),
+        Vec3::new(0.0, 0.6, -10.0),
+        Vec3::Y,
+    );
     let mut unit = TextureUnit::new(sampler.bind(tex).unwrap());
     unit.env = EnvMode::Replace;
     st.units.push(unit);
-    let mesh = Mesh::quad([vtx(-50.0, 0.0, 50.0, 0.0, 0.0), vtx(50.0, 0.0, 50.0, 50.0, 0.0), vtx(50.0, 0.0, -50.0, 50.0, 50.0), vtx(-50.0, 0.0, -50.0, 0.0, 50.0)]);
+    let mesh = Mesh::quad([
+        vtx(-50.0, 0.0, 50.0, 0.0, 0.0),
+        vtx(50.0, 0.0, 50.0, 50.0, 0.0),
+        vtx(50.0, 0.0, -50.0, 50.0, 50.0),
+        vtx(-50.0, 0.0, -50.0, 0.0, 50.0),
+    ]);
     pipeline::draw(fb, &mesh, &st).unwrap();
 }
 
 #[test]
 fn images_are_identical_for_any_thread_count_and_the_near_plane_is_clipped() {
-    let img = Procedural::Checker { checks: 8, a: Vec4::ONE, b: Vec4::new(0.0, 0.0, 0.0, 1.0) }.generate(64, 64).unwrap();
+    let img = Procedural::Checker {
+        checks: 8,
+        a: Vec4::ONE,
+        b: Vec4::new(0.0, 0.0, 0.0, 1.0),
+    }
+    .generate(64, 64)
+    .unwrap();
     let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
     let render = |threads| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         let mut fb = Framebuffer::new(96, 80).unwrap();
         pool.install(|| floor_scene(&mut fb, &tex));
         fb

@@ -31,7 +31,15 @@ fn ref_fetch(img: &Image, i: i64, j: i64, border: [f64; 4]) -> [f64; 4] {
     [t.x as f64, t.y as f64, t.z as f64, t.w as f64]
 }
 
-fn ref_filter(img: &Image, linear: bool, ws: Wrap, wt: Wrap, s: f64, t: f64, border: [f64; 4]) -> [f64; 4] {
+fn ref_filter(
+    img: &Image,
+    linear: bool,
+    ws: Wrap,
+    wt: Wrap,
+    s: f64,
+    t: f64,
+    border: [f64; 4],
+) -> [f64; 4] {
     let (w, h) = (img.width() as f64, img.height() as f64);
     let mut u = s * w;
     let mut v = t * h;
@@ -45,8 +53,16 @@ fn ref_filter(img: &Image, linear: bool, ws: Wrap, wt: Wrap, s: f64, t: f64, bor
     if !linear {
         let i = ref_wrap(ws, u.floor() as i64, wi);
         let j = ref_wrap(wt, v.floor() as i64, hi);
-        let (i, j) = if ws == Wrap::Clamp { (i.clamp(0, wi - 1), j) } else { (i, j) };
-        let j = if wt == Wrap::Clamp { j.clamp(0, hi - 1) } else { j };
+        let (i, j) = if ws == Wrap::Clamp {
+            (i.clamp(0, wi - 1), j)
+        } else {
+            (i, j)
+        };
+        let j = if wt == Wrap::Clamp {
+            j.clamp(0, hi - 1)
+        } else {
+            j
+        };
         return ref_fetch(img, i, j, border);
     }
     let (x, y) = (u - 0.5, v - 0.5);
@@ -55,8 +71,18 @@ fn ref_filter(img: &Image, linear: bool, ws: Wrap, wt: Wrap, s: f64, t: f64, bor
     let t00 = ref_fetch(img, ref_wrap(ws, i0, wi), ref_wrap(wt, j0, hi), border);
     let t10 = ref_fetch(img, ref_wrap(ws, i0 + 1, wi), ref_wrap(wt, j0, hi), border);
     let t01 = ref_fetch(img, ref_wrap(ws, i0, wi), ref_wrap(wt, j0 + 1, hi), border);
-    let t11 = ref_fetch(img, ref_wrap(ws, i0 + 1, wi), ref_wrap(wt, j0 + 1, hi), border);
-    std::array::from_fn(|c| (1.0 - a) * (1.0 - b) * t00[c] + a * (1.0 - b) * t10[c] + (1.0 - a) * b * t01[c] + a * b * t11[c])
+    let t11 = ref_fetch(
+        img,
+        ref_wrap(ws, i0 + 1, wi),
+        ref_wrap(wt, j0 + 1, hi),
+        border,
+    );
+    std::array::from_fn(|c| {
+        (1.0 - a) * (1.0 - b) * t00[c]
+            + a * (1.0 - b) * t10[c]
+            + (1.0 - a) * b * t01[c]
+            + a * b * t11[c]
+    })
 }
 
 /// Returns None when lambda is within 1e-4 of a decision boundary (f32 and f64 may then
@@ -77,10 +103,21 @@ fn ref_sample(tex: &Texture, st: &SamplerState, fp: &Footprint) -> Option<[f64; 
         return None;
     }
     if lambda <= 0.0 {
-        return Some(ref_filter(base, st.mag_filter == MagFilter::Linear, st.wrap_s, st.wrap_t, s, t, border));
+        return Some(ref_filter(
+            base,
+            st.mag_filter == MagFilter::Linear,
+            st.wrap_s,
+            st.wrap_t,
+            s,
+            t,
+            border,
+        ));
     }
     let q = (levels.len() - 1) as f64;
-    let lin = matches!(st.min_filter, MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear);
+    let lin = matches!(
+        st.min_filter,
+        MinFilter::Linear | MinFilter::LinearMipmapNearest | MinFilter::LinearMipmapLinear
+    );
     let at = |d: f64| ref_filter(&levels[d as usize], lin, st.wrap_s, st.wrap_t, s, t, border);
     Some(match st.min_filter {
         MinFilter::Nearest | MinFilter::Linear => at(0.0),
@@ -196,12 +233,24 @@ fn incomplete_textures_sample_as_opaque_black() {
     let img = Image::filled(8, 8, Vec4::ONE).unwrap();
     let tex = Texture::new_2d(vec![img], BaseFormat::Rgba, Encoding::Unorm8).unwrap();
     let b = SamplerState::default().bind(&tex).unwrap();
-    assert!(b.incomplete().is_some(), "the default min filter needs mipmaps");
-    assert_eq!(b.sample(&Footprint::new(0.5, 0.5, 0.0, 0.0, 0.0, 0.0), 0.0), Vec4::new(0.0, 0.0, 0.0, 1.0));
-    let linear = SamplerState { min_filter: MinFilter::Linear, ..SamplerState::default() };
+    assert!(
+        b.incomplete().is_some(),
+        "the default min filter needs mipmaps"
+    );
+    assert_eq!(
+        b.sample(&Footprint::new(0.5, 0.5, 0.0, 0.0, 0.0, 0.0), 0.0),
+        Vec4::new(0.0, 0.0, 0.0, 1.0)
+    );
+    let linear = SamplerState {
+        min_filter: MinFilter::Linear,
+        ..SamplerState::default()
+    };
     let b = linear.bind(&tex).unwrap();
     assert!(b.incomplete().is_none());
-    assert_eq!(b.sample(&Footprint::new(0.5, 0.5, 0.0, 0.0, 0.0, 0.0), 0.0), Vec4::ONE);
+    assert_eq!(
+        b.sample(&Footprint::new(0.5, 0.5, 0.0, 0.0, 0.0, 0.0), 0.0),
+        Vec4::ONE
+    );
 }
 
 #[test]
@@ -209,10 +258,17 @@ fn texel_centre_convention() {
     // Texel i of a w-wide level is centred at s = (i + 1/2)/w: LINEAR there returns it alone.
     let img = Image::from_fn(4, 1, |i, _| Vec4::splat(i as f32 / 3.0)).unwrap();
     let tex = Texture::new_2d(vec![img], BaseFormat::Rgba, Encoding::Float32).unwrap();
-    let st = SamplerState { min_filter: MinFilter::Linear, wrap_s: Wrap::ClampToEdge, ..SamplerState::default() };
+    let st = SamplerState {
+        min_filter: MinFilter::Linear,
+        wrap_s: Wrap::ClampToEdge,
+        ..SamplerState::default()
+    };
     let b = st.bind(&tex).unwrap();
     for i in 0..4 {
-        let c = b.sample(&Footprint::new((i as f32 + 0.5) / 4.0, 0.5, 0.0, 0.0, 0.0, 0.0), 0.0);
+        let c = b.sample(
+            &Footprint::new((i as f32 + 0.5) / 4.0, 0.5, 0.0, 0.0, 0.0, 0.0),
+            0.0,
+        );
         assert_eq!(c.x, i as f32 / 3.0);
     }
     // Half-way between centres 1 and 2 (s = 0.5) is their average.
@@ -224,8 +280,19 @@ fn texel_centre_convention() {
 fn legacy_clamp_blends_the_border_at_the_edge() {
     let img = Image::filled(4, 4, Vec4::ONE).unwrap();
     let tex = Texture::new_2d(vec![img], BaseFormat::Rgba, Encoding::Float32).unwrap();
-    let mk = |w| SamplerState { min_filter: MinFilter::Linear, wrap_s: w, wrap_t: w, border_color: Vec4::ZERO, ..SamplerState::default() };
-    let at = |w, s: f32, t: f32| mk(w).bind(&tex).unwrap().sample(&Footprint::new(s, t, 0.0, 0.0, 0.0, 0.0), 0.0);
+    let mk = |w| SamplerState {
+        min_filter: MinFilter::Linear,
+        wrap_s: w,
+        wrap_t: w,
+        border_color: Vec4::ZERO,
+        ..SamplerState::default()
+    };
+    let at = |w, s: f32, t: f32| {
+        mk(w)
+            .bind(&tex)
+            .unwrap()
+            .sample(&Footprint::new(s, t, 0.0, 0.0, 0.0, 0.0), 0.0)
+    };
     // At s = 0 (and t inside), CLAMP gives half texel, half border; CLAMP_TO_EDGE the texel.
     assert_eq!(at(Wrap::Clamp, 0.0, 0.5), Vec4::splat(0.5));
     assert_eq!(at(Wrap::Clamp, -5.0, 0.5), Vec4::splat(0.5));
@@ -239,18 +306,33 @@ fn anisotropic_filtering_probes_along_the_major_axis() {
     let img = Image::from_fn(64, 64, |i, _| Vec4::splat((i % 2) as f32)).unwrap();
     let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Float32).unwrap();
     let fp = Footprint::new(0.3, 0.3, 8.0 / 64.0, 0.0, 0.0, 1.0 / 64.0);
-    let iso = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() };
-    let aniso = SamplerState { max_anisotropy: 16.0, ..iso };
+    let iso = SamplerState {
+        min_filter: MinFilter::LinearMipmapLinear,
+        ..SamplerState::default()
+    };
+    let aniso = SamplerState {
+        max_anisotropy: 16.0,
+        ..iso
+    };
     let e = aniso.bind(&tex).unwrap().explain(&fp, 0.0);
     // N = min(ceil(8/1), 16) = 8 probes at lambda = log2(8/8) = 0 -> magnification of level 0.
     assert_eq!(e.probes, 8);
     assert_eq!(e.lambda, Some(0.0));
     // The result is the mean of N magnified lookups spread along ds/dx (the spec's formula).
-    let mag = SamplerState { min_filter: MinFilter::Linear, ..SamplerState::default() }.bind(&tex).unwrap();
+    let mag = SamplerState {
+        min_filter: MinFilter::Linear,
+        ..SamplerState::default()
+    }
+    .bind(&tex)
+    .unwrap();
     let mean: f32 = (1..=8)
         .map(|i| {
             let off = i as f32 / 9.0 - 0.5;
-            mag.sample(&Footprint::new(0.3 + 8.0 / 64.0 * off, 0.3, 0.0, 0.0, 0.0, 0.0), 0.0).x
+            mag.sample(
+                &Footprint::new(0.3 + 8.0 / 64.0 * off, 0.3, 0.0, 0.0, 0.0, 0.0),
+                0.0,
+            )
+            .x
         })
         .sum::<f32>()
         / 8.0;

@@ -20,7 +20,10 @@ impl<const N: usize> ClipVertex<N> {
         for (a, b) in attrs.iter_mut().zip(o.attrs.iter()) {
             *a += (b - *a) * t;
         }
-        ClipVertex { clip: self.clip + (o.clip - self.clip) * t, attrs }
+        ClipVertex {
+            clip: self.clip + (o.clip - self.clip) * t,
+            attrs,
+        }
     }
 }
 
@@ -73,13 +76,23 @@ mod tests {
     use super::*;
 
     fn v(x: f32, y: f32, z: f32, w: f32, a: f32) -> ClipVertex<1> {
-        ClipVertex { clip: Vec4::new(x, y, z, w), attrs: [a] }
+        ClipVertex {
+            clip: Vec4::new(x, y, z, w),
+            attrs: [a],
+        }
     }
 
     #[test]
     fn inside_triangles_pass_unchanged() {
         let mut out = Vec::new();
-        clip_triangle([v(0.0, 0.0, 0.0, 1.0, 0.0), v(0.5, 0.0, 0.0, 1.0, 1.0), v(0.0, 0.5, 0.0, 1.0, 2.0)], &mut out);
+        clip_triangle(
+            [
+                v(0.0, 0.0, 0.0, 1.0, 0.0),
+                v(0.5, 0.0, 0.0, 1.0, 1.0),
+                v(0.0, 0.5, 0.0, 1.0, 2.0),
+            ],
+            &mut out,
+        );
         assert_eq!(out.len(), 3);
     }
 
@@ -87,22 +100,45 @@ mod tests {
     fn near_plane_cut_interpolates_attributes() {
         // One vertex behind the near plane (z < -w): the cut is where z = -w.
         let mut out = Vec::new();
-        clip_triangle([v(0.0, 0.0, -3.0, 1.0, 0.0), v(0.0, 0.0, 0.0, 1.0, 1.0), v(0.5, 0.0, 0.0, 1.0, 1.0)], &mut out);
+        clip_triangle(
+            [
+                v(0.0, 0.0, -3.0, 1.0, 0.0),
+                v(0.0, 0.0, 0.0, 1.0, 1.0),
+                v(0.5, 0.0, 0.0, 1.0, 1.0),
+            ],
+            &mut out,
+        );
         assert_eq!(out.len(), 4);
         for p in &out {
             assert!(p.clip.z >= -p.clip.w - 1e-6);
         }
         // The cut on edge 0->1 is at t = 2/3: attribute 2/3.
-        assert!(out.iter().any(|p| (p.attrs[0] - 2.0 / 3.0).abs() < 1e-6 && p.clip.x == 0.0));
+        assert!(out
+            .iter()
+            .any(|p| (p.attrs[0] - 2.0 / 3.0).abs() < 1e-6 && p.clip.x == 0.0));
     }
 
     #[test]
     fn wholly_outside_gives_nothing() {
         let mut out = Vec::new();
-        clip_triangle([v(2.0, 0.0, 0.0, 1.0, 0.0), v(3.0, 0.0, 0.0, 1.0, 0.0), v(2.0, 1.0, 0.0, 1.0, 0.0)], &mut out);
+        clip_triangle(
+            [
+                v(2.0, 0.0, 0.0, 1.0, 0.0),
+                v(3.0, 0.0, 0.0, 1.0, 0.0),
+                v(2.0, 1.0, 0.0, 1.0, 0.0),
+            ],
+            &mut out,
+        );
         assert!(out.is_empty());
         // Behind the eye (w < 0 everywhere).
-        clip_triangle([v(0.0, 0.0, 0.5, -1.0, 0.0), v(0.1, 0.0, 0.5, -1.0, 0.0), v(0.0, 0.1, 0.5, -1.0, 0.0)], &mut out);
+        clip_triangle(
+            [
+                v(0.0, 0.0, 0.5, -1.0, 0.0),
+                v(0.1, 0.0, 0.5, -1.0, 0.0),
+                v(0.0, 0.1, 0.5, -1.0, 0.0),
+            ],
+            &mut out,
+        );
         assert!(out.is_empty());
     }
 }

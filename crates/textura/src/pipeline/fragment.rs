@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
 use super::framebuffer::{from_rgba8, to_rgba8};
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texenv::{self, EnvInputs};
-use super::vertex::{vec3_at, vec4_at, NV, NORMAL, PRIMARY, SECONDARY, TEX, EYE};
+use super::vertex::{vec3_at, vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
 use crate::sampler::Footprint;
 use crate::texture::Target;
 
@@ -68,7 +68,14 @@ pub(crate) fn shade(state: &DrawState<'_>, flat: Option<&[f32; NV]>, q: &Quad) -
                 for p in 0..4 {
                     if q.mask[p] {
                         let (dx, dy) = derivs(&st, p);
-                        sampled[p][u] = Some(unit.texture.sample(&Footprint { st: st[p], d_dx: dx, d_dy: dy }, unit.lod_bias));
+                        sampled[p][u] = Some(unit.texture.sample(
+                            &Footprint {
+                                st: st[p],
+                                d_dx: dx,
+                                d_dy: dy,
+                            },
+                            unit.lod_bias,
+                        ));
                     }
                 }
             }
@@ -81,7 +88,13 @@ pub(crate) fn shade(state: &DrawState<'_>, flat: Option<&[f32; NV]>, q: &Quad) -
         let mut c = primary[p];
         for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
             if let Some(texel) = sampled[p][u] {
-                let inp = EnvInputs { previous: c, primary: primary[p], texel, units: &sampled[p], constant: unit.env_color };
+                let inp = EnvInputs {
+                    previous: c,
+                    primary: primary[p],
+                    texel,
+                    units: &sampled[p],
+                    constant: unit.env_color,
+                };
                 c = texenv::apply(&unit.env, unit.texture.texture().base_format(), &inp);
             }
         }
@@ -93,7 +106,14 @@ pub(crate) fn shade(state: &DrawState<'_>, flat: Option<&[f32; NV]>, q: &Quad) -
 
 /// Alpha test, depth test, blending and the writes for one fragment (chapter 17).
 #[inline]
-pub(crate) fn output(state: &DrawState<'_>, color: Vec4, z: f32, depth_tested: bool, dst: &mut [u8; 4], depth: &mut f32) {
+pub(crate) fn output(
+    state: &DrawState<'_>,
+    color: Vec4,
+    z: f32,
+    depth_tested: bool,
+    dst: &mut [u8; 4],
+    depth: &mut f32,
+) {
     if let Some((func, reference)) = state.alpha_test {
         if !func.passes(color.w, reference.clamp(0.0, 1.0)) {
             return;

@@ -37,10 +37,18 @@ impl Framebuffer {
     /// A `width x height` framebuffer cleared to transparent black and depth 1.
     pub fn new(width: u32, height: u32) -> Result<Self> {
         if width == 0 || height == 0 || width > MAX_SIZE || height > MAX_SIZE {
-            return Err(Error::invalid("framebuffer size", format!("{width}x{height} is outside 1..={MAX_SIZE} on a side")));
+            return Err(Error::invalid(
+                "framebuffer size",
+                format!("{width}x{height} is outside 1..={MAX_SIZE} on a side"),
+            ));
         }
         let n = width as usize * height as usize;
-        Ok(Framebuffer { width, height, color: vec![[0; 4]; n], depth: vec![1.0; n] })
+        Ok(Framebuffer {
+            width,
+            height,
+            color: vec![[0; 4]; n],
+            depth: vec![1.0; n],
+        })
     }
 
     /// Width in pixels.
@@ -94,7 +102,15 @@ impl Framebuffer {
     }
 
     /// glCopyTexImage2D into a new texture with the given base format (RGBA8 encoding).
-    pub fn copy_to_texture(&self, x: u32, y: u32, w: u32, h: u32, format: BaseFormat, mipmaps: bool) -> Result<Texture> {
+    pub fn copy_to_texture(
+        &self,
+        x: u32,
+        y: u32,
+        w: u32,
+        h: u32,
+        format: BaseFormat,
+        mipmaps: bool,
+    ) -> Result<Texture> {
         let img = self.copy_to_image(x, y, w, h)?;
         let img = Image::from_fn(w, h, |i, j| format.expand(img.texel(i, j)))?;
         if mipmaps {
@@ -142,7 +158,11 @@ mod tests {
         let img = fb.copy_to_image(0, 0, 2, 2).unwrap();
         assert_eq!(img.texel(0, 0), Vec4::new(1.0, 0.0, 0.0, 1.0));
         let png = fb.to_top_down_rgba();
-        assert_eq!(&png[12 * 4..12 * 4 + 4], &[255, 0, 0, 255], "bottom-left is the last row's first pixel in a PNG");
+        assert_eq!(
+            &png[12 * 4..12 * 4 + 4],
+            &[255, 0, 0, 255],
+            "bottom-left is the last row's first pixel in a PNG"
+        );
         assert!(fb.copy_to_image(3, 3, 2, 2).is_err());
     }
 }

@@ -22,7 +22,12 @@ pub struct Vertex {
 
 impl Default for Vertex {
     fn default() -> Self {
-        Vertex { position: Vec3::ZERO, normal: Vec3::Z, color: Vec4::ONE, texcoords: [Vec4::W; MAX_TEXCOORDS] }
+        Vertex {
+            position: Vec3::ZERO,
+            normal: Vec3::Z,
+            color: Vec4::ONE,
+            texcoords: [Vec4::W; MAX_TEXCOORDS],
+        }
     }
 }
 
@@ -30,7 +35,11 @@ impl Vertex {
     /// A vertex with a position, a normal and texture-coordinate set 0 `(s, t)`.
     #[must_use]
     pub fn new(position: Vec3, normal: Vec3, st: Vec2) -> Self {
-        let mut v = Vertex { position, normal, ..Vertex::default() };
+        let mut v = Vertex {
+            position,
+            normal,
+            ..Vertex::default()
+        };
         v.texcoords[0] = Vec4::new(st.x, st.y, 0.0, 1.0);
         v
     }
@@ -53,15 +62,32 @@ impl Mesh {
             return Err(Error::invalid("mesh", "has no faces"));
         }
         let n = self.vertices.len() as u32;
-        if let Some((k, t)) = self.triangles.iter().enumerate().find(|(_, t)| t.iter().any(|&i| i >= n)) {
-            return Err(Error::invalid(format!("triangle {k}"), format!("index {:?} is out of range for {n} vertices", t)));
+        if let Some((k, t)) = self
+            .triangles
+            .iter()
+            .enumerate()
+            .find(|(_, t)| t.iter().any(|&i| i >= n))
+        {
+            return Err(Error::invalid(
+                format!("triangle {k}"),
+                format!("index {:?} is out of range for {n} vertices", t),
+            ));
         }
         for (k, v) in self.vertices.iter().enumerate() {
             if !v.position.is_finite() {
-                return Err(Error::invalid(format!("vertex {k}"), format!("position {} is not finite", v.position)));
+                return Err(Error::invalid(
+                    format!("vertex {k}"),
+                    format!("position {} is not finite", v.position),
+                ));
             }
-            if !(v.normal.is_finite() && v.color.is_finite() && v.texcoords.iter().all(|t| t.is_finite())) {
-                return Err(Error::invalid(format!("vertex {k}"), "normal, colour or texture coordinates are not finite"));
+            if !(v.normal.is_finite()
+                && v.color.is_finite()
+                && v.texcoords.iter().all(|t| t.is_finite()))
+            {
+                return Err(Error::invalid(
+                    format!("vertex {k}"),
+                    "normal, colour or texture coordinates are not finite",
+                ));
             }
         }
         Ok(())
@@ -70,13 +96,17 @@ impl Mesh {
     /// A quad (two triangles) from four vertices in counter-clockwise order.
     #[must_use]
     pub fn quad(v: [Vertex; 4]) -> Self {
-        Mesh { vertices: v.to_vec(), triangles: vec![[0, 1, 2], [0, 2, 3]] }
+        Mesh {
+            vertices: v.to_vec(),
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        }
     }
 
     /// Appends another mesh.
     pub fn append(&mut self, other: &Mesh) {
         let base = self.vertices.len() as u32;
         self.vertices.extend_from_slice(&other.vertices);
-        self.triangles.extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
+        self.triangles
+            .extend(other.triangles.iter().map(|t| t.map(|i| i + base)));
     }
 }

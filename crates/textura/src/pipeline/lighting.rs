@@ -53,7 +53,11 @@ impl Light {
     /// GL's light 0: white diffuse and specular, directional along +z.
     #[must_use]
     pub fn white() -> Self {
-        Light { diffuse: Vec4::ONE, specular: Vec4::ONE, ..Light::default() }
+        Light {
+            diffuse: Vec4::ONE,
+            specular: Vec4::ONE,
+            ..Light::default()
+        }
     }
 }
 
@@ -99,7 +103,12 @@ pub struct Lighting {
 
 impl Default for Lighting {
     fn default() -> Self {
-        Lighting { global_ambient: Vec4::new(0.2, 0.2, 0.2, 1.0), local_viewer: false, separate_specular: false, lights: Vec::new() }
+        Lighting {
+            global_ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
+            local_viewer: false,
+            separate_specular: false,
+            lights: Vec::new(),
+        }
     }
 }
 
@@ -123,7 +132,10 @@ impl Lighting {
             let (vp, att) = if l.position.w != 0.0 {
                 let d = l.position.xyz() / l.position.w - p;
                 let dist = d.length();
-                let att = 1.0 / (l.constant_attenuation + l.linear_attenuation * dist + l.quadratic_attenuation * dist * dist);
+                let att = 1.0
+                    / (l.constant_attenuation
+                        + l.linear_attenuation * dist
+                        + l.quadratic_attenuation * dist * dist);
                 (d.normalize_or_zero(), att)
             } else {
                 (l.position.xyz().normalize_or_zero(), 1.0)
@@ -140,13 +152,22 @@ impl Lighting {
             };
             let k = att * spot;
             let ndl = n.dot(vp);
-            let mut term = m.ambient.xyz() * l.ambient.xyz() + ndl.max(0.0) * m.diffuse.xyz() * l.diffuse.xyz();
+            let mut term = m.ambient.xyz() * l.ambient.xyz()
+                + ndl.max(0.0) * m.diffuse.xyz() * l.diffuse.xyz();
             if ndl > 0.0 {
-                let ve = if self.local_viewer { (-p).normalize_or_zero() } else { Vec3::Z };
+                let ve = if self.local_viewer {
+                    (-p).normalize_or_zero()
+                } else {
+                    Vec3::Z
+                };
                 let h = (vp + ve).normalize_or_zero();
                 let nh = n.dot(h).max(0.0);
                 // 0^0 = 1 in GL's equation (shininess 0 gives the full specular colour).
-                let s = if m.shininess == 0.0 { 1.0 } else { nh.powf(m.shininess) };
+                let s = if m.shininess == 0.0 {
+                    1.0
+                } else {
+                    nh.powf(m.shininess)
+                };
                 let st = s * m.specular.xyz() * l.specular.xyz();
                 if self.separate_specular {
                     spec += k * st;
@@ -157,7 +178,9 @@ impl Lighting {
             color += k * term;
         }
         LitColor {
-            primary: color.clamp(Vec3::ZERO, Vec3::ONE).extend(m.diffuse.w.clamp(0.0, 1.0)),
+            primary: color
+                .clamp(Vec3::ZERO, Vec3::ONE)
+                .extend(m.diffuse.w.clamp(0.0, 1.0)),
             secondary: spec.clamp(Vec3::ZERO, Vec3::ONE).extend(0.0),
         }
     }
@@ -169,7 +192,10 @@ mod tests {
 
     #[test]
     fn diffuse_follows_the_cosine_and_ambient_adds() {
-        let lit = Lighting { lights: vec![Light::white()], ..Lighting::default() };
+        let lit = Lighting {
+            lights: vec![Light::white()],
+            ..Lighting::default()
+        };
         let m = Material::default();
         // Light along +z, normal tilted 60 degrees: diffuse 0.8 * cos 60 = 0.4, plus 0.2*0.2.
         let n = Vec3::new(60f32.to_radians().sin(), 0.0, 60f32.to_radians().cos());
@@ -183,8 +209,18 @@ mod tests {
 
     #[test]
     fn specular_highlight_and_separate_colour() {
-        let m = Material { specular: Vec4::ONE, shininess: 10.0, diffuse: Vec4::new(0.0, 0.0, 0.0, 1.0), ambient: Vec4::ZERO, ..Material::default() };
-        let mut lit = Lighting { lights: vec![Light::white()], global_ambient: Vec4::ZERO, ..Lighting::default() };
+        let m = Material {
+            specular: Vec4::ONE,
+            shininess: 10.0,
+            diffuse: Vec4::new(0.0, 0.0, 0.0, 1.0),
+            ambient: Vec4::ZERO,
+            ..Material::default()
+        };
+        let mut lit = Lighting {
+            lights: vec![Light::white()],
+            global_ambient: Vec4::ZERO,
+            ..Lighting::default()
+        };
         // n = h = +z: full specular.
         let c = lit.shade(&m, Vec3::new(0.0, 0.0, -1.0), Vec3::Z);
         assert!((c.primary.x - 1.0).abs() < 1e-6 && c.secondary.x == 0.0);
@@ -195,15 +231,41 @@ mod tests {
 
     #[test]
     fn attenuation_and_spot_cutoff() {
-        let l = Light { position: Vec4::new(0.0, 0.0, 2.0, 1.0), quadratic_attenuation: 1.0, constant_attenuation: 0.0, ..Light::white() };
-        let lit = Lighting { lights: vec![l], global_ambient: Vec4::ZERO, ..Lighting::default() };
-        let m = Material { ambient: Vec4::ZERO, diffuse: Vec4::ONE, ..Material::default() };
+        let l = Light {
+            position: Vec4::new(0.0, 0.0, 2.0, 1.0),
+            quadratic_attenuation: 1.0,
+            constant_attenuation: 0.0,
+            ..Light::white()
+        };
+        let lit = Lighting {
+            lights: vec![l],
+            global_ambient: Vec4::ZERO,
+            ..Lighting::default()
+        };
+        let m = Material {
+            ambient: Vec4::ZERO,
+            diffuse: Vec4::ONE,
+            ..Material::default()
+        };
         // Distance 2: 1/4 of the diffuse.
         let c = lit.shade(&m, Vec3::ZERO, Vec3::Z);
         assert!((c.primary.x - 0.25).abs() < 1e-6);
-        let spot = Light { position: Vec4::new(0.0, 0.0, 2.0, 1.0), spot_direction: Vec3::new(0.0, 0.0, -1.0), spot_cutoff: 10.0, ..Light::white() };
-        let lit = Lighting { lights: vec![spot], global_ambient: Vec4::ZERO, ..Lighting::default() };
+        let spot = Light {
+            position: Vec4::new(0.0, 0.0, 2.0, 1.0),
+            spot_direction: Vec3::new(0.0, 0.0, -1.0),
+            spot_cutoff: 10.0,
+            ..Light::white()
+        };
+        let lit = Lighting {
+            lights: vec![spot],
+            global_ambient: Vec4::ZERO,
+            ..Lighting::default()
+        };
         assert!((lit.shade(&m, Vec3::ZERO, Vec3::Z).primary.x - 1.0).abs() < 1e-6);
-        assert_eq!(lit.shade(&m, Vec3::new(2.0, 0.0, 0.0), Vec3::Z).primary.x, 0.0, "outside the cone");
+        assert_eq!(
+            lit.shade(&m, Vec3::new(2.0, 0.0, 0.0), Vec3::Z).primary.x,
+            0.0,
+            "outside the cone"
+        );
     }
 }

@@ -56,7 +56,10 @@ pub struct DrawReport {
 pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
     mesh.validate()?;
     if state.units.len() > MAX_UNITS {
-        return Err(Error::invalid("texture units", format!("{} given, at most {MAX_UNITS}", state.units.len())));
+        return Err(Error::invalid(
+            "texture units",
+            format!("{} given, at most {MAX_UNITS}", state.units.len()),
+        ));
     }
     let mut report = DrawReport::default();
     for (u, unit) in state.units.iter().enumerate() {
@@ -64,14 +67,25 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
             report.warnings.push(format!("texture unit {u}: {i}"));
         }
         if unit.texcoord >= geometry::MAX_TEXCOORDS {
-            return Err(Error::invalid(format!("unit {u} texcoord"), format!("set {} does not exist (0..{})", unit.texcoord, geometry::MAX_TEXCOORDS)));
+            return Err(Error::invalid(
+                format!("unit {u} texcoord"),
+                format!(
+                    "set {} does not exist (0..{})",
+                    unit.texcoord,
+                    geometry::MAX_TEXCOORDS
+                ),
+            ));
         }
     }
     let (w, h) = (fb.width(), fb.height());
 
     // 1. Vertex stage, in parallel (each vertex is independent).
     let nm = vertex::normal_matrix(state);
-    let processed: Vec<vertex::Processed> = mesh.vertices.par_iter().map(|v| vertex::process(state, &nm, v)).collect();
+    let processed: Vec<vertex::Processed> = mesh
+        .vertices
+        .par_iter()
+        .map(|v| vertex::process(state, &nm, v))
+        .collect();
 
     // 2-3. Clip, set up and cull, in submission order.
     let mut tris = Vec::with_capacity(mesh.triangles.len());
@@ -81,7 +95,13 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
         let provoking = v[2];
         clip::clip_triangle(v, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
-            if let Some(s) = Setup::new([&poly[0], &poly[k], &poly[k + 1]], &provoking, &state.viewport, w, h) {
+            if let Some(s) = Setup::new(
+                [&poly[0], &poly[k], &poly[k + 1]],
+                &provoking,
+                &state.viewport,
+                w,
+                h,
+            ) {
                 let culled = match state.cull {
                     Cull::None => false,
                     Cull::Back => !s.front,
@@ -98,7 +118,10 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     // 4-7. Rasterise and shade, one band of rows per task.
     let count = TEX + 4 * state.units.len();
     let wu = w as usize;
-    let bands = fb.color.par_chunks_mut(BAND_ROWS * wu).zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
+    let bands = fb
+        .color
+        .par_chunks_mut(BAND_ROWS * wu)
+        .zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
     bands.enumerate().for_each(|(b, (color, depth))| {
         let y0 = (b * BAND_ROWS) as i64;
         let y1 = y0 + (color.len() / wu) as i64;
@@ -113,9 +136,23 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
 }
 
 #[allow(clippy::too_many_arguments)]
-fn rasterize_band(state: &DrawState<'_>, t: &Setup, count: usize, y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32]) {
+fn rasterize_band(
+    state: &DrawState<'_>,
+    t: &Setup,
+    count: usize,
+    y0: i64,
+    y1: i64,
+    w: usize,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
     let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
-    let (mut xa, mut ya, mut xb, mut yb) = (t.bounds[0], t.bounds[1].max(y0), t.bounds[2], t.bounds[3].min(y1 - 1));
+    let (mut xa, mut ya, mut xb, mut yb) = (
+        t.bounds[0],
+        t.bounds[1].max(y0),
+        t.bounds[2],
+        t.bounds[3].min(y1 - 1),
+    );
     if let Some([sx, sy, sw, sh]) = state.scissor {
         xa = xa.max(sx as i64);
         ya = ya.max(sy as i64);
@@ -127,7 +164,11 @@ fn rasterize_band(state: &DrawState<'_>, t: &Setup, count: usize, y0: i64, y1: i
     }
     let flat = (state.shading == Shading::Flat).then_some(&t.flat);
     let early_depth = state.alpha_test.is_none();
-    let mut q = Quad { mask: [false; 4], attrs: [[0.0; NV]; 4], z: [0.0; 4] };
+    let mut q = Quad {
+        mask: [false; 4],
+        attrs: [[0.0; NV]; 4],
+        z: [0.0; 4],
+    };
     let mut qy = ya & !1;
     while qy <= yb {
         let mut qx = xa & !1;
@@ -159,7 +200,14 @@ fn rasterize_band(state: &DrawState<'_>, t: &Setup, count: usize, y0: i64, y1: i
                         if q.mask[p] {
                             let (px, py) = (qx as usize + (p & 1), qy as usize + (p >> 1));
                             let k = (py - y0 as usize) * w + px;
-                            fragment::output(state, c[p], q.z[p], early_depth, &mut color[k], &mut depth[k]);
+                            fragment::output(
+                                state,
+                                c[p],
+                                q.z[p],
+                                early_depth,
+                                &mut color[k],
+                                &mut depth[k],
+                            );
                         }
                     }
                 }

@@ -11,8 +11,8 @@
 //! 4. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
 //!    barycentrics; depth linearly in window space (eq. 14.10).
 
-use super::vertex::{Processed, NV};
 use super::transform::Viewport;
+use super::vertex::{Processed, NV};
 
 /// Sub-pixel resolution: 8 bits.
 pub const SUBPIXEL: i64 = 256;
@@ -40,7 +40,13 @@ impl Setup {
     /// Sets up the window-space triangle of three clipped vertices; None if degenerate
     /// (zero area after snapping) or not finite.
     #[must_use]
-    pub fn new(v: [&Processed; 3], provoking: &Processed, vp: &Viewport, width: u32, height: u32) -> Option<Setup> {
+    pub fn new(
+        v: [&Processed; 3],
+        provoking: &Processed,
+        vp: &Viewport,
+        width: u32,
+        height: u32,
+    ) -> Option<Setup> {
         let mut x = [0i64; 3];
         let mut y = [0i64; 3];
         let mut z = [0f32; 3];
@@ -76,13 +82,27 @@ impl Setup {
             area = -area;
         }
         let minx = (*x.iter().min()?).div_euclid(SUBPIXEL).max(0);
-        let maxx = (*x.iter().max()?).div_euclid(SUBPIXEL).min(width as i64 - 1);
+        let maxx = (*x.iter().max()?)
+            .div_euclid(SUBPIXEL)
+            .min(width as i64 - 1);
         let miny = (*y.iter().min()?).div_euclid(SUBPIXEL).max(0);
-        let maxy = (*y.iter().max()?).div_euclid(SUBPIXEL).min(height as i64 - 1);
+        let maxy = (*y.iter().max()?)
+            .div_euclid(SUBPIXEL)
+            .min(height as i64 - 1);
         if minx > maxx || miny > maxy {
             return None;
         }
-        Some(Setup { x, y, z, inv_w, attrs, flat: provoking.attrs, front, bounds: [minx, miny, maxx, maxy], area })
+        Some(Setup {
+            x,
+            y,
+            z,
+            inv_w,
+            attrs,
+            flat: provoking.attrs,
+            front,
+            bounds: [minx, miny, maxx, maxy],
+            area,
+        })
     }
 
     /// Edge function `k` (opposite vertex `k`) at sub-pixel point `(px, py)`: twice the signed
@@ -117,7 +137,11 @@ pub(crate) fn pixel(t: &Setup, tl: &[bool; 3], px: i64, py: i64) -> ([i64; 3], b
 #[inline(always)]
 pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], count: usize, out: &mut [f32; NV]) -> f32 {
     let inv_area = 1.0 / t.area as f64;
-    let l = [(e[0] as f64 * inv_area) as f32, (e[1] as f64 * inv_area) as f32, (e[2] as f64 * inv_area) as f32];
+    let l = [
+        (e[0] as f64 * inv_area) as f32,
+        (e[1] as f64 * inv_area) as f32,
+        (e[2] as f64 * inv_area) as f32,
+    ];
     let denom = l[0] * t.inv_w[0] + l[1] * t.inv_w[1] + l[2] * t.inv_w[2];
     let r = 1.0 / denom;
     for (i, o) in out.iter_mut().enumerate().take(count) {

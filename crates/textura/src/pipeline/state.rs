@@ -35,7 +35,15 @@ impl<'a> TextureUnit<'a> {
     /// caller; here set 0, identity matrix, no texgen) for a bound texture.
     #[must_use]
     pub fn new(texture: BoundTexture<'a>) -> Self {
-        TextureUnit { texture, env: EnvMode::Modulate, env_color: Vec4::ZERO, texcoord: 0, texgen: [None; 4], matrix: Mat4::IDENTITY, lod_bias: 0.0 }
+        TextureUnit {
+            texture,
+            env: EnvMode::Modulate,
+            env_color: Vec4::ZERO,
+            texcoord: 0,
+            texgen: [None; 4],
+            matrix: Mat4::IDENTITY,
+            lod_bias: 0.0,
+        }
     }
 }
 

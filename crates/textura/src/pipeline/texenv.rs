@@ -154,7 +154,11 @@ pub fn apply(mode: &EnvMode, fmt: BaseFormat, inp: &EnvInputs<'_>) -> Vec4 {
             _ => inp.previous,
         },
         EnvMode::Blend => {
-            let c = if alpha_only { cp } else { cp * (Vec3::ONE - cs) + cc * cs };
+            let c = if alpha_only {
+                cp
+            } else {
+                cp * (Vec3::ONE - cs) + cc * cs
+            };
             let a = match fmt {
                 Intensity => ap * (1.0 - a_s) + ac * a_s,
                 Alpha | LuminanceAlpha | Rgba => ap * a_s,
@@ -205,8 +209,11 @@ fn operand_alpha(op: Operand, c: Vec4) -> f32 {
 
 /// Table 16.4 with the arguments of Tables 16.5 and 16.6.
 fn combine(cb: &Combine, inp: &EnvInputs<'_>) -> Vec4 {
-    let arg = |k: usize| operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp)).clamp(Vec3::ZERO, Vec3::ONE);
-    let arga = |k: usize| operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp)).clamp(0.0, 1.0);
+    let arg = |k: usize| {
+        operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp)).clamp(Vec3::ZERO, Vec3::ONE)
+    };
+    let arga =
+        |k: usize| operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp)).clamp(0.0, 1.0);
     let half = Vec3::splat(0.5);
     let dot3 = |a: Vec3, b: Vec3| 4.0 * (a - half).dot(b - half);
     let rgb = match cb.rgb {
@@ -247,7 +254,17 @@ mod tests {
     fn run(mode: EnvMode, fmt: BaseFormat) -> Vec4 {
         // The texel as the sampler returns it for this format (Table 16.1 expansion).
         let texel = fmt.expand(CS);
-        apply(&mode, fmt, &EnvInputs { previous: CP, primary: CP, texel, units: &[], constant: CC })
+        apply(
+            &mode,
+            fmt,
+            &EnvInputs {
+                previous: CP,
+                primary: CP,
+                texel,
+                units: &[],
+                constant: CC,
+            },
+        )
     }
 
     fn close(a: Vec4, b: Vec4) {
@@ -257,27 +274,71 @@ mod tests {
     #[test]
     fn tables_16_2_and_16_3() {
         let l = 0.2; // luminance/intensity = R of the source
-        // REPLACE
+                     // REPLACE
         close(run(EnvMode::Replace, Alpha), Vec4::new(0.5, 0.25, 1.0, 0.8));
         close(run(EnvMode::Replace, Luminance), Vec4::new(l, l, l, 0.5));
-        close(run(EnvMode::Replace, LuminanceAlpha), Vec4::new(l, l, l, 0.8));
+        close(
+            run(EnvMode::Replace, LuminanceAlpha),
+            Vec4::new(l, l, l, 0.8),
+        );
         close(run(EnvMode::Replace, Intensity), Vec4::new(l, l, l, l));
         close(run(EnvMode::Replace, Rgb), Vec4::new(0.2, 0.4, 0.6, 0.5));
         close(run(EnvMode::Replace, Rgba), CS);
         // MODULATE
-        close(run(EnvMode::Modulate, Alpha), Vec4::new(0.5, 0.25, 1.0, 0.4));
-        close(run(EnvMode::Modulate, Luminance), Vec4::new(0.5 * l, 0.25 * l, l, 0.5));
-        close(run(EnvMode::Modulate, Intensity), Vec4::new(0.5 * l, 0.25 * l, l, 0.5 * l));
+        close(
+            run(EnvMode::Modulate, Alpha),
+            Vec4::new(0.5, 0.25, 1.0, 0.4),
+        );
+        close(
+            run(EnvMode::Modulate, Luminance),
+            Vec4::new(0.5 * l, 0.25 * l, l, 0.5),
+        );
+        close(
+            run(EnvMode::Modulate, Intensity),
+            Vec4::new(0.5 * l, 0.25 * l, l, 0.5 * l),
+        );
         close(run(EnvMode::Modulate, Rgb), Vec4::new(0.1, 0.1, 0.6, 0.5));
         close(run(EnvMode::Modulate, Rgba), Vec4::new(0.1, 0.1, 0.6, 0.4));
         // DECAL
         close(run(EnvMode::Decal, Rgb), Vec4::new(0.2, 0.4, 0.6, 0.5));
-        close(run(EnvMode::Decal, Rgba), Vec4::new(0.5 * 0.2 + 0.2 * 0.8, 0.25 * 0.2 + 0.4 * 0.8, 1.0 * 0.2 + 0.6 * 0.8, 0.5));
+        close(
+            run(EnvMode::Decal, Rgba),
+            Vec4::new(
+                0.5 * 0.2 + 0.2 * 0.8,
+                0.25 * 0.2 + 0.4 * 0.8,
+                1.0 * 0.2 + 0.6 * 0.8,
+                0.5,
+            ),
+        );
         // BLEND: C_p(1 - C_s) + C_c C_s
         let blend = |p: f32, s: f32, c: f32| p * (1.0 - s) + c * s;
-        close(run(EnvMode::Blend, Rgb), Vec4::new(blend(0.5, 0.2, 1.0), blend(0.25, 0.4, 0.0), blend(1.0, 0.6, 0.5), 0.5));
-        close(run(EnvMode::Blend, Rgba), Vec4::new(blend(0.5, 0.2, 1.0), blend(0.25, 0.4, 0.0), blend(1.0, 0.6, 0.5), 0.4));
-        close(run(EnvMode::Blend, Intensity), Vec4::new(blend(0.5, l, 1.0), blend(0.25, l, 0.0), blend(1.0, l, 0.5), blend(0.5, l, 0.25)));
+        close(
+            run(EnvMode::Blend, Rgb),
+            Vec4::new(
+                blend(0.5, 0.2, 1.0),
+                blend(0.25, 0.4, 0.0),
+                blend(1.0, 0.6, 0.5),
+                0.5,
+            ),
+        );
+        close(
+            run(EnvMode::Blend, Rgba),
+            Vec4::new(
+                blend(0.5, 0.2, 1.0),
+                blend(0.25, 0.4, 0.0),
+                blend(1.0, 0.6, 0.5),
+                0.4,
+            ),
+        );
+        close(
+            run(EnvMode::Blend, Intensity),
+            Vec4::new(
+                blend(0.5, l, 1.0),
+                blend(0.25, l, 0.0),
+                blend(1.0, l, 0.5),
+                blend(0.5, l, 0.25),
+            ),
+        );
         close(run(EnvMode::Blend, Alpha), Vec4::new(0.5, 0.25, 1.0, 0.4));
         // ADD (clamped)
         close(run(EnvMode::Add, Rgba), Vec4::new(0.7, 0.65, 1.0, 0.4));
@@ -287,22 +348,50 @@ mod tests {
 
     #[test]
     fn combine_functions() {
-        let c = |rgb, alpha| EnvMode::Combine(Combine { rgb, alpha, ..Combine::default() });
+        let c = |rgb, alpha| {
+            EnvMode::Combine(Combine {
+                rgb,
+                alpha,
+                ..Combine::default()
+            })
+        };
         // Defaults: Arg0 = texture, Arg1 = previous, Arg2 = constant (alpha operand for rgb).
         close(run(c(CombineFn::Replace, CombineFn::Replace), Rgba), CS);
-        close(run(c(CombineFn::Modulate, CombineFn::Modulate), Rgba), Vec4::new(0.1, 0.1, 0.6, 0.4));
-        close(run(c(CombineFn::AddSigned, CombineFn::AddSigned), Rgba), Vec4::new(0.2, 0.15, 1.0, 0.8));
-        close(run(c(CombineFn::Subtract, CombineFn::Subtract), Rgba), Vec4::new(0.0, 0.15, 0.0, 0.3));
+        close(
+            run(c(CombineFn::Modulate, CombineFn::Modulate), Rgba),
+            Vec4::new(0.1, 0.1, 0.6, 0.4),
+        );
+        close(
+            run(c(CombineFn::AddSigned, CombineFn::AddSigned), Rgba),
+            Vec4::new(0.2, 0.15, 1.0, 0.8),
+        );
+        close(
+            run(c(CombineFn::Subtract, CombineFn::Subtract), Rgba),
+            Vec4::new(0.0, 0.15, 0.0, 0.3),
+        );
         // INTERPOLATE with Arg2 = constant alpha 0.25: 0.25 * tex + 0.75 * prev.
         let want = CS.truncate() * 0.25 + CP.truncate() * 0.75;
-        close(run(c(CombineFn::Interpolate, CombineFn::Interpolate), Rgba), want.extend(0.8 * 0.25 + 0.5 * 0.75));
+        close(
+            run(c(CombineFn::Interpolate, CombineFn::Interpolate), Rgba),
+            want.extend(0.8 * 0.25 + 0.5 * 0.75),
+        );
         // DOT3: 4((0.2-.5)(0.5-.5) + (0.4-.5)(0.25-.5) + (0.6-.5)(1-.5)) = 4(0 + 0.025 + 0.05) = 0.3
-        close(run(c(CombineFn::Dot3Rgb, CombineFn::Replace), Rgba), Vec4::new(0.3, 0.3, 0.3, 0.8));
-        close(run(c(CombineFn::Dot3Rgba, CombineFn::Replace), Rgba), Vec4::splat(0.3));
+        close(
+            run(c(CombineFn::Dot3Rgb, CombineFn::Replace), Rgba),
+            Vec4::new(0.3, 0.3, 0.3, 0.8),
+        );
+        close(
+            run(c(CombineFn::Dot3Rgba, CombineFn::Replace), Rgba),
+            Vec4::splat(0.3),
+        );
         // Scale and operands.
         let m = EnvMode::Combine(Combine {
             rgb: CombineFn::Replace,
-            op_rgb: [Operand::OneMinusSrcColor, Operand::SrcColor, Operand::SrcAlpha],
+            op_rgb: [
+                Operand::OneMinusSrcColor,
+                Operand::SrcColor,
+                Operand::SrcAlpha,
+            ],
             rgb_scale: 2.0,
             ..Combine::default()
         });

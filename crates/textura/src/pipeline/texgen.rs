@@ -60,7 +60,11 @@ pub struct TexGenInput {
 /// the point (section 12.1.3). This is the lecture's `R = 2(N·V)N - V` with `V = -u`.
 #[must_use]
 pub fn reflection(eye: Vec4, n: Vec3) -> Vec3 {
-    let p = if eye.w != 0.0 { eye.truncate() / eye.w } else { eye.truncate() };
+    let p = if eye.w != 0.0 {
+        eye.truncate() / eye.w
+    } else {
+        eye.truncate()
+    };
     let u = p.normalize_or_zero();
     u - 2.0 * n * n.dot(u)
 }
@@ -83,7 +87,11 @@ pub fn generate(mode: &TexGen, c: usize, inp: &TexGenInput) -> f32 {
         TexGen::EyeLinear(p) => p.dot(inp.eye),
         TexGen::SphereMap => {
             let (s, t) = sphere_map(reflection(inp.eye, inp.normal));
-            if c == 0 { s } else { t }
+            if c == 0 {
+                s
+            } else {
+                t
+            }
         }
         TexGen::ReflectionMap => reflection(inp.eye, inp.normal)[c.min(2)],
         TexGen::NormalMap => inp.normal[c.min(2)],
@@ -96,15 +104,33 @@ mod tests {
 
     #[test]
     fn object_and_eye_linear_are_plane_equations() {
-        let inp = TexGenInput { object: Vec4::new(2.0, 3.0, 4.0, 1.0), eye: Vec4::new(-1.0, 0.5, -3.0, 1.0), normal: Vec3::Z };
-        assert_eq!(generate(&TexGen::ObjectLinear(Vec4::new(1.0, 0.0, 0.0, 0.5)), 0, &inp), 2.5);
-        assert_eq!(generate(&TexGen::EyeLinear(Vec4::new(0.0, 2.0, 0.0, 0.0)), 1, &inp), 1.0);
+        let inp = TexGenInput {
+            object: Vec4::new(2.0, 3.0, 4.0, 1.0),
+            eye: Vec4::new(-1.0, 0.5, -3.0, 1.0),
+            normal: Vec3::Z,
+        };
+        assert_eq!(
+            generate(
+                &TexGen::ObjectLinear(Vec4::new(1.0, 0.0, 0.0, 0.5)),
+                0,
+                &inp
+            ),
+            2.5
+        );
+        assert_eq!(
+            generate(&TexGen::EyeLinear(Vec4::new(0.0, 2.0, 0.0, 0.0)), 1, &inp),
+            1.0
+        );
     }
 
     #[test]
     fn sphere_map_of_a_head_on_normal_is_the_centre() {
         // Looking down -z at a surface facing the eye: r = (0,0,1), (s,t) = (1/2, 1/2).
-        let inp = TexGenInput { object: Vec4::W, eye: Vec4::new(0.0, 0.0, -5.0, 1.0), normal: Vec3::Z };
+        let inp = TexGenInput {
+            object: Vec4::W,
+            eye: Vec4::new(0.0, 0.0, -5.0, 1.0),
+            normal: Vec3::Z,
+        };
         assert!((generate(&TexGen::SphereMap, 0, &inp) - 0.5).abs() < 1e-6);
         assert!((generate(&TexGen::SphereMap, 1, &inp) - 0.5).abs() < 1e-6);
         // A normal tilted 45 degrees towards +x reflects the view ray to +x: s = 1/2 + r_x/m.
@@ -118,7 +144,11 @@ mod tests {
 
     #[test]
     fn reflection_and_normal_maps() {
-        let inp = TexGenInput { object: Vec4::W, eye: Vec4::new(0.0, 0.0, -2.0, 1.0), normal: Vec3::Z };
+        let inp = TexGenInput {
+            object: Vec4::W,
+            eye: Vec4::new(0.0, 0.0, -2.0, 1.0),
+            normal: Vec3::Z,
+        };
         assert_eq!(generate(&TexGen::ReflectionMap, 2, &inp), 1.0);
         assert_eq!(generate(&TexGen::NormalMap, 2, &inp), 1.0);
         assert!(!TexGen::SphereMap.allowed_for(Coord::R));

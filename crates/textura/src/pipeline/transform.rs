@@ -24,7 +24,12 @@ pub fn frustum(l: f32, r: f32, b: f32, t: f32, n: f32, f: f32) -> Mat4 {
     Mat4::from_cols(
         Vec4::new(2.0 * n / (r - l), 0.0, 0.0, 0.0),
         Vec4::new(0.0, 2.0 * n / (t - b), 0.0, 0.0),
-        Vec4::new((r + l) / (r - l), (t + b) / (t - b), -(f + n) / (f - n), -1.0),
+        Vec4::new(
+            (r + l) / (r - l),
+            (t + b) / (t - b),
+            -(f + n) / (f - n),
+            -1.0,
+        ),
         Vec4::new(0.0, 0.0, -2.0 * f * n / (f - n), 0.0),
     )
 }
@@ -36,7 +41,12 @@ pub fn ortho(l: f32, r: f32, b: f32, t: f32, n: f32, f: f32) -> Mat4 {
         Vec4::new(2.0 / (r - l), 0.0, 0.0, 0.0),
         Vec4::new(0.0, 2.0 / (t - b), 0.0, 0.0),
         Vec4::new(0.0, 0.0, -2.0 / (f - n), 0.0),
-        Vec4::new(-(r + l) / (r - l), -(t + b) / (t - b), -(f + n) / (f - n), 1.0),
+        Vec4::new(
+            -(r + l) / (r - l),
+            -(t + b) / (t - b),
+            -(f + n) / (f - n),
+            1.0,
+        ),
     )
 }
 
@@ -75,7 +85,14 @@ impl Viewport {
     /// The full `width x height` window with depth range [0, 1].
     #[must_use]
     pub fn full(width: u32, height: u32) -> Self {
-        Viewport { x: 0.0, y: 0.0, width: width as f32, height: height as f32, depth_near: 0.0, depth_far: 1.0 }
+        Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: width as f32,
+            height: height as f32,
+            depth_near: 0.0,
+            depth_far: 1.0,
+        }
     }
 
     /// Section 13.8.1: `x_w = (p_x/2)·x_d + o_x`, ..., `z_w = ((f-n)/2)·z_d + (n+f)/2`.
@@ -84,7 +101,8 @@ impl Viewport {
         Vec3::new(
             self.width * 0.5 * ndc.x + self.x + self.width * 0.5,
             self.height * 0.5 * ndc.y + self.y + self.height * 0.5,
-            (self.depth_far - self.depth_near) * 0.5 * ndc.z + (self.depth_near + self.depth_far) * 0.5,
+            (self.depth_far - self.depth_near) * 0.5 * ndc.z
+                + (self.depth_near + self.depth_far) * 0.5,
         )
     }
 }
@@ -103,7 +121,10 @@ mod tests {
     fn perspective_is_a_symmetric_frustum() {
         let (n, f) = (0.5, 80.0);
         let t = n * (30.0f32).to_radians().tan();
-        close(perspective(60.0, 1.5, n, f), frustum(-1.5 * t, 1.5 * t, -t, t, n, f));
+        close(
+            perspective(60.0, 1.5, n, f),
+            frustum(-1.5 * t, 1.5 * t, -t, t, n, f),
+        );
         // Near plane maps to z_ndc = -1, far to +1.
         let p = perspective(60.0, 1.0, n, f);
         let near = p * Vec4::new(0.0, 0.0, -n, 1.0);
@@ -117,7 +138,10 @@ mod tests {
         assert!((v * Vec4::new(1.0, 2.0, 3.0, 1.0) - Vec4::W).length() < 1e-6);
         let c = v * Vec4::new(1.0, 2.0, -7.0, 1.0);
         assert!((c - Vec4::new(0.0, 0.0, -10.0, 1.0)).length() < 1e-5);
-        close(v, Mat4::look_at_rh(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 2.0, -7.0), Vec3::Y));
+        close(
+            v,
+            Mat4::look_at_rh(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 2.0, -7.0), Vec3::Y),
+        );
     }
 
     #[test]
@@ -126,7 +150,13 @@ mod tests {
         let p = o * Vec4::new(4.0, 2.0, 0.0, 1.0);
         assert!((p - Vec4::new(1.0, 1.0, 0.0, 1.0)).length() < 1e-6);
         let vp = Viewport::full(100, 50);
-        assert_eq!(vp.to_window(Vec3::new(-1.0, -1.0, -1.0)), Vec3::new(0.0, 0.0, 0.0));
-        assert_eq!(vp.to_window(Vec3::new(1.0, 1.0, 1.0)), Vec3::new(100.0, 50.0, 1.0));
+        assert_eq!(
+            vp.to_window(Vec3::new(-1.0, -1.0, -1.0)),
+            Vec3::new(0.0, 0.0, 0.0)
+        );
+        assert_eq!(
+            vp.to_window(Vec3::new(1.0, 1.0, 1.0)),
+            Vec3::new(100.0, 50.0, 1.0)
+        );
     }
 }

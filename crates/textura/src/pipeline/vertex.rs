@@ -49,7 +49,11 @@ pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
     attrs[SECONDARY..SECONDARY + 4].copy_from_slice(&secondary.to_array());
     attrs[EYE..EYE + 3].copy_from_slice(&(eye.xyz() / eye.w).to_array());
     attrs[NORMAL..NORMAL + 3].copy_from_slice(&n.to_array());
-    let inp = TexGenInput { object, eye, normal: n };
+    let inp = TexGenInput {
+        object,
+        eye,
+        normal: n,
+    };
     for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
         let mut tc = v.texcoords.get(unit.texcoord).copied().unwrap_or(Vec4::W);
         for (c, g) in unit.texgen.iter().enumerate() {
@@ -60,7 +64,10 @@ pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
         let tc = unit.matrix * tc;
         attrs[TEX + 4 * u..TEX + 4 * u + 4].copy_from_slice(&tc.to_array());
     }
-    ClipVertex { clip: state.clip_from_eye * eye, attrs }
+    ClipVertex {
+        clip: state.clip_from_eye * eye,
+        attrs,
+    }
 }
 
 /// `Vec3` from three attribute slots.

@@ -25,7 +25,16 @@ const LANES: usize = 8;
 /// Filters the same level for eight lanes: coordinates and weights lane-parallel, then the
 /// loads and blends.
 #[inline(always)]
-fn level_lanes<S: WrapMode, T: WrapMode>(img: &Image, f: MagFilter, s: &[f32; LANES], t: &[f32; LANES], border: Vec4, out: &mut [Vec4; LANES], weight: f32, accumulate: bool) {
+fn level_lanes<S: WrapMode, T: WrapMode>(
+    img: &Image,
+    f: MagFilter,
+    s: &[f32; LANES],
+    t: &[f32; LANES],
+    border: Vec4,
+    out: &mut [Vec4; LANES],
+    weight: f32,
+    accumulate: bool,
+) {
     let (w, h) = (img.width(), img.height());
     let mut u = [0f64; LANES];
     let mut v = [0f64; LANES];
@@ -56,7 +65,10 @@ fn level_lanes<S: WrapMode, T: WrapMode>(img: &Image, f: MagFilter, s: &[f32; LA
                 if T::CLAMP_COORD {
                     j = j.min(h as i32 - 1);
                 }
-                put(&mut out[k], fetch::<S, T, NoTrace>(img, i, j, border, 1.0, &mut NoTrace));
+                put(
+                    &mut out[k],
+                    fetch::<S, T, NoTrace>(img, i, j, border, 1.0, &mut NoTrace),
+                );
             }
         }
         MagFilter::Linear => {
@@ -72,7 +84,8 @@ fn level_lanes<S: WrapMode, T: WrapMode>(img: &Image, f: MagFilter, s: &[f32; LA
                 let t00 = fetch::<S, T, NoTrace>(img, i0[k], j0[k], border, 0.0, &mut NoTrace);
                 let t10 = fetch::<S, T, NoTrace>(img, i0[k] + 1, j0[k], border, 0.0, &mut NoTrace);
                 let t01 = fetch::<S, T, NoTrace>(img, i0[k], j0[k] + 1, border, 0.0, &mut NoTrace);
-                let t11 = fetch::<S, T, NoTrace>(img, i0[k] + 1, j0[k] + 1, border, 0.0, &mut NoTrace);
+                let t11 =
+                    fetch::<S, T, NoTrace>(img, i0[k] + 1, j0[k] + 1, border, 0.0, &mut NoTrace);
                 let top = t00 + (t10 - t00) * a[k];
                 let bottom = t01 + (t11 - t01) * a[k];
                 put(&mut out[k], top + (bottom - top) * b[k]);
@@ -84,7 +97,12 @@ fn level_lanes<S: WrapMode, T: WrapMode>(img: &Image, f: MagFilter, s: &[f32; LA
 /// Eight lookups at once, or `None` if the lanes do not share their levels (the caller then
 /// takes the one-at-a-time path).
 #[inline(always)]
-pub(crate) fn lanes<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4; LANES]) -> bool {
+pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
+    b: &BoundTexture<'_>,
+    fps: &[Footprint],
+    unit_bias: f32,
+    out: &mut [Vec4; LANES],
+) -> bool {
     let st = b.state();
     let levels = b.texture().levels(0);
     let base = b.base_level();
@@ -104,7 +122,10 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footp
     let first = lod::select(lam[0], st.min_filter, base, b.last_level());
     match first {
         Levels::Magnify | Levels::One(_) => {
-            if lam.iter().any(|&l| lod::select(l, st.min_filter, base, b.last_level()) != first) {
+            if lam
+                .iter()
+                .any(|&l| lod::select(l, st.min_filter, base, b.last_level()) != first)
+            {
                 return false;
             }
             let (d, f) = match first {
@@ -125,8 +146,26 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footp
             let f = st.min_filter.texel_filter();
             let mut lo = [Vec4::ZERO; LANES];
             let mut hi = [Vec4::ZERO; LANES];
-            level_lanes::<S, T>(&levels[d1 as usize], f, &s, &t, b.border, &mut lo, 1.0, false);
-            level_lanes::<S, T>(&levels[d2 as usize], f, &s, &t, b.border, &mut hi, 1.0, false);
+            level_lanes::<S, T>(
+                &levels[d1 as usize],
+                f,
+                &s,
+                &t,
+                b.border,
+                &mut lo,
+                1.0,
+                false,
+            );
+            level_lanes::<S, T>(
+                &levels[d2 as usize],
+                f,
+                &s,
+                &t,
+                b.border,
+                &mut hi,
+                1.0,
+                false,
+            );
             for k in 0..LANES {
                 out[k] = lo[k] * (1.0 - frac[k]) + hi[k] * frac[k];
             }

@@ -6,8 +6,8 @@ use glam::{Vec2, Vec3, Vec4};
 
 use super::explain::{Explanation, Recorder};
 use super::filter::{self, Kernel, NoTrace, Trace};
-use super::wrap::{with_wrap, WrapMode};
 use super::lod::{self, Levels};
+use super::wrap::{with_wrap, WrapMode};
 use super::{Footprint, MagFilter, SamplerState, Wrap, MAX_TEXTURE_MAX_ANISOTROPY};
 use crate::texture::cube::select as select_face;
 use crate::texture::{Image, Incomplete, Target, Texture};
@@ -23,12 +23,26 @@ pub(crate) trait Observer: Trace + Sized {
     #[inline(always)]
     fn level(&mut self, _face: usize, _level: u32, _weight: f32, _magnified: bool) {}
     /// Filters one level with the bound kernel (or, when tracing, its traced twin).
-    fn filter2d(&mut self, b: &BoundTexture<'_>, filter: MagFilter, img: &Image, s: f32, t: f32) -> Vec4;
+    fn filter2d(
+        &mut self,
+        b: &BoundTexture<'_>,
+        filter: MagFilter,
+        img: &Image,
+        s: f32,
+        t: f32,
+    ) -> Vec4;
 }
 
 impl Observer for NoTrace {
     #[inline(always)]
-    fn filter2d(&mut self, b: &BoundTexture<'_>, filter: MagFilter, img: &Image, s: f32, t: f32) -> Vec4 {
+    fn filter2d(
+        &mut self,
+        b: &BoundTexture<'_>,
+        filter: MagFilter,
+        img: &Image,
+        s: f32,
+        t: f32,
+    ) -> Vec4 {
         (b.kernels[filter as usize])(img, s, t, b.border)
     }
 }
@@ -62,9 +76,16 @@ impl<'a> BoundTexture<'a> {
             Target::CubeMap if seamless => (Wrap::ClampToEdge, Wrap::ClampToEdge),
             _ => (state.wrap_s, state.wrap_t),
         };
-        let kernels = [filter::kernel(MagFilter::Nearest, wrap.0, wrap.1), filter::kernel(MagFilter::Linear, wrap.0, wrap.1)];
+        let kernels = [
+            filter::kernel(MagFilter::Nearest, wrap.0, wrap.1),
+            filter::kernel(MagFilter::Linear, wrap.0, wrap.1),
+        ];
         let base = texture.base_level();
-        let q = if needs { texture.last_level().unwrap_or(base) } else { base };
+        let q = if needs {
+            texture.last_level().unwrap_or(base)
+        } else {
+            base
+        };
         BoundTexture {
             state,
             texture,
@@ -205,7 +226,11 @@ impl<'a> BoundTexture<'a> {
     #[inline(always)]
     fn planar(&self, fp: &Footprint) -> Footprint {
         if self.texture.target() == Target::Texture1D {
-            Footprint { st: Vec2::new(fp.st.x, 0.5), d_dx: Vec2::new(fp.d_dx.x, 0.0), d_dy: Vec2::new(fp.d_dy.x, 0.0) }
+            Footprint {
+                st: Vec2::new(fp.st.x, 0.5),
+                d_dx: Vec2::new(fp.d_dx.x, 0.0),
+                d_dy: Vec2::new(fp.d_dy.x, 0.0),
+            }
         } else {
             *fp
         }
@@ -213,7 +238,15 @@ impl<'a> BoundTexture<'a> {
 
     /// Section 8.14: scale factor, level of detail, anisotropic probes, then the level(s).
     #[inline(always)]
-    fn lookup<O: Observer>(&self, face: usize, st: Vec2, dx: Vec2, dy: Vec2, unit_bias: f32, o: &mut O) -> Vec4 {
+    fn lookup<O: Observer>(
+        &self,
+        face: usize,
+        st: Vec2,
+        dx: Vec2,
+        dy: Vec2,
+        unit_bias: f32,
+        o: &mut O,
+    ) -> Vec4 {
         let levels = self.texture.levels(face);
         let base_img = &levels[self.base as usize];
         let (w, h) = (base_img.width() as f32, base_img.height() as f32);
@@ -230,9 +263,17 @@ impl<'a> BoundTexture<'a> {
             let ry = nan_inf((uy * uy + vy * vy).sqrt());
             let (pmax, pmin) = (rx.max(ry), rx.min(ry));
             if lod::lambda(pmax, bias, min_lod, max_lod) > 0.0 {
-                let max_n = self.state.max_anisotropy.min(MAX_TEXTURE_MAX_ANISOTROPY).floor();
+                let max_n = self
+                    .state
+                    .max_anisotropy
+                    .min(MAX_TEXTURE_MAX_ANISOTROPY)
+                    .floor();
                 let ratio = (pmax / pmin).ceil();
-                let n = if ratio.is_nan() { 1.0 } else { ratio.min(max_n).max(1.0) };
+                let n = if ratio.is_nan() {
+                    1.0
+                } else {
+                    ratio.min(max_n).max(1.0)
+                };
                 if n > 1.0 && pmax.is_finite() {
                     let lam = lod::lambda(pmax / n, bias, min_lod, max_lod);
                     o.lod(pmax, lam, n as u32);
@@ -275,12 +316,26 @@ impl<'a> BoundTexture<'a> {
     }
 
     #[inline(always)]
-    fn filter_level<O: Observer>(&self, face: usize, level: u32, f: MagFilter, st: Vec2, o: &mut O) -> Vec4 {
+    fn filter_level<O: Observer>(
+        &self,
+        face: usize,
+        level: u32,
+        f: MagFilter,
+        st: Vec2,
+        o: &mut O,
+    ) -> Vec4 {
         if self.seamless && f == MagFilter::Linear {
-            let faces: [&Image; 6] = std::array::from_fn(|k| &self.texture.levels(k)[level as usize]);
+            let faces: [&Image; 6] =
+                std::array::from_fn(|k| &self.texture.levels(k)[level as usize]);
             return filter::cube_linear(&faces, face, st.x, st.y, o);
         }
-        o.filter2d(self, f, &self.texture.levels(face)[level as usize], st.x, st.y)
+        o.filter2d(
+            self,
+            f,
+            &self.texture.levels(face)[level as usize],
+            st.x,
+            st.y,
+        )
     }
 }
 
@@ -289,23 +344,38 @@ struct Direct<S, T>(PhantomData<(S, T)>);
 impl<S: WrapMode, T: WrapMode> Trace for Direct<S, T> {}
 impl<S: WrapMode, T: WrapMode> Observer for Direct<S, T> {
     #[inline(always)]
-    fn filter2d(&mut self, b: &BoundTexture<'_>, f: MagFilter, img: &Image, s: f32, t: f32) -> Vec4 {
+    fn filter2d(
+        &mut self,
+        b: &BoundTexture<'_>,
+        f: MagFilter,
+        img: &Image,
+        s: f32,
+        t: f32,
+    ) -> Vec4 {
         match f {
-            MagFilter::Nearest => filter::nearest::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace),
+            MagFilter::Nearest => {
+                filter::nearest::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace)
+            }
             MagFilter::Linear => filter::linear::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace),
         }
     }
 }
 
 #[inline(always)]
-fn batch<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+fn batch<S: WrapMode, T: WrapMode>(
+    b: &BoundTexture<'_>,
+    fps: &[Footprint],
+    unit_bias: f32,
+    out: &mut [Vec4],
+) {
     let mut obs = Direct::<S, T>(PhantomData);
     let mut one = |fp: &Footprint, o: &mut Vec4| {
         let fp = b.planar(fp);
         *o = b.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut obs);
     };
     // The eight-lane path needs isotropic 2D lookups (1D textures and anisotropy go one by one).
-    let lanes_ok = b.texture().target() == Target::Texture2D && !(b.state().max_anisotropy > 1.0 && b.state().min_filter.uses_mipmaps());
+    let lanes_ok = b.texture().target() == Target::Texture2D
+        && !(b.state().max_anisotropy > 1.0 && b.state().min_filter.uses_mipmaps());
     let mut fc = fps.chunks_exact(8);
     let mut oc = out.chunks_exact_mut(8);
     for (f8, o8) in (&mut fc).zip(&mut oc) {
@@ -323,7 +393,12 @@ fn batch<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footprint], unit
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn batch_avx2<S: WrapMode, T: WrapMode>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+unsafe fn batch_avx2<S: WrapMode, T: WrapMode>(
+    b: &BoundTexture<'_>,
+    fps: &[Footprint],
+    unit_bias: f32,
+    out: &mut [Vec4],
+) {
     batch::<S, T>(b, fps, unit_bias, out)
 }
 
@@ -336,7 +411,17 @@ fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footprint) {
     let d = |dr: Vec3| {
         let (dsc, dtc, dma) = fc.face.project(dr);
         let dam = dma * fc.ma.signum();
-        Vec2::new(0.5 * (dsc * am - sc * dam) / (am * am), 0.5 * (dtc * am - tc * dam) / (am * am))
+        Vec2::new(
+            0.5 * (dsc * am - sc * dam) / (am * am),
+            0.5 * (dtc * am - tc * dam) / (am * am),
+        )
     };
-    (fc.face.index(), Footprint { st: fc.st, d_dx: d(dr_dx), d_dy: d(dr_dy) })
+    (
+        fc.face.index(),
+        Footprint {
+            st: fc.st,
+            d_dx: d(dr_dx),
+            d_dy: d(dr_dy),
+        },
+    )
 }

@@ -74,7 +74,13 @@ impl Recorder {
 impl Trace for Recorder {
     fn texel(&mut self, face: Option<usize>, i: i32, j: i32, weight: f32, border: bool) {
         if let Some(l) = self.e.levels.last_mut() {
-            l.texels.push(TexelUse { face, i, j, weight, border });
+            l.texels.push(TexelUse {
+                face,
+                i,
+                j,
+                weight,
+                border,
+            });
         }
     }
 }
@@ -86,9 +92,22 @@ impl Observer for Recorder {
         self.e.probes = probes;
     }
     fn level(&mut self, face: usize, level: u32, weight: f32, magnified: bool) {
-        self.e.levels.push(LevelUse { face, level, weight, magnified, texels: Vec::new() });
+        self.e.levels.push(LevelUse {
+            face,
+            level,
+            weight,
+            magnified,
+            texels: Vec::new(),
+        });
     }
-    fn filter2d(&mut self, b: &BoundTexture<'_>, f: MagFilter, img: &Image, s: f32, t: f32) -> Vec4 {
+    fn filter2d(
+        &mut self,
+        b: &BoundTexture<'_>,
+        f: MagFilter,
+        img: &Image,
+        s: f32,
+        t: f32,
+    ) -> Vec4 {
         filter::traced(f, b.wrap.0, b.wrap.1, img, s, t, b.border, self)
     }
 }
@@ -99,10 +118,18 @@ impl fmt::Display for Explanation {
             writeln!(f, "  note: {n}")?;
         }
         if let (Some(rho), Some(lambda)) = (self.rho, self.lambda) {
-            let kind = if lambda <= 0.0 { "magnification (lambda <= 0, section 8.15)" } else { "minification (lambda > 0)" };
+            let kind = if lambda <= 0.0 {
+                "magnification (lambda <= 0, section 8.15)"
+            } else {
+                "minification (lambda > 0)"
+            };
             writeln!(f, "  rho = {rho}  lambda = {lambda}  -> {kind}")?;
             if self.probes > 1 {
-                writeln!(f, "  anisotropic: {} probes along the major axis, lambda from rho_max / N", self.probes)?;
+                writeln!(
+                    f,
+                    "  anisotropic: {} probes along the major axis, lambda from rho_max / N",
+                    self.probes
+                )?;
             }
         }
         for l in &self.levels {
@@ -111,13 +138,30 @@ impl fmt::Display for Explanation {
             } else {
                 String::new()
             };
-            writeln!(f, "  level {}{face} weight {}{}", l.level, l.weight, if l.magnified { " (mag filter)" } else { "" })?;
+            writeln!(
+                f,
+                "  level {}{face} weight {}{}",
+                l.level,
+                l.weight,
+                if l.magnified { " (mag filter)" } else { "" }
+            )?;
             for t in &l.texels {
-                let from = t.face.map(|g| format!(" on face {}", CubeFace::ALL[g].name())).unwrap_or_default();
+                let from = t
+                    .face
+                    .map(|g| format!(" on face {}", CubeFace::ALL[g].name()))
+                    .unwrap_or_default();
                 let what = if t.border { " = border colour" } else { "" };
-                writeln!(f, "    texel ({}, {}){from} weight {}{what}", t.i, t.j, t.weight)?;
+                writeln!(
+                    f,
+                    "    texel ({}, {}){from} weight {}{what}",
+                    t.i, t.j, t.weight
+                )?;
             }
         }
-        writeln!(f, "  result = ({}, {}, {}, {})", self.color.x, self.color.y, self.color.z, self.color.w)
+        writeln!(
+            f,
+            "  result = ({}, {}, {}, {})",
+            self.color.x, self.color.y, self.color.z, self.color.w
+        )
     }
 }

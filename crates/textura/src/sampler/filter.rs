@@ -45,7 +45,14 @@ pub(crate) fn texel_space(c: f32, size: u32) -> f64 {
 }
 
 #[inline(always)]
-pub(crate) fn fetch<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, i: i32, j: i32, border: Vec4, weight: f32, tr: &mut R) -> Vec4 {
+pub(crate) fn fetch<S: WrapMode, T: WrapMode, R: Trace>(
+    img: &Image,
+    i: i32,
+    j: i32,
+    border: Vec4,
+    weight: f32,
+    tr: &mut R,
+) -> Vec4 {
     let (w, h) = (img.width() as i32, img.height() as i32);
     let (i, j) = (S::wrap(i, w), T::wrap(j, h));
     if (S::BORDER || T::BORDER) && (i < 0 || i >= w || j < 0 || j >= h) {
@@ -58,7 +65,13 @@ pub(crate) fn fetch<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, i: i32, j: 
 
 /// NEAREST: the texel containing `(u, v)`.
 #[inline(always)]
-pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, s: f32, t: f32, border: Vec4, tr: &mut R) -> Vec4 {
+pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(
+    img: &Image,
+    s: f32,
+    t: f32,
+    border: Vec4,
+    tr: &mut R,
+) -> Vec4 {
     let mut u = texel_space(s, img.width());
     let mut v = texel_space(t, img.height());
     if S::CLAMP_COORD {
@@ -96,7 +109,13 @@ pub(crate) fn linear_split(u: f64) -> (i32, f32) {
 
 /// LINEAR: the bilinear blend of the 2x2 texels around `(u - 1/2, v - 1/2)` (eq. 8.14's 2D form).
 #[inline(always)]
-pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(img: &Image, s: f32, t: f32, border: Vec4, tr: &mut R) -> Vec4 {
+pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
+    img: &Image,
+    s: f32,
+    t: f32,
+    border: Vec4,
+    tr: &mut R,
+) -> Vec4 {
     let mut u = texel_space(s, img.width());
     let mut v = texel_space(t, img.height());
     if S::CLAMP_COORD {
@@ -133,7 +152,16 @@ pub(crate) fn kernel(filter: MagFilter, ws: Wrap, wt: Wrap) -> Kernel {
 }
 
 /// The same filter with a trace, for `explain` (dispatches on the modes per call).
-pub(crate) fn traced<R: Trace>(filter: MagFilter, ws: Wrap, wt: Wrap, img: &Image, s: f32, t: f32, border: Vec4, tr: &mut R) -> Vec4 {
+pub(crate) fn traced<R: Trace>(
+    filter: MagFilter,
+    ws: Wrap,
+    wt: Wrap,
+    img: &Image,
+    s: f32,
+    t: f32,
+    border: Vec4,
+    tr: &mut R,
+) -> Vec4 {
     with_wrap!(ws, S => with_wrap!(wt, T => match filter {
         MagFilter::Nearest => nearest::<S, T, R>(img, s, t, border, tr),
         MagFilter::Linear => linear::<S, T, R>(img, s, t, border, tr),
@@ -145,7 +173,14 @@ pub(crate) fn traced<R: Trace>(filter: MagFilter, ws: Wrap, wt: Wrap, img: &Imag
 /// texel centre's direction (so adjacency and orientation come from the geometry, not from
 /// a hand-written table); at a corner, the average of the three texels that exist there
 /// (section 8.13.1's recommendation).
-fn cube_texel<R: Trace>(faces: &[&Image; 6], face: usize, i: i32, j: i32, weight: f32, tr: &mut R) -> Vec4 {
+fn cube_texel<R: Trace>(
+    faces: &[&Image; 6],
+    face: usize,
+    i: i32,
+    j: i32,
+    weight: f32,
+    tr: &mut R,
+) -> Vec4 {
     let n = faces[face].width() as i32;
     let inside = |k: i32| (0..n).contains(&k);
     match (inside(i), inside(j)) {
@@ -156,7 +191,9 @@ fn cube_texel<R: Trace>(faces: &[&Image; 6], face: usize, i: i32, j: i32, weight
         (false, false) => {
             let (ci, cj) = (i.clamp(0, n - 1), j.clamp(0, n - 1));
             let third = weight / 3.0;
-            (cube_texel(faces, face, ci, cj, third, tr) + cube_texel(faces, face, i, cj, third, tr) + cube_texel(faces, face, ci, j, third, tr))
+            (cube_texel(faces, face, ci, cj, third, tr)
+                + cube_texel(faces, face, i, cj, third, tr)
+                + cube_texel(faces, face, ci, j, third, tr))
                 / 3.0
         }
         _ => {
@@ -173,7 +210,13 @@ fn cube_texel<R: Trace>(faces: &[&Image; 6], face: usize, i: i32, j: i32, weight
 }
 
 /// Seamless LINEAR on a cube level: texels past a face edge come from the neighbouring face.
-pub(crate) fn cube_linear<R: Trace>(faces: &[&Image; 6], face: usize, s: f32, t: f32, tr: &mut R) -> Vec4 {
+pub(crate) fn cube_linear<R: Trace>(
+    faces: &[&Image; 6],
+    face: usize,
+    s: f32,
+    t: f32,
+    tr: &mut R,
+) -> Vec4 {
     let n = faces[face].width();
     let (i0, a) = linear_split(texel_space(s, n));
     let (j0, b) = linear_split(texel_space(t, n));

@@ -33,10 +33,15 @@ pub fn fast_log2(x: f32) -> f32 {
     let e = if big { e + 1 } else { e };
     let z = (m - 1.0) / (m + 1.0);
     let z2 = z * z;
-    let series = z * (2.0 + z2 * (2.0 / 3.0 + z2 * (2.0 / 5.0 + z2 * (2.0 / 7.0 + z2 * (2.0 / 9.0)))));
+    let series =
+        z * (2.0 + z2 * (2.0 / 3.0 + z2 * (2.0 / 5.0 + z2 * (2.0 / 7.0 + z2 * (2.0 / 9.0)))));
     let r = e as f32 + series * std::f32::consts::LOG2_E;
     let r = if x == 0.0 { f32::NEG_INFINITY } else { r };
-    if x.is_finite() { r } else { f32::INFINITY }
+    if x.is_finite() {
+        r
+    } else {
+        f32::INFINITY
+    }
 }
 
 /// The square of [`rho`], NaN taken as +inf: what [`lambda_sq`] takes.
@@ -46,7 +51,11 @@ pub fn rho_sq(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
     let x = du_dx * du_dx + dv_dx * dv_dx;
     let y = du_dy * du_dy + dv_dy * dv_dy;
     let m = if x > y { x } else { y };
-    if x.is_nan() || y.is_nan() { f32::INFINITY } else { m }
+    if x.is_nan() || y.is_nan() {
+        f32::INFINITY
+    } else {
+        m
+    }
 }
 
 /// [`lambda`] from `rho^2`: `log2(rho) = log2(rho^2) / 2`, which spares the square root.
@@ -140,7 +149,10 @@ mod tests {
     fn lambda_applies_bias_then_clamps() {
         assert_eq!(lambda(4.0, 0.0, -1000.0, 1000.0), 2.0);
         assert_eq!(lambda(4.0, 1.0, -1000.0, 1000.0), 3.0);
-        assert_eq!(lambda(4.0, 100.0, -1000.0, 1000.0), 2.0 + MAX_TEXTURE_LOD_BIAS);
+        assert_eq!(
+            lambda(4.0, 100.0, -1000.0, 1000.0),
+            2.0 + MAX_TEXTURE_LOD_BIAS
+        );
         assert_eq!(lambda(4.0, 0.0, 0.0, 1.5), 1.5);
         assert_eq!(lambda(0.0, 0.0, -1000.0, 1000.0), -1000.0);
         assert_eq!(lambda(f32::INFINITY, 0.0, -1000.0, 1000.0), 1000.0);

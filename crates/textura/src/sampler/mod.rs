@@ -54,8 +54,14 @@ pub enum Wrap {
 
 impl Wrap {
     /// Every mode.
-    pub const ALL: [Wrap; 6] =
-        [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge, Wrap::ClampToBorder, Wrap::MirrorClampToEdge, Wrap::Clamp];
+    pub const ALL: [Wrap; 6] = [
+        Wrap::Repeat,
+        Wrap::MirroredRepeat,
+        Wrap::ClampToEdge,
+        Wrap::ClampToBorder,
+        Wrap::MirrorClampToEdge,
+        Wrap::Clamp,
+    ];
 
     /// GL's name in lower snake case (`clamp_to_border`).
     #[must_use]
@@ -100,7 +106,9 @@ impl MagFilter {
     /// Parses GL's name in lower snake case.
     #[must_use]
     pub fn from_name(s: &str) -> Option<Self> {
-        [MagFilter::Nearest, MagFilter::Linear].into_iter().find(|f| f.name() == s)
+        [MagFilter::Nearest, MagFilter::Linear]
+            .into_iter()
+            .find(|f| f.name() == s)
     }
 }
 
@@ -143,7 +151,9 @@ impl MinFilter {
     #[must_use]
     pub fn texel_filter(self) -> MagFilter {
         match self {
-            MinFilter::Nearest | MinFilter::NearestMipmapNearest | MinFilter::NearestMipmapLinear => MagFilter::Nearest,
+            MinFilter::Nearest
+            | MinFilter::NearestMipmapNearest
+            | MinFilter::NearestMipmapLinear => MagFilter::Nearest,
             _ => MagFilter::Linear,
         }
     }
@@ -238,7 +248,11 @@ impl Footprint {
     /// A footprint from its six numbers, in the order of the `sample` command's records.
     #[must_use]
     pub fn new(s: f32, t: f32, ds_dx: f32, dt_dx: f32, ds_dy: f32, dt_dy: f32) -> Self {
-        Footprint { st: Vec2::new(s, t), d_dx: Vec2::new(ds_dx, dt_dx), d_dy: Vec2::new(ds_dy, dt_dy) }
+        Footprint {
+            st: Vec2::new(s, t),
+            d_dx: Vec2::new(ds_dx, dt_dx),
+            d_dy: Vec2::new(ds_dy, dt_dy),
+        }
     }
 }
 
@@ -247,13 +261,22 @@ impl SamplerState {
     /// undefined), finite bias, anisotropy >= 1.
     pub fn validate(&self) -> Result<()> {
         if !(self.min_lod.is_finite() && self.max_lod.is_finite()) || self.min_lod > self.max_lod {
-            return Err(Error::invalid("min_lod/max_lod", format!("[{}, {}] is not a finite range with min <= max", self.min_lod, self.max_lod)));
+            return Err(Error::invalid(
+                "min_lod/max_lod",
+                format!(
+                    "[{}, {}] is not a finite range with min <= max",
+                    self.min_lod, self.max_lod
+                ),
+            ));
         }
         if !self.lod_bias.is_finite() {
             return Err(Error::invalid("lod_bias", "must be finite"));
         }
-        if !(self.max_anisotropy >= 1.0) {
-            return Err(Error::invalid("max_anisotropy", format!("{} is below 1", self.max_anisotropy)));
+        if self.max_anisotropy.is_nan() || self.max_anisotropy < 1.0 {
+            return Err(Error::invalid(
+                "max_anisotropy",
+                format!("{} is below 1", self.max_anisotropy),
+            ));
         }
         if !self.border_color.is_finite() {
             return Err(Error::invalid("border_color", "must be finite"));

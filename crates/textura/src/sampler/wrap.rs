@@ -35,7 +35,11 @@ fn modulo(i: i32, size: i32) -> i32 {
 /// `mirror(a)`: `a` if `a >= 0`, else `-(1 + a)` (section 8.14.2).
 #[inline(always)]
 fn mirror(a: i32) -> i32 {
-    if a >= 0 { a } else { -(1 + a) }
+    if a >= 0 {
+        a
+    } else {
+        -(1 + a)
+    }
 }
 
 /// GL_REPEAT: `i mod size`. With 4 texels, index -1 -> 3 and 5 -> 1 (s = -0.25 -> 0.75).
@@ -185,7 +189,11 @@ mod tests {
         for mode in Wrap::ALL {
             for size in 1..7 {
                 for i in -20..20 {
-                    assert_eq!(wrap(mode, i, size) as i64, reference(mode, i as i64, size as i64), "{mode:?} i={i} size={size}");
+                    assert_eq!(
+                        wrap(mode, i, size) as i64,
+                        reference(mode, i as i64, size as i64),
+                        "{mode:?} i={i} size={size}"
+                    );
                 }
             }
         }

@@ -40,7 +40,11 @@ pub struct Output {
 
 impl Default for Output {
     fn default() -> Self {
-        Output { width: 512, height: 512, background: [0.0, 0.0, 0.0, 1.0] }
+        Output {
+            width: 512,
+            height: 512,
+            background: [0.0, 0.0, 0.0, 1.0],
+        }
     }
 }
 
@@ -113,7 +117,11 @@ pub struct LightModel {
 
 impl Default for LightModel {
     fn default() -> Self {
-        LightModel { global_ambient: [0.2, 0.2, 0.2, 1.0], local_viewer: false, separate_specular: false }
+        LightModel {
+            global_ambient: [0.2, 0.2, 0.2, 1.0],
+            local_viewer: false,
+            separate_specular: false,
+        }
     }
 }
 
@@ -259,6 +267,7 @@ pub enum FaceCfg {
 /// colour buffer.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
+#[derive(Default)]
 pub struct CopyCfg {
     /// The scene to render first.
     pub scene: String,
@@ -272,11 +281,6 @@ pub struct CopyCfg {
     pub height: Option<u32>,
 }
 
-impl Default for CopyCfg {
-    fn default() -> Self {
-        CopyCfg { scene: String::new(), x: 0, y: 0, width: None, height: None }
-    }
-}
 
 /// `[[texture]]`.
 #[derive(Clone, Debug, Deserialize)]
@@ -385,7 +389,16 @@ pub struct PrimitiveCfg {
 
 impl Default for PrimitiveCfg {
     fn default() -> Self {
-        PrimitiveCfg { kind: "quad".into(), slices: 48, stacks: 24, repeat: 1.0, size: 0.0, height: 2.0, minor_radius: 0.35, subdivisions: 10 }
+        PrimitiveCfg {
+            kind: "quad".into(),
+            slices: 48,
+            stacks: 24,
+            repeat: 1.0,
+            size: 0.0,
+            height: 2.0,
+            minor_radius: 0.35,
+            subdivisions: 10,
+        }
     }
 }
 
@@ -405,7 +418,12 @@ pub struct TransformCfg {
 
 impl Default for TransformCfg {
     fn default() -> Self {
-        TransformCfg { translate: [0.0; 3], rotate: [0.0, 1.0, 0.0, 0.0], scale: [1.0; 3], matrix: None }
+        TransformCfg {
+            translate: [0.0; 3],
+            rotate: [0.0, 1.0, 0.0, 0.0],
+            scale: [1.0; 3],
+            matrix: None,
+        }
     }
 }
 
@@ -427,7 +445,13 @@ pub struct MaterialCfg {
 
 impl Default for MaterialCfg {
     fn default() -> Self {
-        MaterialCfg { ambient: [0.2, 0.2, 0.2, 1.0], diffuse: [0.8, 0.8, 0.8, 1.0], specular: [0.0, 0.0, 0.0, 1.0], emission: [0.0, 0.0, 0.0, 1.0], shininess: 0.0 }
+        MaterialCfg {
+            ambient: [0.2, 0.2, 0.2, 1.0],
+            diffuse: [0.8, 0.8, 0.8, 1.0],
+            specular: [0.0, 0.0, 0.0, 1.0],
+            emission: [0.0, 0.0, 0.0, 1.0],
+            shininess: 0.0,
+        }
     }
 }
 
@@ -443,7 +467,10 @@ pub struct GenCfg {
 
 impl Default for GenCfg {
     fn default() -> Self {
-        GenCfg { mode: "eye_linear".into(), plane: None }
+        GenCfg {
+            mode: "eye_linear".into(),
+            plane: None,
+        }
     }
 }
 

@@ -47,7 +47,10 @@ pub struct Loaded {
 }
 
 fn mesh_err(path: &Path, reason: impl Into<String>) -> Error {
-    Error::Mesh { path: path.to_path_buf(), reason: reason.into() }
+    Error::Mesh {
+        path: path.to_path_buf(),
+        reason: reason.into(),
+    }
 }
 
 /// Smooth normals for a mesh without them: area-weighted face normals averaged over the
@@ -93,21 +96,39 @@ pub fn compute_normals(mesh: &mut Mesh, max_angle_degrees: f32) {
 }
 
 fn texture_from(path: &Path, srgb: bool) -> Result<Arc<Texture>> {
-    let l = load_image(path, &LoadOptions { srgb, ..LoadOptions::default() })?;
-    Ok(Arc::new(Texture::new_2d(mipmap::generate(l.image, l.encoding), l.base_format, l.encoding)?))
+    let l = load_image(
+        path,
+        &LoadOptions {
+            srgb,
+            ..LoadOptions::default()
+        },
+    )?;
+    Ok(Arc::new(Texture::new_2d(
+        mipmap::generate(l.image, l.encoding),
+        l.base_format,
+        l.encoding,
+    )?))
 }
 
 /// Loads an OBJ file: positions, normals (computed when missing), texture coordinates
 /// (`t = 1 - v` if `flip_v`), and per material Kd as the diffuse colour and map_Kd as unit 0
 /// with MODULATE.
 pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
-    let opts = tobj::LoadOptions { triangulate: true, single_index: true, ..Default::default() };
-    let (models, materials) = tobj::load_obj(path, &opts).map_err(|e| mesh_err(path, e.to_string()))?;
+    let opts = tobj::LoadOptions {
+        triangulate: true,
+        single_index: true,
+        ..Default::default()
+    };
+    let (models, materials) =
+        tobj::load_obj(path, &opts).map_err(|e| mesh_err(path, e.to_string()))?;
     let mut out = Loaded::default();
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {
-            out.warnings.push(format!("{}: material library not loaded: {e}", path.display()));
+            out.warnings.push(format!(
+                "{}: material library not loaded: {e}",
+                path.display()
+            ));
             Vec::new()
         }
     };
@@ -118,10 +139,21 @@ pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
         let n = mm.positions.len() / 3;
         let mut mesh = Mesh::default();
         for i in 0..n {
-            let p = Vec3::new(mm.positions[3 * i], mm.positions[3 * i + 1], mm.positions[3 * i + 2]);
-            let mut v = Vertex { position: p, ..Vertex::default() };
+            let p = Vec3::new(
+                mm.positions[3 * i],
+                mm.positions[3 * i + 1],
+                mm.positions[3 * i + 2],
+            );
+            let mut v = Vertex {
+                position: p,
+                ..Vertex::default()
+            };
             if mm.normals.len() >= 3 * n {
-                v.normal = Vec3::new(mm.normals[3 * i], mm.normals[3 * i + 1], mm.normals[3 * i + 2]);
+                v.normal = Vec3::new(
+                    mm.normals[3 * i],
+                    mm.normals[3 * i + 1],
+                    mm.normals[3 * i + 2],
+                );
             }
             if mm.texcoords.len() >= 2 * n {
                 let (s, t) = (mm.texcoords[2 * i], mm.texcoords[2 * i + 1]);
@@ -129,14 +161,22 @@ pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
             }
             mesh.vertices.push(v);
         }
-        mesh.triangles = mm.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
+        mesh.triangles = mm
+            .indices
+            .chunks_exact(3)
+            .map(|c| [c[0], c[1], c[2]])
+            .collect();
         if mesh.triangles.is_empty() {
             continue;
         }
         if mm.normals.len() < 3 * n {
             compute_normals(&mut mesh, 60.0);
         }
-        let mut part = Part { mesh, material: None, units: Vec::new() };
+        let mut part = Part {
+            mesh,
+            material: None,
+            units: Vec::new(),
+        };
         if let Some(mat) = mm.material_id.and_then(|k| materials.get(k)) {
             let kd = mat.diffuse.unwrap_or([0.8; 3]);
             let ka = mat.ambient.unwrap_or([0.2; 3]);
@@ -159,7 +199,10 @@ pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
                 };
                 part.units.push(FileUnit {
                     texture: tex,
-                    sampler: SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() },
+                    sampler: SamplerState {
+                        min_filter: MinFilter::LinearMipmapLinear,
+                        ..SamplerState::default()
+                    },
                     env: EnvMode::Modulate,
                     texcoord: 0,
                     matrix: Mat4::IDENTITY,
@@ -206,14 +249,21 @@ fn gl_sampler(s: &gltf::texture::Sampler<'_>) -> SamplerState {
 
 /// KHR_texture_transform: `T(offset) R(rotation) S(scale)` acting on `(s, t)`.
 fn khr_matrix(t: Option<gltf::texture::TextureTransform<'_>>) -> (Mat4, Option<u32>) {
-    let Some(t) = t else { return (Mat4::IDENTITY, None) };
+    let Some(t) = t else {
+        return (Mat4::IDENTITY, None);
+    };
     let (o, r, s) = (t.offset(), t.rotation(), t.scale());
     let m3 = Mat3::from_cols_array(&[1.0, 0.0, 0.0, 0.0, 1.0, 0.0, o[0], o[1], 1.0])
         * Mat3::from_cols_array(&[r.cos(), -r.sin(), 0.0, r.sin(), r.cos(), 0.0, 0.0, 0.0, 1.0])
         * Mat3::from_cols_array(&[s[0], 0.0, 0.0, 0.0, s[1], 0.0, 0.0, 0.0, 1.0]);
     let c = m3.to_cols_array();
     // Embed the 2D affine map in the 4x4 texture matrix: s' = m00 s + m01 t + m02 q.
-    let m4 = Mat4::from_cols(Vec4::new(c[0], c[1], 0.0, 0.0), Vec4::new(c[3], c[4], 0.0, 0.0), Vec4::Z, Vec4::new(c[6], c[7], 0.0, 1.0));
+    let m4 = Mat4::from_cols(
+        Vec4::new(c[0], c[1], 0.0, 0.0),
+        Vec4::new(c[3], c[4], 0.0, 0.0),
+        Vec4::Z,
+        Vec4::new(c[6], c[7], 0.0, 1.0),
+    );
     (m4, t.tex_coord())
 }
 
@@ -224,12 +274,16 @@ fn khr_matrix(t: Option<gltf::texture::TextureTransform<'_>>) -> (Mat4, Option<u
 pub fn load_gltf(path: &Path) -> Result<Loaded> {
     let gltf = gltf::Gltf::open(path).map_err(|e| mesh_err(path, e.to_string()))?;
     let dir = path.parent().unwrap_or(Path::new(""));
-    let buffers = gltf::import_buffers(&gltf.document, Some(dir), gltf.blob.clone()).map_err(|e| mesh_err(path, e.to_string()))?;
+    let buffers = gltf::import_buffers(&gltf.document, Some(dir), gltf.blob.clone())
+        .map_err(|e| mesh_err(path, e.to_string()))?;
     let doc = &gltf.document;
     let mut out = Loaded::default();
     for ext in doc.extensions_used() {
         if ext != "KHR_texture_transform" {
-            out.warnings.push(format!("{}: extension {ext} is not supported and was ignored", path.display()));
+            out.warnings.push(format!(
+                "{}: extension {ext} is not supported and was ignored",
+                path.display()
+            ));
         }
     }
     let mut images: Vec<Option<Arc<Texture>>> = vec![None; doc.images().count()];
@@ -237,21 +291,34 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
         if let Some(t) = &images[img.index()] {
             return Ok(t.clone());
         }
-        let opts = LoadOptions { srgb, ..LoadOptions::default() };
+        let opts = LoadOptions {
+            srgb,
+            ..LoadOptions::default()
+        };
         let l = match img.source() {
             gltf::image::Source::Uri { uri, .. } => load_image(&dir.join(uri), &opts)?,
             gltf::image::Source::View { view, .. } => {
                 let buf = &buffers[view.buffer().index()];
-                let bytes = buf.get(view.offset()..view.offset() + view.length()).ok_or_else(|| mesh_err(path, "image buffer view out of range"))?;
+                let bytes = buf
+                    .get(view.offset()..view.offset() + view.length())
+                    .ok_or_else(|| mesh_err(path, "image buffer view out of range"))?;
                 decode_image(bytes, &path.join(format!("#image{}", img.index())), &opts)?
             }
         };
-        let t = Arc::new(Texture::new_2d(mipmap::generate(l.image, l.encoding), l.base_format, l.encoding)?);
+        let t = Arc::new(Texture::new_2d(
+            mipmap::generate(l.image, l.encoding),
+            l.base_format,
+            l.encoding,
+        )?);
         images[img.index()] = Some(t.clone());
         Ok(t)
     };
-    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| mesh_err(path, "has no scene"))?;
-    let mut stack: Vec<(gltf::Node<'_>, Mat4)> = scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
+    let scene = doc
+        .default_scene()
+        .or_else(|| doc.scenes().next())
+        .ok_or_else(|| mesh_err(path, "has no scene"))?;
+    let mut stack: Vec<(gltf::Node<'_>, Mat4)> =
+        scene.nodes().map(|n| (n, Mat4::IDENTITY)).collect();
     while let Some((node, parent)) = stack.pop() {
         let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         for c in node.children() {
@@ -261,12 +328,27 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
         let nm = Mat3::from_mat4(m).inverse().transpose();
         for prim in gmesh.primitives() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
-                out.warnings.push(format!("{}: mesh {} uses {:?} primitives; only triangles are drawn", path.display(), gmesh.index(), prim.mode()));
+                out.warnings.push(format!(
+                    "{}: mesh {} uses {:?} primitives; only triangles are drawn",
+                    path.display(),
+                    gmesh.index(),
+                    prim.mode()
+                ));
                 continue;
             }
             let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
-            let Some(pos) = reader.read_positions() else { continue };
-            let mut mesh = Mesh { vertices: pos.map(|p| Vertex { position: m.transform_point3(Vec3::from(p)), ..Vertex::default() }).collect(), triangles: Vec::new() };
+            let Some(pos) = reader.read_positions() else {
+                continue;
+            };
+            let mut mesh = Mesh {
+                vertices: pos
+                    .map(|p| Vertex {
+                        position: m.transform_point3(Vec3::from(p)),
+                        ..Vertex::default()
+                    })
+                    .collect(),
+                triangles: Vec::new(),
+            };
             let has_normals = if let Some(ns) = reader.read_normals() {
                 for (v, n) in mesh.vertices.iter_mut().zip(ns) {
                     v.normal = (nm * Vec3::from(n)).normalize_or_zero();
@@ -302,8 +384,21 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
             let mat = prim.material();
             let pbr = mat.pbr_metallic_roughness();
             let base = Vec4::from(pbr.base_color_factor());
-            let mut part = Part { mesh, material: Some(Material { diffuse: base, ambient: base * Vec4::new(0.2, 0.2, 0.2, 1.0), ..Material::default() }), units: Vec::new() };
-            let mut add_unit = |info_tex: gltf::texture::Texture<'_>, set: u32, tr, srgb: bool, env: EnvMode| -> Result<()> {
+            let mut part = Part {
+                mesh,
+                material: Some(Material {
+                    diffuse: base,
+                    ambient: base * Vec4::new(0.2, 0.2, 0.2, 1.0),
+                    ..Material::default()
+                }),
+                units: Vec::new(),
+            };
+            let mut add_unit = |info_tex: gltf::texture::Texture<'_>,
+                                set: u32,
+                                tr,
+                                srgb: bool,
+                                env: EnvMode|
+             -> Result<()> {
                 let (matrix, set_override) = khr_matrix(tr);
                 part.units.push(FileUnit {
                     texture: texture(info_tex.source(), srgb)?,
@@ -315,19 +410,34 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
                 Ok(())
             };
             if let Some(t) = pbr.base_color_texture() {
-                add_unit(t.texture(), t.tex_coord(), t.texture_transform(), true, EnvMode::Modulate)?;
+                add_unit(
+                    t.texture(),
+                    t.tex_coord(),
+                    t.texture_transform(),
+                    true,
+                    EnvMode::Modulate,
+                )?;
             }
             if let Some(t) = mat.occlusion_texture() {
                 add_unit(t.texture(), t.tex_coord(), None, false, EnvMode::Modulate)?;
             }
             if let Some(t) = mat.emissive_texture() {
-                add_unit(t.texture(), t.tex_coord(), t.texture_transform(), true, EnvMode::Add)?;
+                add_unit(
+                    t.texture(),
+                    t.tex_coord(),
+                    t.texture_transform(),
+                    true,
+                    EnvMode::Add,
+                )?;
             }
             if mat.normal_texture().is_some() {
                 out.warnings.push(format!("{}: material {:?} has a normalTexture; normal mapping is not applied by the fixed-function pipeline", path.display(), mat.name().unwrap_or("unnamed")));
             }
             if pbr.metallic_roughness_texture().is_some() {
-                out.warnings.push(format!("{}: metallicRoughnessTexture has no fixed-function meaning and was ignored", path.display()));
+                out.warnings.push(format!(
+                    "{}: metallicRoughnessTexture has no fixed-function meaning and was ignored",
+                    path.display()
+                ));
             }
             out.parts.push(part);
         }

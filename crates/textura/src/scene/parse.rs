@@ -35,25 +35,39 @@ impl Parsed {
                 None => break None,
             }
         };
-        let loc = at.map(|o| line_col(&self.source, o)).map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default();
+        let loc = at
+            .map(|o| line_col(&self.source, o))
+            .map(|(l, c)| format!(":{l}:{c}"))
+            .unwrap_or_default();
         Error::Scene(format!("{}{loc}: {field}: {msg}", self.path.display()))
     }
 
     /// The folder relative paths in the scene are resolved against.
     #[must_use]
     pub fn dir(&self) -> PathBuf {
-        self.path.parent().map(Path::to_path_buf).unwrap_or_default()
+        self.path
+            .parent()
+            .map(Path::to_path_buf)
+            .unwrap_or_default()
     }
 }
 
 fn line_col(src: &str, offset: usize) -> (usize, usize) {
     let before = &src[..offset.min(src.len())];
     let line = before.matches('\n').count() + 1;
-    let col = before.rfind('\n').map_or(before.len(), |k| before.len() - k - 1) + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |k| before.len() - k - 1)
+        + 1;
     (line, col)
 }
 
-fn collect(item: &toml_edit::Item, path: &str, key_span: Option<Range<usize>>, out: &mut Vec<(String, Range<usize>)>) {
+fn collect(
+    item: &toml_edit::Item,
+    path: &str,
+    key_span: Option<Range<usize>>,
+    out: &mut Vec<(String, Range<usize>)>,
+) {
     use toml_edit::Item;
     let own = match item {
         Item::Value(v) => v.span(),
@@ -64,7 +78,13 @@ fn collect(item: &toml_edit::Item, path: &str, key_span: Option<Range<usize>>, o
         let end = own.map_or(r.end, |o| o.end.max(r.end));
         out.push((path.to_string(), r.start..end));
     }
-    let join = |k: &str| if path.is_empty() { k.to_string() } else { format!("{path}.{k}") };
+    let join = |k: &str| {
+        if path.is_empty() {
+            k.to_string()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
     match item {
         Item::Table(t) => {
             for (k, v) in t.iter() {
@@ -84,7 +104,12 @@ fn collect(item: &toml_edit::Item, path: &str, key_span: Option<Range<usize>>, o
         }
         Item::Value(toml_edit::Value::InlineTable(t)) => {
             for (k, v) in t.iter() {
-                collect(&Item::Value(v.clone()), &join(k), t.key(k).and_then(|k| k.span()), out);
+                collect(
+                    &Item::Value(v.clone()),
+                    &join(k),
+                    t.key(k).and_then(|k| k.span()),
+                    out,
+                );
             }
         }
         Item::Value(toml_edit::Value::Array(a)) => {
@@ -114,12 +139,22 @@ fn distance(a: &str, b: &str) -> usize {
 
 /// Rewrites serde's "unknown field `x`, expected one of `a`, `b`" into a suggestion.
 fn explain_unknown(msg: &str) -> String {
-    let Some(rest) = msg.strip_prefix("unknown field `") else { return msg.trim().to_string() };
-    let Some((field, tail)) = rest.split_once('`') else { return msg.trim().to_string() };
+    let Some(rest) = msg.strip_prefix("unknown field `") else {
+        return msg.trim().to_string();
+    };
+    let Some((field, tail)) = rest.split_once('`') else {
+        return msg.trim().to_string();
+    };
     let expected: Vec<&str> = tail.split('`').skip(1).step_by(2).collect();
     match expected.iter().min_by_key(|e| distance(field, e)) {
-        Some(best) if distance(field, best) <= 3.max(field.len() / 2) => format!("unknown key `{field}`; did you mean `{best}`? (valid keys: {})", expected.join(", ")),
-        _ => format!("unknown key `{field}` (valid keys: {})", expected.join(", ")),
+        Some(best) if distance(field, best) <= 3.max(field.len() / 2) => format!(
+            "unknown key `{field}`; did you mean `{best}`? (valid keys: {})",
+            expected.join(", ")
+        ),
+        _ => format!(
+            "unknown key `{field}` (valid keys: {})",
+            expected.join(", ")
+        ),
     }
 }
 
@@ -129,10 +164,17 @@ fn apply_overrides(src: &str, path: &Path, overrides: &[String]) -> Result<Strin
         return Ok(src.to_string());
     }
     let bad = |m: String| Error::Scene(format!("{}: {m}", path.display()));
-    let mut doc: toml_edit::DocumentMut = src.parse().map_err(|e: toml_edit::TomlError| bad(e.to_string()))?;
+    let mut doc: toml_edit::DocumentMut = src
+        .parse()
+        .map_err(|e: toml_edit::TomlError| bad(e.to_string()))?;
     for o in overrides {
-        let (key, value) = o.split_once('=').ok_or_else(|| bad(format!("--set {o}: expected key=value")))?;
-        let value: toml_edit::Value = value.trim().parse().unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
+        let (key, value) = o
+            .split_once('=')
+            .ok_or_else(|| bad(format!("--set {o}: expected key=value")))?;
+        let value: toml_edit::Value = value
+            .trim()
+            .parse()
+            .unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
         let parts: Vec<&str> = key.trim().split('.').collect();
         set(doc.as_item_mut(), &parts, value).map_err(|m| bad(format!("--set {key}: {m}")))?;
     }
@@ -140,12 +182,20 @@ fn apply_overrides(src: &str, path: &Path, overrides: &[String]) -> Result<Strin
 }
 
 /// Sets the scalar at `parts` below `item`, creating tables on the way.
-fn set(item: &mut toml_edit::Item, parts: &[&str], value: toml_edit::Value) -> std::result::Result<(), String> {
+fn set(
+    item: &mut toml_edit::Item,
+    parts: &[&str],
+    value: toml_edit::Value,
+) -> std::result::Result<(), String> {
     let (first, rest) = parts.split_first().ok_or("empty key")?;
     if let Ok(i) = first.parse::<usize>() {
-        let arr = item.as_array_of_tables_mut().ok_or("an index needs an array of tables ([[...]])")?;
+        let arr = item
+            .as_array_of_tables_mut()
+            .ok_or("an index needs an array of tables ([[...]])")?;
         let len = arr.len();
-        let t = arr.get_mut(i).ok_or(format!("index {i} is out of range ({len} entries)"))?;
+        let t = arr
+            .get_mut(i)
+            .ok_or(format!("index {i} is out of range ({len} entries)"))?;
         if rest.is_empty() {
             return Err("cannot replace a whole table".into());
         }
@@ -173,15 +223,32 @@ fn set(item: &mut toml_edit::Item, parts: &[&str], value: toml_edit::Value) -> s
 pub fn parse_str(src: &str, path: &Path, overrides: &[String]) -> Result<Parsed> {
     let src = apply_overrides(src, path, overrides)?;
     let scene: SceneFile = toml::from_str(&src).map_err(|e| {
-        let loc = e.span().map(|r| line_col(&src, r.start)).map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default();
-        let field = e.span().and_then(|r| field_at(&src, r.start)).map(|f| format!("{f}: ")).unwrap_or_default();
-        Error::Scene(format!("{}{loc}: {field}{}", path.display(), explain_unknown(e.message())))
+        let loc = e
+            .span()
+            .map(|r| line_col(&src, r.start))
+            .map(|(l, c)| format!(":{l}:{c}"))
+            .unwrap_or_default();
+        let field = e
+            .span()
+            .and_then(|r| field_at(&src, r.start))
+            .map(|f| format!("{f}: "))
+            .unwrap_or_default();
+        Error::Scene(format!(
+            "{}{loc}: {field}{}",
+            path.display(),
+            explain_unknown(e.message())
+        ))
     })?;
     let mut spans = Vec::new();
     if let Ok(doc) = toml_edit::ImDocument::parse(src.clone()) {
         collect(doc.as_item(), "", None, &mut spans);
     }
-    Ok(Parsed { scene, path: path.to_path_buf(), spans, source: src })
+    Ok(Parsed {
+        scene,
+        path: path.to_path_buf(),
+        spans,
+        source: src,
+    })
 }
 
 /// The innermost field whose text contains `offset`.
@@ -189,12 +256,19 @@ fn field_at(src: &str, offset: usize) -> Option<String> {
     let doc = toml_edit::ImDocument::parse(src.to_string()).ok()?;
     let mut spans = Vec::new();
     collect(doc.as_item(), "", None, &mut spans);
-    spans.into_iter().filter(|(_, r)| r.start <= offset && offset < r.end.max(r.start + 1)).min_by_key(|(_, r)| r.end - r.start).map(|(p, _)| p)
+    spans
+        .into_iter()
+        .filter(|(_, r)| r.start <= offset && offset < r.end.max(r.start + 1))
+        .min_by_key(|(_, r)| r.end - r.start)
+        .map(|(p, _)| p)
 }
 
 /// Reads and parses a scene file.
 pub fn parse_file(path: &Path, overrides: &[String]) -> Result<Parsed> {
-    let src = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let src = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse_str(&src, path, overrides)
 }
 
@@ -203,24 +277,37 @@ mod tests {
     use super::*;
 
     fn err(src: &str) -> String {
-        parse_str(src, Path::new("s.toml"), &[]).unwrap_err().to_string()
+        parse_str(src, Path::new("s.toml"), &[])
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn unknown_keys_suggest_the_nearest() {
         let e = err("[output]\nwidht = 3\n");
-        assert!(e.starts_with("s.toml:2:1: output.widht: unknown key `widht`; did you mean `width`?"), "{e}");
+        assert!(
+            e.starts_with("s.toml:2:1: output.widht: unknown key `widht`; did you mean `width`?"),
+            "{e}"
+        );
     }
 
     #[test]
     fn wrong_types_are_located() {
         let e = err("[output]\nwidth = 3\n\n[[object]]\nlighting = \"yes\"\n");
-        assert!(e.contains("s.toml:5:") && e.contains("object[0].lighting") && e.contains("bool"), "{e}");
+        assert!(
+            e.contains("s.toml:5:") && e.contains("object[0].lighting") && e.contains("bool"),
+            "{e}"
+        );
     }
 
     #[test]
     fn defaults_keep_a_small_scene_small() {
-        let p = parse_str("[[object]]\nprimitive = { kind = \"sphere\" }\n", Path::new("s.toml"), &[]).unwrap();
+        let p = parse_str(
+            "[[object]]\nprimitive = { kind = \"sphere\" }\n",
+            Path::new("s.toml"),
+            &[],
+        )
+        .unwrap();
         assert_eq!(p.scene.output.width, 512);
         assert_eq!(p.scene.camera.fovy, 60.0);
         assert_eq!(p.scene.camera.eye, [0.0, 0.0, 3.0]);
@@ -231,7 +318,16 @@ mod tests {
     #[test]
     fn overrides_and_located_validation_errors() {
         let src = "[output]\nwidth = 64\n\n[[object]]\nshading = \"flat\"\n";
-        let p = parse_str(src, Path::new("s.toml"), &["output.width=128".into(), "object.0.shading=\"phong\"".into(), "camera.fovy=45".into()]).unwrap();
+        let p = parse_str(
+            src,
+            Path::new("s.toml"),
+            &[
+                "output.width=128".into(),
+                "object.0.shading=\"phong\"".into(),
+                "camera.fovy=45".into(),
+            ],
+        )
+        .unwrap();
         assert_eq!(p.scene.output.width, 128);
         assert_eq!(p.scene.object[0].shading, "phong");
         assert_eq!(p.scene.camera.fovy, 45.0);

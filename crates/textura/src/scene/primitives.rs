@@ -24,7 +24,10 @@ fn grid(nu: u32, nv: u32, f: impl Fn(f32, f32) -> (Vec3, Vec3, Vec2)) -> Mesh {
     let idx = |i: u32, j: u32| j * (nu + 1) + i;
     for j in 0..nv {
         for i in 0..nu {
-            for t in [[idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)], [idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)]] {
+            for t in [
+                [idx(i, j), idx(i + 1, j), idx(i + 1, j + 1)],
+                [idx(i, j), idx(i + 1, j + 1), idx(i, j + 1)],
+            ] {
                 push_oriented(&mut m, t);
             }
         }
@@ -41,21 +44,37 @@ fn push_oriented(m: &mut Mesh, t: [u32; 3]) {
         return;
     }
     let n = a.normal + b.normal + c.normal;
-    m.triangles.push(if g.dot(n) >= 0.0 { t } else { [t[0], t[2], t[1]] });
+    m.triangles.push(if g.dot(n) >= 0.0 {
+        t
+    } else {
+        [t[0], t[2], t[1]]
+    });
 }
 
 /// A `size x size` square in the z = 0 plane facing +z.
 #[must_use]
 pub fn quad(size: f32) -> Mesh {
     let h = size * 0.5;
-    grid(1, 1, |u, v| (Vec3::new((u - 0.5) * 2.0 * h, (0.5 - v) * 2.0 * h, 0.0), Vec3::Z, Vec2::new(u, v)))
+    grid(1, 1, |u, v| {
+        (
+            Vec3::new((u - 0.5) * 2.0 * h, (0.5 - v) * 2.0 * h, 0.0),
+            Vec3::Z,
+            Vec2::new(u, v),
+        )
+    })
 }
 
 /// A `size x size` floor in the y = 0 plane facing +y, the texture repeated `repeat` times;
 /// `t = 0` at the far edge (-z).
 #[must_use]
 pub fn plane(size: f32, repeat: f32) -> Mesh {
-    grid(1, 1, |u, v| (Vec3::new((u - 0.5) * size, 0.0, (v - 0.5) * size), Vec3::Y, Vec2::new(u * repeat, v * repeat)))
+    grid(1, 1, |u, v| {
+        (
+            Vec3::new((u - 0.5) * size, 0.0, (v - 0.5) * size),
+            Vec3::Y,
+            Vec2::new(u * repeat, v * repeat),
+        )
+    })
 }
 
 /// A cube of edge `size` centred at the origin; every face carries the whole texture.
@@ -73,7 +92,13 @@ pub fn cube(size: f32) -> Mesh {
         (-Vec3::Z, -Vec3::X, Vec3::Y),
     ];
     for (n, r, up) in faces {
-        let f = grid(1, 1, |u, v| ((n + r * (2.0 * u - 1.0) + up * (1.0 - 2.0 * v)) * h, n, Vec2::new(u, v)));
+        let f = grid(1, 1, |u, v| {
+            (
+                (n + r * (2.0 * u - 1.0) + up * (1.0 - 2.0 * v)) * h,
+                n,
+                Vec2::new(u, v),
+            )
+        });
         m.append(&f);
     }
     m
@@ -85,7 +110,11 @@ pub fn cube(size: f32) -> Mesh {
 pub fn sphere(radius: f32, slices: u32, stacks: u32) -> Mesh {
     grid(slices, stacks, |u, v| {
         let (theta, phi) = (u * TAU, v * PI);
-        let n = Vec3::new(-phi.sin() * theta.sin(), phi.cos(), -phi.sin() * theta.cos());
+        let n = Vec3::new(
+            -phi.sin() * theta.sin(),
+            phi.cos(),
+            -phi.sin() * theta.cos(),
+        );
         (n * radius, n, Vec2::new(u, v))
     })
 }
@@ -97,7 +126,11 @@ pub fn cylinder(radius: f32, height: f32, slices: u32) -> Mesh {
     let mut m = grid(slices, 1, |u, v| {
         let th = u * TAU;
         let n = Vec3::new(-th.sin(), 0.0, -th.cos());
-        (Vec3::new(n.x * radius, h - v * height, n.z * radius), n, Vec2::new(u, v))
+        (
+            Vec3::new(n.x * radius, h - v * height, n.z * radius),
+            n,
+            Vec2::new(u, v),
+        )
     });
     for (y, n) in [(h, Vec3::Y), (-h, -Vec3::Y)] {
         m.append(&disc(radius, y, n, slices));
@@ -111,7 +144,11 @@ fn disc(radius: f32, y: f32, n: Vec3, slices: u32) -> Mesh {
         let th = u * TAU;
         let r = radius * (1.0 - v);
         let (x, z) = (-th.sin() * r, -th.cos() * r);
-        (Vec3::new(x, y, z), n, Vec2::new(0.5 + x / (2.0 * radius), 0.5 + z / (2.0 * radius)))
+        (
+            Vec3::new(x, y, z),
+            n,
+            Vec2::new(0.5 + x / (2.0 * radius), 0.5 + z / (2.0 * radius)),
+        )
     })
 }
 
@@ -124,7 +161,11 @@ pub fn cone(radius: f32, height: f32, slices: u32) -> Mesh {
         let th = u * TAU;
         let dir = Vec3::new(-th.sin(), 0.0, -th.cos());
         let n = (dir + Vec3::Y * slope).normalize();
-        (Vec3::new(dir.x * radius * v, h - v * height, dir.z * radius * v), n, Vec2::new(u, v))
+        (
+            Vec3::new(dir.x * radius * v, h - v * height, dir.z * radius * v),
+            n,
+            Vec2::new(u, v),
+        )
     });
     m.append(&disc(radius, -h, -Vec3::Y, slices));
     m
@@ -155,19 +196,46 @@ pub fn teapot(subdivisions: u32) -> Result<Mesh> {
                 // z-up data to y-up: (x, y, z) -> (x, z, -y).
                 pts.push(Vec3::new(v[0], v[2], -v[1]));
             }
-            Some("p") => patches.push(w.map(|x| x.parse::<usize>().unwrap_or(0)).collect::<Vec<_>>()),
+            Some("p") => patches.push(
+                w.map(|x| x.parse::<usize>().unwrap_or(0))
+                    .collect::<Vec<_>>(),
+            ),
             _ => {}
         }
     }
-    if pts.len() != 306 || patches.len() != 32 || patches.iter().flatten().any(|&i| i == 0 || i > 306) || pts.iter().any(|p| !p.is_finite()) {
-        return Err(Error::invalid("teapot data", "the built-in patch table is damaged"));
+    if pts.len() != 306
+        || patches.len() != 32
+        || patches.iter().flatten().any(|&i| i == 0 || i > 306)
+        || pts.iter().any(|p| !p.is_finite())
+    {
+        return Err(Error::invalid(
+            "teapot data",
+            "the built-in patch table is damaged",
+        ));
     }
-    let bern = |t: f32| [(1.0 - t).powi(3), 3.0 * t * (1.0 - t).powi(2), 3.0 * t * t * (1.0 - t), t.powi(3)];
-    let dbern = |t: f32| [-3.0 * (1.0 - t).powi(2), 3.0 * (1.0 - t).powi(2) - 6.0 * t * (1.0 - t), 6.0 * t * (1.0 - t) - 3.0 * t * t, 3.0 * t * t];
+    let bern = |t: f32| {
+        [
+            (1.0 - t).powi(3),
+            3.0 * t * (1.0 - t).powi(2),
+            3.0 * t * t * (1.0 - t),
+            t.powi(3),
+        ]
+    };
+    let dbern = |t: f32| {
+        [
+            -3.0 * (1.0 - t).powi(2),
+            3.0 * (1.0 - t).powi(2) - 6.0 * t * (1.0 - t),
+            6.0 * t * (1.0 - t) - 3.0 * t * t,
+            3.0 * t * t,
+        ]
+    };
     let mut mesh = Mesh::default();
     let n = subdivisions.max(1);
     for p in &patches {
-        let cp: Vec<Vec3> = p.iter().map(|&i| pts[i - 1] * 0.5 - Vec3::new(0.0, 0.79, 0.0)).collect();
+        let cp: Vec<Vec3> = p
+            .iter()
+            .map(|&i| pts[i - 1] * 0.5 - Vec3::new(0.0, 0.79, 0.0))
+            .collect();
         let eval = |u: f32, v: f32| {
             let (bu, bv, du, dv) = (bern(u), bern(v), dbern(u), dbern(v));
             let (mut pos, mut pu, mut pv) = (Vec3::ZERO, Vec3::ZERO, Vec3::ZERO);
@@ -215,7 +283,12 @@ mod tests {
 
     #[test]
     fn convex_primitives_face_outwards() {
-        for m in [cube(2.0), sphere(1.0, 16, 8), cylinder(1.0, 2.0, 16), cone(1.0, 2.0, 16)] {
+        for m in [
+            cube(2.0),
+            sphere(1.0, 16, 8),
+            cylinder(1.0, 2.0, 16),
+            cone(1.0, 2.0, 16),
+        ] {
             m.validate().unwrap();
             assert_eq!(outward(&m, Vec3::ZERO), 1.0);
         }
@@ -232,15 +305,26 @@ mod tests {
             assert!((v.normal - v.position / 2.0).length() < 1e-5);
         }
         // The north pole is t = 0.
-        assert!(m.vertices.iter().filter(|v| v.texcoords[0].y == 0.0).all(|v| v.position.y > 1.99));
+        assert!(m
+            .vertices
+            .iter()
+            .filter(|v| v.texcoords[0].y == 0.0)
+            .all(|v| v.position.y > 1.99));
     }
 
     #[test]
     fn plane_repeats_its_texture() {
         let m = plane(100.0, 50.0);
-        let max_s = m.vertices.iter().map(|v| v.texcoords[0].x).fold(0.0, f32::max);
+        let max_s = m
+            .vertices
+            .iter()
+            .map(|v| v.texcoords[0].x)
+            .fold(0.0, f32::max);
         assert_eq!(max_s, 50.0);
-        assert!(m.vertices.iter().all(|v| v.normal == Vec3::Y && v.position.y == 0.0));
+        assert!(m
+            .vertices
+            .iter()
+            .all(|v| v.normal == Vec3::Y && v.position.y == 0.0));
     }
 
     #[test]
@@ -251,8 +335,16 @@ mod tests {
         // Most of the surface faces away from the body's axis (the lid knob and the inside
         // of the handle are not convex, so not all).
         let body_centre = Vec3::new(0.0, 0.0, 0.0);
-        assert!(outward(&m, body_centre) > 0.75, "{}", outward(&m, body_centre));
-        let ymin = m.vertices.iter().map(|v| v.position.y).fold(f32::MAX, f32::min);
+        assert!(
+            outward(&m, body_centre) > 0.75,
+            "{}",
+            outward(&m, body_centre)
+        );
+        let ymin = m
+            .vertices
+            .iter()
+            .map(|v| v.position.y)
+            .fold(f32::MAX, f32::min);
         assert!((ymin + 0.79).abs() < 1e-3, "rests on y = -0.79: {ymin}");
     }
 }

@@ -35,8 +35,14 @@ pub struct FaceCoord {
 
 impl CubeFace {
     /// The six faces in GL's order.
-    pub const ALL: [CubeFace; 6] =
-        [CubeFace::PositiveX, CubeFace::NegativeX, CubeFace::PositiveY, CubeFace::NegativeY, CubeFace::PositiveZ, CubeFace::NegativeZ];
+    pub const ALL: [CubeFace; 6] = [
+        CubeFace::PositiveX,
+        CubeFace::NegativeX,
+        CubeFace::PositiveY,
+        CubeFace::NegativeY,
+        CubeFace::PositiveZ,
+        CubeFace::NegativeZ,
+    ];
 
     /// The face's index in GL's order (0..6).
     #[must_use]
@@ -85,9 +91,17 @@ impl CubeFace {
     pub fn major(r: Vec3) -> CubeFace {
         let a = r.abs();
         if a.x >= a.y && a.x >= a.z {
-            if r.x >= 0.0 { CubeFace::PositiveX } else { CubeFace::NegativeX }
+            if r.x >= 0.0 {
+                CubeFace::PositiveX
+            } else {
+                CubeFace::NegativeX
+            }
         } else if a.y >= a.z {
-            if r.y >= 0.0 { CubeFace::PositiveY } else { CubeFace::NegativeY }
+            if r.y >= 0.0 {
+                CubeFace::PositiveY
+            } else {
+                CubeFace::NegativeY
+            }
         } else if r.z >= 0.0 {
             CubeFace::PositiveZ
         } else {
@@ -101,11 +115,20 @@ impl CubeFace {
 #[inline]
 #[must_use]
 pub fn select(r: Vec3) -> FaceCoord {
-    let r = if r.is_finite() && r != Vec3::ZERO { r } else { Vec3::X };
+    let r = if r.is_finite() && r != Vec3::ZERO {
+        r
+    } else {
+        Vec3::X
+    };
     let face = CubeFace::major(r);
     let (sc, tc, ma) = face.project(r);
     let inv = 1.0 / ma.abs();
-    FaceCoord { face, st: Vec2::new(0.5 * (sc * inv + 1.0), 0.5 * (tc * inv + 1.0)), sc_tc: Vec2::new(sc, tc), ma }
+    FaceCoord {
+        face,
+        st: Vec2::new(0.5 * (sc * inv + 1.0), 0.5 * (tc * inv + 1.0)),
+        sc_tc: Vec2::new(sc, tc),
+        ma,
+    }
 }
 
 #[cfg(test)]
@@ -115,20 +138,32 @@ mod tests {
     #[test]
     fn table_8_27() {
         // Each axis direction lands in the middle of its face.
-        for (i, d) in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z].into_iter().enumerate() {
+        for (i, d) in [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z]
+            .into_iter()
+            .enumerate()
+        {
             let fc = select(d);
             assert_eq!(fc.face, CubeFace::ALL[i]);
             assert_eq!(fc.st, Vec2::splat(0.5));
         }
         // +X face: s_c = -r_z, t_c = -r_y. Direction (1, 0.5, 0.5) -> s = 0.25, t = 0.25.
         let fc = select(Vec3::new(1.0, 0.5, 0.5));
-        assert_eq!((fc.face, fc.st), (CubeFace::PositiveX, Vec2::new(0.25, 0.25)));
+        assert_eq!(
+            (fc.face, fc.st),
+            (CubeFace::PositiveX, Vec2::new(0.25, 0.25))
+        );
         // -Y face: s_c = r_x, t_c = -r_z.
         let fc = select(Vec3::new(0.5, -1.0, 0.5));
-        assert_eq!((fc.face, fc.st), (CubeFace::NegativeY, Vec2::new(0.75, 0.25)));
+        assert_eq!(
+            (fc.face, fc.st),
+            (CubeFace::NegativeY, Vec2::new(0.75, 0.25))
+        );
         // -Z face: s_c = -r_x, t_c = -r_y.
         let fc = select(Vec3::new(0.5, 0.5, -1.0));
-        assert_eq!((fc.face, fc.st), (CubeFace::NegativeZ, Vec2::new(0.25, 0.25)));
+        assert_eq!(
+            (fc.face, fc.st),
+            (CubeFace::NegativeZ, Vec2::new(0.25, 0.25))
+        );
     }
 
     #[test]

@@ -21,16 +21,26 @@ impl Image {
     /// texel count does not match.
     pub fn new(width: u32, height: u32, texels: Vec<Vec4>) -> Result<Self> {
         if width == 0 || height == 0 {
-            return Err(Error::invalid("image size", format!("{width}x{height} has a zero dimension")));
+            return Err(Error::invalid(
+                "image size",
+                format!("{width}x{height} has a zero dimension"),
+            ));
         }
         let expected = width as usize * height as usize;
         if texels.len() != expected {
             return Err(Error::invalid(
                 "image texels",
-                format!("{} texels given for a {width}x{height} image ({expected} needed)", texels.len()),
+                format!(
+                    "{} texels given for a {width}x{height} image ({expected} needed)",
+                    texels.len()
+                ),
             ));
         }
-        Ok(Image { width, height, texels })
+        Ok(Image {
+            width,
+            height,
+            texels,
+        })
     }
 
     /// An image of one colour.
@@ -92,10 +102,15 @@ impl Image {
 
     /// A copy of the rectangle `[x, x+w) x [y, y+h)`. Fails if it does not fit.
     pub fn sub_image(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Image> {
-        if x.checked_add(w).is_none_or(|e| e > self.width) || y.checked_add(h).is_none_or(|e| e > self.height) {
+        if x.checked_add(w).is_none_or(|e| e > self.width)
+            || y.checked_add(h).is_none_or(|e| e > self.height)
+        {
             return Err(Error::invalid(
                 "rectangle",
-                format!("{w}x{h} at ({x},{y}) does not fit in a {}x{} image", self.width, self.height),
+                format!(
+                    "{w}x{h} at ({x},{y}) does not fit in a {}x{} image",
+                    self.width, self.height
+                ),
             ));
         }
         Image::from_fn(w, h, |i, j| self.texel(x + i, y + j))
@@ -109,6 +124,10 @@ impl Image {
         for row in self.texels.chunks_exact(w).rev() {
             texels.extend_from_slice(row);
         }
-        Image { width: self.width, height: self.height, texels }
+        Image {
+            width: self.width,
+            height: self.height,
+            texels,
+        }
     }
 }

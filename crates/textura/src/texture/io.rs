@@ -26,7 +26,11 @@ pub struct Limits {
 
 impl Default for Limits {
     fn default() -> Self {
-        Limits { max_width: 16384, max_height: 16384, max_alloc: 1 << 30 }
+        Limits {
+            max_width: 16384,
+            max_height: 16384,
+            max_alloc: 1 << 30,
+        }
     }
 }
 
@@ -56,7 +60,10 @@ pub struct Loaded {
 }
 
 fn decode_error(path: &Path, e: impl std::fmt::Display) -> Error {
-    Error::Decode { path: path.to_path_buf(), reason: e.to_string() }
+    Error::Decode {
+        path: path.to_path_buf(),
+        reason: e.to_string(),
+    }
 }
 
 /// Loads PNG, JPEG, BMP, TGA, GIF (first frame), Radiance HDR or OpenEXR.
@@ -64,7 +71,10 @@ fn decode_error(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Errors name the path: [`Error::Io`] if it cannot be opened, [`Error::Limits`] if it is
 /// over the limits, [`Error::Decode`] if it is truncated, corrupt or of an unknown format.
 pub fn load_image(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io { path: path.to_path_buf(), source })?;
+    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     decode_image(&bytes, path, opts)
 }
 
@@ -74,13 +84,18 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
     let open = || {
         image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
-            .map_err(|source| Error::Io { path: path.to_path_buf(), source })
+            .map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })
     };
     let reader = open()?;
     if reader.format().is_none() {
         return Err(decode_error(path, "unknown or unsupported image format"));
     }
-    let (w, h) = reader.into_dimensions().map_err(|e| decode_error(path, e))?;
+    let (w, h) = reader
+        .into_dimensions()
+        .map_err(|e| decode_error(path, e))?;
     let lim = opts.limits;
     if w > lim.max_width || h > lim.max_height {
         return Err(Error::Limits {
@@ -105,7 +120,12 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
     il.max_alloc = Some(lim.max_alloc);
     reader.limits(il);
     let dynimg = reader.decode().map_err(|e| match e {
-        image::ImageError::Limits(l) => Error::Limits { path: path.to_path_buf(), width: w, height: h, limit: l.to_string() },
+        image::ImageError::Limits(l) => Error::Limits {
+            path: path.to_path_buf(),
+            width: w,
+            height: h,
+            limit: l.to_string(),
+        },
         e => decode_error(path, e),
     })?;
     let is_float = matches!(
@@ -115,7 +135,12 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
     let base_format = opts.base_format.unwrap_or(BaseFormat::Rgba);
     let (texels, encoding): (Vec<Vec4>, Encoding) = if is_float {
         let buf = dynimg.into_rgba32f();
-        (buf.pixels().map(|p| base_format.expand(Vec4::from_array(p.0))).collect(), Encoding::Float32)
+        (
+            buf.pixels()
+                .map(|p| base_format.expand(Vec4::from_array(p.0)))
+                .collect(),
+            Encoding::Float32,
+        )
     } else {
         let buf = dynimg.into_rgba8();
         let lut = srgb::decode_table();
@@ -123,28 +148,54 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
         let texels = buf
             .pixels()
             .map(|p| {
-                let c = |v: u8| if srgb { lut[v as usize] } else { v as f32 / 255.0 };
+                let c = |v: u8| {
+                    if srgb {
+                        lut[v as usize]
+                    } else {
+                        v as f32 / 255.0
+                    }
+                };
                 base_format.expand(Vec4::new(c(p[0]), c(p[1]), c(p[2]), p[3] as f32 / 255.0))
             })
             .collect();
-        (texels, if srgb { Encoding::Srgb8 } else { Encoding::Unorm8 })
+        (
+            texels,
+            if srgb {
+                Encoding::Srgb8
+            } else {
+                Encoding::Unorm8
+            },
+        )
     };
     let mut image = Image::new(w, h, texels).map_err(|e| decode_error(path, e))?;
     if opts.flip_y {
         image = image.flipped_rows();
     }
-    Ok(Loaded { image, encoding, base_format })
+    Ok(Loaded {
+        image,
+        encoding,
+        base_format,
+    })
 }
 
 /// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
 /// failure never leaves a half-written file behind.
-pub fn write_atomically(path: &Path, write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>) -> Result<()> {
-    let io = |source| Error::Io { path: path.to_path_buf(), source };
+pub fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
     let result = (|| {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
@@ -168,7 +219,11 @@ pub fn to_rgba8(image: &Image, encoding: Encoding) -> Vec<u8> {
     let mut out = Vec::with_capacity(image.texels().len() * 4);
     for t in image.texels() {
         let (r, g, b) = if encoding == Encoding::Srgb8 {
-            (srgb::linear_to_srgb(t.x), srgb::linear_to_srgb(t.y), srgb::linear_to_srgb(t.z))
+            (
+                srgb::linear_to_srgb(t.x),
+                srgb::linear_to_srgb(t.y),
+                srgb::linear_to_srgb(t.z),
+            )
         } else {
             (t.x, t.y, t.z)
         };
@@ -188,7 +243,9 @@ pub fn encode_png(w: &mut dyn Write, width: u32, height: u32, rgba: &[u8]) -> st
 /// Saves an image as 8-bit PNG, row 0 first (see [`to_rgba8`] for the conversion).
 pub fn save_png(path: &Path, image: &Image, encoding: Encoding) -> Result<()> {
     let bytes = to_rgba8(image, encoding);
-    write_atomically(path, |w| encode_png(w, image.width(), image.height(), &bytes))
+    write_atomically(path, |w| {
+        encode_png(w, image.width(), image.height(), &bytes)
+    })
 }
 
 /// Saves an image as 32-bit float RGBA OpenEXR (linear values, unclamped).
@@ -198,7 +255,12 @@ pub fn save_exr(path: &Path, image: &Image) -> Result<()> {
     let bytes: Vec<u8> = floats.iter().flat_map(|f| f.to_le_bytes()).collect();
     let mut buf = std::io::Cursor::new(Vec::new());
     image::codecs::openexr::OpenExrEncoder::new(&mut buf)
-        .write_image(&bytes, image.width(), image.height(), image::ExtendedColorType::Rgba32F)
+        .write_image(
+            &bytes,
+            image.width(),
+            image.height(),
+            image::ExtendedColorType::Rgba32F,
+        )
         .map_err(|e| Error::invalid("exr output", e.to_string()))?;
     let data = buf.into_inner();
     write_atomically(path, |w| w.write_all(&data))
@@ -212,13 +274,21 @@ mod tests {
     fn png_round_trip_and_flip() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("a.png");
-        let img = Image::from_fn(3, 2, |i, j| Vec4::new(i as f32 / 2.0, j as f32, 0.2, 1.0)).unwrap();
+        let img =
+            Image::from_fn(3, 2, |i, j| Vec4::new(i as f32 / 2.0, j as f32, 0.2, 1.0)).unwrap();
         save_png(&p, &img, Encoding::Unorm8).unwrap();
         let back = load_image(&p, &LoadOptions::default()).unwrap();
         for (a, b) in img.texels().iter().zip(back.image.texels()) {
             assert!((*a - *b).abs().max_element() <= 0.5 / 255.0 + 1e-6);
         }
-        let flipped = load_image(&p, &LoadOptions { flip_y: true, ..Default::default() }).unwrap();
+        let flipped = load_image(
+            &p,
+            &LoadOptions {
+                flip_y: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         assert_eq!(flipped.image.texel(0, 0), back.image.texel(0, 1));
     }
 
@@ -226,7 +296,10 @@ mod tests {
     fn exr_round_trip_keeps_hdr_values() {
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("a.exr");
-        let img = Image::from_fn(2, 2, |i, j| Vec4::new(10.0 * i as f32, 0.5, j as f32 * 3.0, 1.0)).unwrap();
+        let img = Image::from_fn(2, 2, |i, j| {
+            Vec4::new(10.0 * i as f32, 0.5, j as f32 * 3.0, 1.0)
+        })
+        .unwrap();
         save_exr(&p, &img).unwrap();
         let back = load_image(&p, &LoadOptions::default()).unwrap();
         assert_eq!(back.encoding, Encoding::Float32);
@@ -237,17 +310,35 @@ mod tests {
     fn errors_name_the_file_and_reason() {
         let dir = tempfile::tempdir().unwrap();
         let missing = dir.path().join("nope.png");
-        let e = load_image(&missing, &LoadOptions::default()).unwrap_err().to_string();
-        assert!(e.contains("nope.png") && e.to_lowercase().contains("no such file"), "{e}");
+        let e = load_image(&missing, &LoadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("nope.png") && e.to_lowercase().contains("no such file"),
+            "{e}"
+        );
 
         let junk = dir.path().join("junk.png");
         std::fs::write(&junk, b"this is not an image at all").unwrap();
-        let e = load_image(&junk, &LoadOptions::default()).unwrap_err().to_string();
+        let e = load_image(&junk, &LoadOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("junk.png") && e.contains("cannot decode"), "{e}");
 
         let p = dir.path().join("big.png");
-        save_png(&p, &Image::filled(64, 8, Vec4::ONE).unwrap(), Encoding::Unorm8).unwrap();
-        let opts = LoadOptions { limits: Limits { max_width: 32, ..Limits::default() }, ..Default::default() };
+        save_png(
+            &p,
+            &Image::filled(64, 8, Vec4::ONE).unwrap(),
+            Encoding::Unorm8,
+        )
+        .unwrap();
+        let opts = LoadOptions {
+            limits: Limits {
+                max_width: 32,
+                ..Limits::default()
+            },
+            ..Default::default()
+        };
         let e = load_image(&p, &opts).unwrap_err();
         assert!(matches!(e, Error::Limits { width: 64, .. }), "{e}");
 
@@ -255,7 +346,9 @@ mod tests {
         let bytes = std::fs::read(&p).unwrap();
         let cut = dir.path().join("cut.png");
         std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
-        let e = load_image(&cut, &LoadOptions::default()).unwrap_err().to_string();
+        let e = load_image(&cut, &LoadOptions::default())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("cut.png"), "{e}");
     }
 
@@ -265,9 +358,20 @@ mod tests {
         let p = dir.path().join("s.png");
         let img = Image::filled(1, 1, Vec4::new(0.5, 0.5, 0.5, 0.5)).unwrap();
         save_png(&p, &img, Encoding::Unorm8).unwrap(); // stores 128
-        let back = load_image(&p, &LoadOptions { srgb: true, ..Default::default() }).unwrap();
+        let back = load_image(
+            &p,
+            &LoadOptions {
+                srgb: true,
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let want = srgb::srgb_to_linear(128.0 / 255.0);
         assert_eq!(back.image.texel(0, 0).x, want);
-        assert_eq!(back.image.texel(0, 0).w, 128.0 / 255.0, "alpha stays linear");
+        assert_eq!(
+            back.image.texel(0, 0).w,
+            128.0 / 255.0,
+            "alpha stays linear"
+        );
     }
 }

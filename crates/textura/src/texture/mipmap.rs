@@ -94,8 +94,13 @@ mod tests {
     #[test]
     fn level_sizes_follow_the_spec_for_odd_sizes() {
         // 37x10: 37,18,9,4,2,1 and 10,5,2,1,1,1 (section 8.14.3).
-        let sizes: Vec<_> = (0..level_count(37, 10)).map(|l| level_size(37, 10, l)).collect();
-        assert_eq!(sizes, vec![(37, 10), (18, 5), (9, 2), (4, 1), (2, 1), (1, 1)]);
+        let sizes: Vec<_> = (0..level_count(37, 10))
+            .map(|l| level_size(37, 10, l))
+            .collect();
+        assert_eq!(
+            sizes,
+            vec![(37, 10), (18, 5), (9, 2), (4, 1), (2, 1), (1, 1)]
+        );
         assert_eq!(level_count(1, 1), 1);
         assert_eq!(level_count(1024, 1), 11);
         assert_eq!(level_count(1023, 3), 10);
@@ -125,15 +130,23 @@ mod tests {
         let img = Image::from_fn(7, 3, |i, j| Vec4::splat((i * i + j) as f32)).unwrap();
         let r = reduce(&img, Encoding::Float32);
         assert_eq!((r.width(), r.height()), (3, 1));
-        let mean = |im: &Image| im.texels().iter().map(|t| t.x as f64).sum::<f64>() / im.texels().len() as f64;
-        assert!((mean(&img) - mean(&r)).abs() < 1e-4, "{} vs {}", mean(&img), mean(&r));
+        let mean = |im: &Image| {
+            im.texels().iter().map(|t| t.x as f64).sum::<f64>() / im.texels().len() as f64
+        };
+        assert!(
+            (mean(&img) - mean(&r)).abs() < 1e-4,
+            "{} vs {}",
+            mean(&img),
+            mean(&r)
+        );
     }
 
     #[test]
     fn srgb_levels_average_in_linear_light() {
         // Black and white sRGB texels average to linear 0.5, which sRGB-encodes as 188,
         // not the 128 a naive average of the encoded values gives.
-        let img = Image::from_fn(2, 1, |i, _| Vec4::new(i as f32, i as f32, i as f32, 1.0)).unwrap();
+        let img =
+            Image::from_fn(2, 1, |i, _| Vec4::new(i as f32, i as f32, i as f32, 1.0)).unwrap();
         let r = reduce(&img, Encoding::Srgb8);
         let enc = (crate::texture::srgb::linear_to_srgb(r.texel(0, 0).x) * 255.0).round();
         assert_eq!(enc, 188.0);

@@ -70,13 +70,23 @@ impl Texture {
         if levels.is_empty() {
             return Err(Error::invalid("levels", "a texture needs at least level 0"));
         }
-        Ok(Texture { target: Target::Texture2D, base_format, encoding, faces: vec![levels], base_level: 0, max_level: 1000 })
+        Ok(Texture {
+            target: Target::Texture2D,
+            base_format,
+            encoding,
+            faces: vec![levels],
+            base_level: 0,
+            max_level: 1000,
+        })
     }
 
     /// A 1D texture from the levels of a row of texels (each level has height 1).
     pub fn new_1d(levels: Vec<Image>, base_format: BaseFormat, encoding: Encoding) -> Result<Self> {
         if let Some((l, img)) = levels.iter().enumerate().find(|(_, i)| i.height() != 1) {
-            return Err(Error::invalid(format!("levels[{l}]"), format!("a 1D texture level has height 1, got {}", img.height())));
+            return Err(Error::invalid(
+                format!("levels[{l}]"),
+                format!("a 1D texture level has height 1, got {}", img.height()),
+            ));
         }
         let mut t = Texture::new_2d(levels, base_format, encoding)?;
         t.target = Target::Texture1D;
@@ -85,21 +95,45 @@ impl Texture {
 
     /// A cube map from six chains in the order +X, -X, +Y, -Y, +Z, -Z.
     /// The faces of each level must be square and of one size (cube completeness, 8.17).
-    pub fn new_cube(faces: [Vec<Image>; 6], base_format: BaseFormat, encoding: Encoding) -> Result<Self> {
+    pub fn new_cube(
+        faces: [Vec<Image>; 6],
+        base_format: BaseFormat,
+        encoding: Encoding,
+    ) -> Result<Self> {
         let size = faces[0].first().map(|i| (i.width(), i.height()));
         for (f, chain) in faces.iter().enumerate() {
             let name = CubeFace::ALL[f].name();
             let Some(l0) = chain.first() else {
-                return Err(Error::invalid(format!("cube face {name}"), "has no level 0"));
+                return Err(Error::invalid(
+                    format!("cube face {name}"),
+                    "has no level 0",
+                ));
             };
             if l0.width() != l0.height() {
-                return Err(Error::invalid(format!("cube face {name}"), format!("is {}x{}; cube faces must be square", l0.width(), l0.height())));
+                return Err(Error::invalid(
+                    format!("cube face {name}"),
+                    format!(
+                        "is {}x{}; cube faces must be square",
+                        l0.width(),
+                        l0.height()
+                    ),
+                ));
             }
             if Some((l0.width(), l0.height())) != size {
-                return Err(Error::invalid(format!("cube face {name}"), "differs in size from face +x; all six faces must be the same size"));
+                return Err(Error::invalid(
+                    format!("cube face {name}"),
+                    "differs in size from face +x; all six faces must be the same size",
+                ));
             }
         }
-        Ok(Texture { target: Target::CubeMap, base_format, encoding, faces: faces.into(), base_level: 0, max_level: 1000 })
+        Ok(Texture {
+            target: Target::CubeMap,
+            base_format,
+            encoding,
+            faces: faces.into(),
+            base_level: 0,
+            max_level: 1000,
+        })
     }
 
     /// A 2D texture from one image, with its full mipmap chain generated (section 8.14.4).
@@ -196,17 +230,35 @@ impl Texture {
             return Ok(());
         }
         if self.base_level > self.max_level {
-            return fail(format!("BASE_LEVEL {} is above MAX_LEVEL {}", self.base_level, self.max_level));
+            return fail(format!(
+                "BASE_LEVEL {} is above MAX_LEVEL {}",
+                self.base_level, self.max_level
+            ));
         }
         let q = self.last_level().unwrap_or(self.base_level);
         for (f, chain) in self.faces.iter().enumerate() {
             for level in self.base_level..=q {
                 let want = mipmap::level_size(base.width(), base.height(), level - self.base_level);
-                let face = if self.faces.len() == 6 { format!("face {} ", CubeFace::ALL[f].name()) } else { String::new() };
+                let face = if self.faces.len() == 6 {
+                    format!("face {} ", CubeFace::ALL[f].name())
+                } else {
+                    String::new()
+                };
                 match chain.get(level as usize) {
-                    None => return fail(format!("{face}level {level} is missing; the filter needs levels {}..={q}", self.base_level)),
+                    None => {
+                        return fail(format!(
+                            "{face}level {level} is missing; the filter needs levels {}..={q}",
+                            self.base_level
+                        ))
+                    }
                     Some(img) if (img.width(), img.height()) != want => {
-                        return fail(format!("{face}level {level} is {}x{}, expected {}x{}", img.width(), img.height(), want.0, want.1))
+                        return fail(format!(
+                            "{face}level {level} is {}x{}, expected {}x{}",
+                            img.width(),
+                            img.height(),
+                            want.0,
+                            want.1
+                        ))
                     }
                     Some(_) => {}
                 }
@@ -240,18 +292,37 @@ mod tests {
 
     #[test]
     fn a_missing_or_wrong_level_is_incomplete() {
-        let t = Texture::new_2d(vec![img(8, 8), img(4, 4)], BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let t = Texture::new_2d(
+            vec![img(8, 8), img(4, 4)],
+            BaseFormat::Rgba,
+            Encoding::Unorm8,
+        )
+        .unwrap();
         assert!(t.completeness(false).is_ok());
         let e = t.completeness(true).unwrap_err();
         assert!(e.reason.contains("level 2 is missing"), "{}", e.reason);
-        let t = Texture::new_2d(vec![img(8, 8), img(4, 4), img(3, 2), img(1, 1)], BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let t = Texture::new_2d(
+            vec![img(8, 8), img(4, 4), img(3, 2), img(1, 1)],
+            BaseFormat::Rgba,
+            Encoding::Unorm8,
+        )
+        .unwrap();
         let e = t.completeness(true).unwrap_err();
-        assert!(e.reason.contains("level 2 is 3x2, expected 2x2"), "{}", e.reason);
+        assert!(
+            e.reason.contains("level 2 is 3x2, expected 2x2"),
+            "{}",
+            e.reason
+        );
     }
 
     #[test]
     fn max_level_limits_what_is_needed() {
-        let mut t = Texture::new_2d(vec![img(8, 8), img(4, 4)], BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let mut t = Texture::new_2d(
+            vec![img(8, 8), img(4, 4)],
+            BaseFormat::Rgba,
+            Encoding::Unorm8,
+        )
+        .unwrap();
         t.set_level_range(0, 1);
         assert_eq!(t.completeness(true), Ok(()));
         t.set_level_range(1, 0);

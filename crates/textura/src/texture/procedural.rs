@@ -142,7 +142,10 @@ impl Procedural {
     /// Generates a `width x height` image.
     pub fn generate(&self, width: u32, height: u32) -> Result<Image> {
         if width == 0 || height == 0 {
-            return Err(Error::invalid("procedural size", format!("{width}x{height} has a zero dimension")));
+            return Err(Error::invalid(
+                "procedural size",
+                format!("{width}x{height} has a zero dimension"),
+            ));
         }
         let (w, h) = (width, height);
         let positive = |name: &str, v: u32| {
@@ -157,7 +160,12 @@ impl Procedural {
                 let s = lowbias32(*seed);
                 Image::from_fn(w, h, |i, j| {
                     let x = lowbias32((j.wrapping_mul(w).wrapping_add(i)) ^ s);
-                    Vec4::new(unorm(x & 255), unorm((x >> 8) & 255), unorm((x >> 16) & 255), 1.0)
+                    Vec4::new(
+                        unorm(x & 255),
+                        unorm((x >> 8) & 255),
+                        unorm((x >> 16) & 255),
+                        1.0,
+                    )
                 })
             }
             Procedural::Checker { checks, a, b } => {
@@ -165,18 +173,35 @@ impl Procedural {
                 Image::from_fn(w, h, |i, j| {
                     let ci = i as u64 * *checks as u64 / w as u64;
                     let cj = j as u64 * *checks as u64 / h as u64;
-                    if (ci + cj) % 2 == 0 { *a } else { *b }
+                    if (ci + cj).is_multiple_of(2) {
+                        *a
+                    } else {
+                        *b
+                    }
                 })
             }
             Procedural::Stripes { count, a, b } => {
                 positive("count", *count)?;
-                Image::from_fn(w, h, |i, _| if (i as u64 * 2 * *count as u64 / w as u64) % 2 == 0 { *a } else { *b })
+                Image::from_fn(w, h, |i, _| {
+                    if (i as u64 * 2 * *count as u64 / w as u64).is_multiple_of(2) {
+                        *a
+                    } else {
+                        *b
+                    }
+                })
             }
             Procedural::Gradient { a, b, vertical } => Image::from_fn(w, h, |i, j| {
                 let (k, n) = if *vertical { (j, h) } else { (i, w) };
-                let f = if n > 1 { k as f32 / (n - 1) as f32 } else { 0.0 };
+                let f = if n > 1 {
+                    k as f32 / (n - 1) as f32
+                } else {
+                    0.0
+                };
                 let c = *a + (*b - *a) * f;
-                Vec4::from_array(c.to_array().map(|v| (v.clamp(0.0, 1.0) * 255.0).round() / 255.0))
+                Vec4::from_array(
+                    c.to_array()
+                        .map(|v| (v.clamp(0.0, 1.0) * 255.0).round() / 255.0),
+                )
             }),
             Procedural::UvGrid { cells } => {
                 positive("cells", *cells)?;
@@ -195,7 +220,7 @@ impl Procedural {
                     let base = Vec4::new(
                         unorm((64 + 191 * ci / n.max(1)) as u32),
                         unorm((64 + 191 * cj / n.max(1)) as u32),
-                        unorm(if (ci + cj) % 2 == 0 { 200 } else { 140 }),
+                        unorm(if (ci + cj).is_multiple_of(2) { 200 } else { 140 }),
                         1.0,
                     );
                     // The cell number, drawn in a box of 0.6 x 0.4 of the cell.
@@ -219,11 +244,21 @@ impl Procedural {
                     base
                 })
             }
-            Procedural::Bricks { rows, columns, mortar, brick, mortar_color, seed } => {
+            Procedural::Bricks {
+                rows,
+                columns,
+                mortar,
+                brick,
+                mortar_color,
+                seed,
+            } => {
                 positive("rows", *rows)?;
                 positive("columns", *columns)?;
                 if !(0.0..0.5).contains(mortar) {
-                    return Err(Error::invalid("mortar", format!("{mortar} is outside [0, 0.5)")));
+                    return Err(Error::invalid(
+                        "mortar",
+                        format!("{mortar} is outside [0, 0.5)"),
+                    ));
                 }
                 let s = lowbias32(*seed);
                 Image::from_fn(w, h, |i, j| {
@@ -239,11 +274,21 @@ impl Procedural {
                         return *mortar_color;
                     }
                     let shade = (lowbias32(row.wrapping_mul(7919) ^ col ^ s) & 63) as f32 / 255.0;
-                    let c = (*brick - Vec4::new(shade, shade, shade, 0.0)).clamp(Vec4::ZERO, Vec4::ONE);
+                    let c =
+                        (*brick - Vec4::new(shade, shade, shade, 0.0)).clamp(Vec4::ZERO, Vec4::ONE);
                     c.map(|v| (v * 255.0).round() / 255.0)
                 })
             }
-            Procedural::ValueNoise { frequency, octaves, seed } | Procedural::Perlin { frequency, octaves, seed } => {
+            Procedural::ValueNoise {
+                frequency,
+                octaves,
+                seed,
+            }
+            | Procedural::Perlin {
+                frequency,
+                octaves,
+                seed,
+            } => {
                 positive("frequency", *frequency)?;
                 positive("octaves", *octaves)?;
                 let perlin = matches!(self, Procedural::Perlin { .. });
@@ -255,7 +300,11 @@ impl Procedural {
                     let mut norm = 0.0;
                     for o in 0..*octaves {
                         let f = frequency.saturating_mul(1 << o.min(16));
-                        let v = if perlin { perlin2(x, y, f, s ^ o) * 0.5 + 0.5 } else { value2(x, y, f, s ^ o) };
+                        let v = if perlin {
+                            perlin2(x, y, f, s ^ o) * 0.5 + 0.5
+                        } else {
+                            value2(x, y, f, s ^ o)
+                        };
                         sum += amp * v;
                         norm += amp;
                         amp *= 0.5;
@@ -264,12 +313,20 @@ impl Procedural {
                     Vec4::new(v, v, v, 1.0)
                 })
             }
-            Procedural::Spot { a, b, radius, center } => {
-                if !(*radius > 0.0) {
+            Procedural::Spot {
+                a,
+                b,
+                radius,
+                center,
+            } => {
+                if radius.is_nan() || *radius <= 0.0 {
                     return Err(Error::invalid("radius", "must be positive"));
                 }
                 Image::from_fn(w, h, |i, j| {
-                    let (x, y) = ((i as f32 + 0.5) / w as f32 - center[0], (j as f32 + 0.5) / h as f32 - center[1]);
+                    let (x, y) = (
+                        (i as f32 + 0.5) / w as f32 - center[0],
+                        (j as f32 + 0.5) / h as f32 - center[1],
+                    );
                     let d = ((x * x + y * y).sqrt() / radius).min(1.0);
                     // Smoothstep falloff from the centre to the rim.
                     let k = 1.0 - d * d * (3.0 - 2.0 * d);
@@ -342,13 +399,20 @@ mod tests {
         assert_ne!(a, c);
         // Uniform: the mean of many channels is near 127.5/255.
         let big = Procedural::Random { seed: 1 }.generate(128, 128).unwrap();
-        let mean: f32 = big.texels().iter().map(|t| t.x + t.y + t.z).sum::<f32>() / (3.0 * 128.0 * 128.0);
+        let mean: f32 =
+            big.texels().iter().map(|t| t.x + t.y + t.z).sum::<f32>() / (3.0 * 128.0 * 128.0);
         assert!((mean - 0.5).abs() < 0.01, "{mean}");
     }
 
     #[test]
     fn checker_has_the_right_squares() {
-        let img = Procedural::Checker { checks: 8, a: Vec4::ONE, b: Vec4::ZERO }.generate(256, 256).unwrap();
+        let img = Procedural::Checker {
+            checks: 8,
+            a: Vec4::ONE,
+            b: Vec4::ZERO,
+        }
+        .generate(256, 256)
+        .unwrap();
         assert_eq!(img.texel(0, 0), Vec4::ONE);
         assert_eq!(img.texel(31, 31), Vec4::ONE);
         assert_eq!(img.texel(32, 0), Vec4::ZERO);
@@ -358,17 +422,33 @@ mod tests {
     #[test]
     fn bench_pattern_matches_the_shared_formula() {
         // Texel (5, 3) of make_texture(16, 16, 1), worked by hand from common.py's formula.
-        let img = Procedural::BenchPattern { seed: 1 }.generate(16, 16).unwrap();
+        let img = Procedural::BenchPattern { seed: 1 }
+            .generate(16, 16)
+            .unwrap();
         let hsh = lowbias32((3 * 16 + 5) ^ lowbias32(1));
         let (gx, gy) = (5 * 256 / 16, 3 * 256 / 16);
         let r = 3 * gx / 4 + (hsh & 63);
         assert_eq!(img.texel(5, 3).x, r as f32 / 255.0);
-        assert_eq!(img.texel(5, 3).w, (128 + (((gx ^ gy) >> 1) & 127)) as f32 / 255.0);
+        assert_eq!(
+            img.texel(5, 3).w,
+            (128 + (((gx ^ gy) >> 1) & 127)) as f32 / 255.0
+        );
     }
 
     #[test]
     fn noise_tiles_seamlessly() {
-        for p in [Procedural::ValueNoise { frequency: 4, octaves: 3, seed: 2 }, Procedural::Perlin { frequency: 4, octaves: 3, seed: 2 }] {
+        for p in [
+            Procedural::ValueNoise {
+                frequency: 4,
+                octaves: 3,
+                seed: 2,
+            },
+            Procedural::Perlin {
+                frequency: 4,
+                octaves: 3,
+                seed: 2,
+            },
+        ] {
             let img = p.generate(64, 64).unwrap();
             // The lattice wraps, so the last column is continuous with the first.
             for j in 0..64 {
@@ -381,7 +461,13 @@ mod tests {
 
     #[test]
     fn bad_parameters_are_errors() {
-        assert!(Procedural::Checker { checks: 0, a: Vec4::ONE, b: Vec4::ZERO }.generate(8, 8).is_err());
+        assert!(Procedural::Checker {
+            checks: 0,
+            a: Vec4::ONE,
+            b: Vec4::ZERO
+        }
+        .generate(8, 8)
+        .is_err());
         assert!(Procedural::Random { seed: 0 }.generate(0, 8).is_err());
     }
 }

@@ -22,7 +22,13 @@ pub enum Source {
 /// (for `Source::Levels` the files given are kept as they are, complete or not).
 /// All files must agree in encoding.
 pub fn load_texture(source: &Source, opts: &LoadOptions, mipmaps: bool) -> Result<Texture> {
-    let chain = |first: Loaded| if mipmaps { mipmap::generate(first.image, first.encoding) } else { vec![first.image] };
+    let chain = |first: Loaded| {
+        if mipmaps {
+            mipmap::generate(first.image, first.encoding)
+        } else {
+            vec![first.image]
+        }
+    };
     match source {
         Source::Image(p) => {
             let l = load_image(p, opts)?;
@@ -33,10 +39,16 @@ pub fn load_texture(source: &Source, opts: &LoadOptions, mipmaps: bool) -> Resul
             if paths.is_empty() {
                 return Err(Error::invalid("levels", "no files given"));
             }
-            let loaded = paths.iter().map(|p| load_image(p, opts)).collect::<Result<Vec<_>>>()?;
+            let loaded = paths
+                .iter()
+                .map(|p| load_image(p, opts))
+                .collect::<Result<Vec<_>>>()?;
             let (f, e) = (loaded[0].base_format, loaded[0].encoding);
             if let Some(k) = loaded.iter().position(|l| l.encoding != e) {
-                return Err(Error::invalid(format!("levels[{k}] ({})", paths[k].display()), "differs in encoding (8-bit vs float) from level 0"));
+                return Err(Error::invalid(
+                    format!("levels[{k}] ({})", paths[k].display()),
+                    "differs in encoding (8-bit vs float) from level 0",
+                ));
             }
             Texture::new_2d(loaded.into_iter().map(|l| l.image).collect(), f, e)
         }
@@ -49,7 +61,9 @@ pub fn load_texture(source: &Source, opts: &LoadOptions, mipmaps: bool) -> Resul
                 faces.push(chain(l));
             }
             let (f, e) = fmt.expect("six faces were loaded");
-            let faces: [Vec<_>; 6] = faces.try_into().map_err(|_| Error::invalid("cube", "needs six faces"))?;
+            let faces: [Vec<_>; 6] = faces
+                .try_into()
+                .map_err(|_| Error::invalid("cube", "needs six faces"))?;
             Texture::new_cube(faces, f, e)
         }
     }
