@@ -36,7 +36,7 @@ pub use transform::Viewport;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use fragment::Quad;
+use fragment::Scratch;
 use raster::Setup;
 use vertex::{NV, TEX};
 
@@ -116,43 +116,67 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     report.triangles = tris.len();
 
     // 4-7. Rasterise and shade, one band of rows per task.
-    let count = TEX + 4 * state.units.len();
+    let ranges = attribute_ranges(state);
     let wu = w as usize;
-    let bands = fb
-        .color
-        .par_chunks_mut(BAND_ROWS * wu)
-        .zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
-    bands.enumerate().for_each(|(b, (color, depth))| {
+    let bands = fb.color.par_chunks_mut(BAND_ROWS * wu).zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
+    bands.enumerate().for_each_init(Scratch::default, |scratch, (b, (color, depth))| {
         let y0 = (b * BAND_ROWS) as i64;
         let y1 = y0 + (color.len() / wu) as i64;
         for t in &tris {
             if t.bounds[3] < y0 || t.bounds[1] >= y1 {
                 continue;
             }
-            rasterize_band(state, t, count, y0, y1, wu, color, depth);
+            rasterize(state, t, &ranges, y0, y1, wu, color, depth, scratch);
         }
     });
     Ok(report)
 }
 
+/// The attribute slots this draw needs interpolated (the rest are never read).
+fn attribute_ranges(state: &DrawState<'_>) -> Vec<(usize, usize)> {
+    let mut r = Vec::with_capacity(3);
+    if state.shading != Shading::Flat {
+        let secondary = state.lighting.as_ref().is_some_and(|l| l.separate_specular);
+        r.push((vertex::PRIMARY, if secondary { vertex::SECONDARY + 4 } else { vertex::PRIMARY + 4 }));
+    }
+    if state.shading == Shading::Phong && state.lighting.is_some() {
+        r.push((vertex::EYE, vertex::NORMAL + 3));
+    }
+    if !state.units.is_empty() {
+        r.push((TEX, TEX + 4 * state.units.len().min(MAX_UNITS)));
+    }
+    r
+}
+
+/// One triangle over one band, compiled for AVX2 and FMA where the CPU has them (the same
+/// operations either way: Rust never fuses a multiply and an add on its own, so the pixels
+/// are identical).
 #[allow(clippy::too_many_arguments)]
-fn rasterize_band(
-    state: &DrawState<'_>,
-    t: &Setup,
-    count: usize,
-    y0: i64,
-    y1: i64,
-    w: usize,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-) {
+fn rasterize(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32], sc: &mut Scratch) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+            // SAFETY: the CPU has the features the function is compiled for.
+            unsafe { rasterize_avx2(state, t, ranges, y0, y1, w, color, depth, sc) };
+            return;
+        }
+    }
+    rasterize_band(state, t, ranges, y0, y1, w, color, depth, sc)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+unsafe fn rasterize_avx2(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32], sc: &mut Scratch) {
+    rasterize_band(state, t, ranges, y0, y1, w, color, depth, sc)
+}
+
+/// Visits the 2x2 quads of `t` inside rows `y0..y1`, then resolves its fragments.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn rasterize_band(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32], sc: &mut Scratch) {
     let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
-    let (mut xa, mut ya, mut xb, mut yb) = (
-        t.bounds[0],
-        t.bounds[1].max(y0),
-        t.bounds[2],
-        t.bounds[3].min(y1 - 1),
-    );
+    let (mut xa, mut ya, mut xb, mut yb) = (t.bounds[0], t.bounds[1].max(y0), t.bounds[2], t.bounds[3].min(y1 - 1));
     if let Some([sx, sy, sw, sh]) = state.scissor {
         xa = xa.max(sx as i64);
         ya = ya.max(sy as i64);
@@ -162,58 +186,45 @@ fn rasterize_band(
     if xa > xb || ya > yb {
         return;
     }
+    sc.clear();
     let flat = (state.shading == Shading::Flat).then_some(&t.flat);
     let early_depth = state.alpha_test.is_none();
-    let mut q = Quad {
-        mask: [false; 4],
-        attrs: [[0.0; NV]; 4],
-        z: [0.0; 4],
-    };
+    let (sx, sy) = (t.step_x(), t.step_y());
+    let mut attrs = [[0.0f32; NV]; 4];
+    let mut z = [0.0f32; 4];
     let mut qy = ya & !1;
     while qy <= yb {
-        let mut qx = xa & !1;
+        let qx0 = xa & !1;
+        let mut e_row = raster::edges_at(t, qx0, qy);
+        let mut qx = qx0;
         while qx <= xb {
-            let mut any = false;
-            let mut e = [[0i64; 3]; 4];
+            // The four pixels' edge values from the quad's corner, exactly.
+            let e: [[i64; 3]; 4] = std::array::from_fn(|p| std::array::from_fn(|k| e_row[k] + sx[k] * (p & 1) as i64 + sy[k] * (p >> 1) as i64));
+            let mut mask = [false; 4];
             for p in 0..4 {
                 let (px, py) = (qx + (p & 1) as i64, qy + (p >> 1) as i64);
-                let (ep, inside) = raster::pixel(t, &tl, px, py);
-                e[p] = ep;
-                let in_rect = px >= xa && px <= xb && py >= ya && py <= yb;
-                q.mask[p] = inside && in_rect;
-                any |= q.mask[p];
+                mask[p] = raster::covered(&e[p], &tl) && px >= xa && px <= xb && py >= ya && py <= yb;
             }
-            if any {
+            if mask.iter().any(|&m| m) {
+                let ks: [usize; 4] = std::array::from_fn(|p| (qy as usize + (p >> 1) - y0 as usize) * w + qx as usize + (p & 1));
                 for p in 0..4 {
-                    q.z[p] = raster::interpolate(t, &e[p], count, &mut q.attrs[p]);
-                    if early_depth && q.mask[p] {
+                    z[p] = raster::interpolate(t, &e[p], ranges, &mut attrs[p]);
+                    if early_depth && mask[p] {
                         if let Some(f) = state.depth_test {
-                            let (px, py) = (qx as usize + (p & 1), qy as usize + (p >> 1));
-                            let k = (py - y0 as usize) * w + px;
-                            q.mask[p] = f.passes(q.z[p], depth[k]);
+                            mask[p] = f.passes(z[p], depth[ks[p]]);
                         }
                     }
                 }
-                if q.mask.iter().any(|&m| m) {
-                    let c = fragment::shade(state, flat, &q);
-                    for p in 0..4 {
-                        if q.mask[p] {
-                            let (px, py) = (qx as usize + (p & 1), qy as usize + (p >> 1));
-                            let k = (py - y0 as usize) * w + px;
-                            fragment::output(
-                                state,
-                                c[p],
-                                q.z[p],
-                                early_depth,
-                                &mut color[k],
-                                &mut depth[k],
-                            );
-                        }
-                    }
+                if mask.iter().any(|&m| m) {
+                    fragment::push_quad(state, flat, &attrs, &z, mask, ks, sc);
                 }
+            }
+            for k in 0..3 {
+                e_row[k] += 2 * sx[k];
             }
             qx += 2;
         }
         qy += 2;
     }
+    fragment::resolve(state, sc, color, depth, early_depth);
 }

@@ -32,8 +32,8 @@ pub struct Setup {
     pub front: bool,
     /// Inclusive pixel bounds.
     pub(crate) bounds: [i64; 4],
-    /// Twice the signed area in sub-pixel units squared (> 0).
-    pub(crate) area: i64,
+    /// `1 / area`, for the barycentrics.
+    pub(crate) inv_area: f64,
 }
 
 impl Setup {
@@ -101,7 +101,7 @@ impl Setup {
             flat: provoking.attrs,
             front,
             bounds: [minx, miny, maxx, maxy],
-            area,
+            inv_area: 1.0 / area as f64,
         })
     }
 
@@ -123,29 +123,46 @@ impl Setup {
     }
 }
 
-/// The edge functions of one pixel centre and whether it is covered.
+/// The edge functions of the pixel centre `(px, py)`; step `+1` in x adds [`Setup::step_x`],
+/// `+1` in y adds [`Setup::step_y`] (exact integer arithmetic).
 #[inline(always)]
-pub(crate) fn pixel(t: &Setup, tl: &[bool; 3], px: i64, py: i64) -> ([i64; 3], bool) {
+pub(crate) fn edges_at(t: &Setup, px: i64, py: i64) -> [i64; 3] {
     let (cx, cy) = (px * SUBPIXEL + SUBPIXEL / 2, py * SUBPIXEL + SUBPIXEL / 2);
-    let e = [t.edge(0, cx, cy), t.edge(1, cx, cy), t.edge(2, cx, cy)];
-    let inside = (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]));
-    (e, inside)
+    [t.edge(0, cx, cy), t.edge(1, cx, cy), t.edge(2, cx, cy)]
 }
 
-/// Perspective-correct attributes and window depth at a pixel from its edge functions
-/// (which may be negative for helper pixels: the plane equations extrapolate).
+impl Setup {
+    /// How each edge function changes when x grows by one pixel.
+    #[inline(always)]
+    pub(crate) fn step_x(&self) -> [i64; 3] {
+        std::array::from_fn(|k| -(self.y[(k + 2) % 3] - self.y[(k + 1) % 3]) * SUBPIXEL)
+    }
+
+    /// How each edge function changes when y grows by one pixel.
+    #[inline(always)]
+    pub(crate) fn step_y(&self) -> [i64; 3] {
+        std::array::from_fn(|k| (self.x[(k + 2) % 3] - self.x[(k + 1) % 3]) * SUBPIXEL)
+    }
+}
+
+/// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge).
 #[inline(always)]
-pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], count: usize, out: &mut [f32; NV]) -> f32 {
-    let inv_area = 1.0 / t.area as f64;
-    let l = [
-        (e[0] as f64 * inv_area) as f32,
-        (e[1] as f64 * inv_area) as f32,
-        (e[2] as f64 * inv_area) as f32,
-    ];
+pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
+    (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
+}
+
+/// Perspective-correct attributes in the slot ranges `ranges` and the window depth at a pixel
+/// from its edge functions (which may be negative for helper pixels: the plane equations
+/// extrapolate).
+#[inline(always)]
+pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], ranges: &[(usize, usize)], out: &mut [f32; NV]) -> f32 {
+    let l = [(e[0] as f64 * t.inv_area) as f32, (e[1] as f64 * t.inv_area) as f32, (e[2] as f64 * t.inv_area) as f32];
     let denom = l[0] * t.inv_w[0] + l[1] * t.inv_w[1] + l[2] * t.inv_w[2];
     let r = 1.0 / denom;
-    for (i, o) in out.iter_mut().enumerate().take(count) {
-        *o = (l[0] * t.attrs[0][i] + l[1] * t.attrs[1][i] + l[2] * t.attrs[2][i]) * r;
+    for &(a, b) in ranges {
+        for i in a..b {
+            out[i] = (l[0] * t.attrs[0][i] + l[1] * t.attrs[1][i] + l[2] * t.attrs[2][i]) * r;
+        }
     }
     (l[0] * t.z[0] + l[1] * t.z[1] + l[2] * t.z[2]).clamp(0.0, 1.0)
 }
