@@ -26,15 +26,23 @@ const LANES: usize = 8;
 /// loads and blends.
 #[inline(always)]
 fn level_lanes<S: WrapMode, T: WrapMode>(
+    simd: bool,
     img: &Image,
     f: MagFilter,
     s: &[f32; LANES],
     t: &[f32; LANES],
     border: Vec4,
     out: &mut [Vec4; LANES],
-    weight: f32,
-    accumulate: bool,
 ) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
+        if simd && unsafe { super::simd::level8::<S, T>(img, f, s, t, out) } {
+            return;
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    let _ = simd;
     let (w, h) = (img.width(), img.height());
     let mut u = [0f64; LANES];
     let mut v = [0f64; LANES];
@@ -48,13 +56,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
             v[k] = v[k].clamp(0.0, h as f64);
         }
     }
-    let put = |o: &mut Vec4, c: Vec4| {
-        if accumulate {
-            *o += c * weight;
-        } else {
-            *o = c;
-        }
-    };
+    let put = |o: &mut Vec4, c: Vec4| *o = c;
     match f {
         MagFilter::Nearest => {
             for k in 0..LANES {
@@ -98,6 +100,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
 /// takes the one-at-a-time path).
 #[inline(always)]
 pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
+    simd: bool,
     b: &BoundTexture<'_>,
     fps: &[Footprint],
     unit_bias: f32,
@@ -132,7 +135,7 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
                 Levels::One(d) => (d, st.min_filter.texel_filter()),
                 _ => (base, st.mag_filter),
             };
-            level_lanes::<S, T>(&levels[d as usize], f, &s, &t, b.border, out, 1.0, false);
+            level_lanes::<S, T>(simd, &levels[d as usize], f, &s, &t, b.border, out);
             true
         }
         Levels::Two(d1, d2, _) => {
@@ -146,26 +149,18 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
             let f = st.min_filter.texel_filter();
             let mut lo = [Vec4::ZERO; LANES];
             let mut hi = [Vec4::ZERO; LANES];
-            level_lanes::<S, T>(
-                &levels[d1 as usize],
+            level_lanes::<S, T>(simd, &levels[d1 as usize],
                 f,
                 &s,
                 &t,
                 b.border,
-                &mut lo,
-                1.0,
-                false,
-            );
-            level_lanes::<S, T>(
-                &levels[d2 as usize],
+                &mut lo);
+            level_lanes::<S, T>(simd, &levels[d2 as usize],
                 f,
                 &s,
                 &t,
                 b.border,
-                &mut hi,
-                1.0,
-                false,
-            );
+                &mut hi);
             for k in 0..LANES {
                 out[k] = lo[k] * (1.0 - frac[k]) + hi[k] * frac[k];
             }

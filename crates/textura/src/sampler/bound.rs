@@ -159,7 +159,7 @@ impl<'a> BoundTexture<'a> {
                     return;
                 }
             }
-            batch::<S, T>(self, fps, unit_bias, out)
+            batch::<S, T>(false, self, fps, unit_bias, out)
         }))
     }
 
@@ -363,6 +363,7 @@ impl<S: WrapMode, T: WrapMode> Observer for Direct<S, T> {
 
 #[inline(always)]
 fn batch<S: WrapMode, T: WrapMode>(
+    simd: bool,
     b: &BoundTexture<'_>,
     fps: &[Footprint],
     unit_bias: f32,
@@ -380,7 +381,7 @@ fn batch<S: WrapMode, T: WrapMode>(
     let mut oc = out.chunks_exact_mut(8);
     for (f8, o8) in (&mut fc).zip(&mut oc) {
         let o8: &mut [Vec4; 8] = o8.try_into().expect("chunks of eight");
-        if !(lanes_ok && super::batch::lanes::<S, T>(b, f8, unit_bias, o8)) {
+        if !(lanes_ok && super::batch::lanes::<S, T>(simd, b, f8, unit_bias, o8)) {
             for (fp, o) in f8.iter().zip(o8.iter_mut()) {
                 one(fp, o);
             }
@@ -399,7 +400,7 @@ unsafe fn batch_avx2<S: WrapMode, T: WrapMode>(
     unit_bias: f32,
     out: &mut [Vec4],
 ) {
-    batch::<S, T>(b, fps, unit_bias, out)
+    batch::<S, T>(true, b, fps, unit_bias, out)
 }
 
 /// The face and its `(s, t)` footprint for direction `r` with derivatives: `s = (s_c/|m_a| + 1)/2`

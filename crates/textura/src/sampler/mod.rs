@@ -19,6 +19,8 @@
 
 mod batch;
 mod bound;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 pub mod explain;
 pub(crate) mod filter;
 pub mod lod;

@@ -17,8 +17,25 @@ pub(crate) trait WrapMode {
     const BORDER: bool;
     /// Legacy CLAMP clamps the texel-space coordinate to `[0, size]` before selection (eq. 8.14's u').
     const CLAMP_COORD: bool = false;
+    /// Which eight-lane form of this mode the SIMD kernels have (see `simd::wrap8`).
+    const SIMD: SimdWrap = SimdWrap::None;
     /// Wraps texel index `i` for a dimension of `size` texels (`size >= 1`).
     fn wrap(i: i32, size: i32) -> i32;
+}
+
+/// The eight-lane forms of the wrap modes (the border modes have none).
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) enum SimdWrap {
+    /// No SIMD form: take the scalar path.
+    None,
+    /// REPEAT for power-of-two sizes (a mask).
+    RepeatPow2,
+    /// CLAMP_TO_EDGE.
+    ClampToEdge,
+    /// MIRRORED_REPEAT for power-of-two sizes.
+    MirroredRepeatPow2,
+    /// MIRROR_CLAMP_TO_EDGE.
+    MirrorClampToEdge,
 }
 
 /// The non-negative modulo the spec's table means by "mod": `i - size*floor(i/size)`.
@@ -46,6 +63,7 @@ fn mirror(a: i32) -> i32 {
 pub(crate) struct Repeat;
 impl WrapMode for Repeat {
     const BORDER: bool = false;
+    const SIMD: SimdWrap = SimdWrap::RepeatPow2;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         modulo(i, size)
@@ -57,6 +75,7 @@ impl WrapMode for Repeat {
 pub(crate) struct MirroredRepeat;
 impl WrapMode for MirroredRepeat {
     const BORDER: bool = false;
+    const SIMD: SimdWrap = SimdWrap::MirroredRepeatPow2;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         // 2*size cannot overflow: sizes are at most 2^16 or so by the decoding limits, and
@@ -70,6 +89,7 @@ impl WrapMode for MirroredRepeat {
 pub(crate) struct ClampToEdge;
 impl WrapMode for ClampToEdge {
     const BORDER: bool = false;
+    const SIMD: SimdWrap = SimdWrap::ClampToEdge;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         i.clamp(0, size - 1)
@@ -91,6 +111,7 @@ impl WrapMode for ClampToBorder {
 pub(crate) struct MirrorClampToEdge;
 impl WrapMode for MirrorClampToEdge {
     const BORDER: bool = false;
+    const SIMD: SimdWrap = SimdWrap::MirrorClampToEdge;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         mirror(i).clamp(0, size - 1)

@@ -111,7 +111,7 @@ impl Encoding {
     /// Rounds a linear-light value to what this encoding can store (and decodes it back).
     #[must_use]
     pub fn quantize(self, c: Vec4) -> Vec4 {
-        let q8 = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() / 255.0;
+        let q8 = |v: f32| super::image::unorm8(super::image::to_unorm8(v));
         match self {
             Encoding::Float32 => c,
             Encoding::Unorm8 => Vec4::new(q8(c.x), q8(c.y), q8(c.z), q8(c.w)),

@@ -1,11 +1,55 @@
 //! One texture image (one mipmap level of one face): a rectangle of texels.
 
+use std::borrow::Cow;
+use std::sync::LazyLock;
+
 use glam::Vec4;
 
+use super::format::Encoding;
+use super::srgb;
 use crate::error::{Error, Result};
 
-/// A rectangle of RGBA texels, row 0 first, stored as linear-light `f32` (one [`Vec4`] per
-/// texel, 16-byte aligned, so a bilinear fetch is four aligned SIMD loads).
+/// How an image holds its texels: the encoding's own storage, so an 8-bit texture costs four
+/// bytes a texel (a quarter of f32) and more of it stays in cache while sampling.
+#[derive(Clone, Debug, PartialEq)]
+enum Storage {
+    /// Linear-light f32 RGBA.
+    F32(Vec<Vec4>),
+    /// RGBA8 unorm: `v / 255` per channel.
+    Unorm8(Vec<[u8; 4]>),
+    /// sRGB8 colour with linear 8-bit alpha.
+    Srgb8(Vec<[u8; 4]>),
+}
+
+/// The 8-bit unorm decode, `v * (1/255)`: exact for 0 and 255, and within half an ulp of
+/// `v/255` otherwise. Every 8-bit value in textura is decoded by this one function.
+#[inline(always)]
+#[must_use]
+pub fn unorm8(v: u8) -> f32 {
+    v as f32 * (1.0 / 255.0)
+}
+
+/// The 8-bit unorm encode: `round(clamp(c, 0, 1) * 255)`.
+#[inline]
+#[must_use]
+pub fn to_unorm8(c: f32) -> u8 {
+    (c.clamp(0.0, 1.0) * 255.0).round() as u8
+}
+
+static SRGB_LUT: LazyLock<[f32; 256]> = LazyLock::new(srgb::decode_table);
+
+#[inline(always)]
+fn decode_unorm(t: [u8; 4]) -> Vec4 {
+    Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32) * (1.0 / 255.0)
+}
+
+#[inline(always)]
+fn decode_srgb(lut: &[f32; 256], t: [u8; 4]) -> Vec4 {
+    Vec4::new(lut[t[0] as usize], lut[t[1] as usize], lut[t[2] as usize], unorm8(t[3]))
+}
+
+/// A rectangle of RGBA texels, row 0 first. Texels read back as linear-light `f32` whatever
+/// the storage ([`Image::encoded`] packs 8-bit images to four bytes a texel).
 ///
 /// Texel `(i, j)` is column `i` of row `j`; it covers `[i, i+1) x [j, j+1)` in texel space,
 /// so its centre is at `s = (i + 0.5) / width`, `t = (j + 0.5) / height`. Row 0 is `t = 0`.
@@ -13,7 +57,7 @@ use crate::error::{Error, Result};
 pub struct Image {
     width: u32,
     height: u32,
-    texels: Vec<Vec4>,
+    storage: Storage,
 }
 
 impl Image {
@@ -21,26 +65,13 @@ impl Image {
     /// texel count does not match.
     pub fn new(width: u32, height: u32, texels: Vec<Vec4>) -> Result<Self> {
         if width == 0 || height == 0 {
-            return Err(Error::invalid(
-                "image size",
-                format!("{width}x{height} has a zero dimension"),
-            ));
+            return Err(Error::invalid("image size", format!("{width}x{height} has a zero dimension")));
         }
         let expected = width as usize * height as usize;
         if texels.len() != expected {
-            return Err(Error::invalid(
-                "image texels",
-                format!(
-                    "{} texels given for a {width}x{height} image ({expected} needed)",
-                    texels.len()
-                ),
-            ));
+            return Err(Error::invalid("image texels", format!("{} texels given for a {width}x{height} image ({expected} needed)", texels.len())));
         }
-        Ok(Image {
-            width,
-            height,
-            texels,
-        })
+        Ok(Image { width, height, storage: Storage::F32(texels) })
     }
 
     /// An image of one colour.
@@ -59,6 +90,59 @@ impl Image {
         Image::new(width, height, texels)
     }
 
+    /// The image stored in `encoding`: 8-bit encodings round each channel (sRGB-encoding the
+    /// colour first), `Float32` keeps the values. Already so stored: returned as it is.
+    #[must_use]
+    pub fn encoded(self, encoding: Encoding) -> Image {
+        let storage = match (encoding, self.storage) {
+            (Encoding::Float32, Storage::F32(t)) => Storage::F32(t),
+            (Encoding::Unorm8, Storage::Unorm8(t)) => Storage::Unorm8(t),
+            (Encoding::Srgb8, Storage::Srgb8(t)) => Storage::Srgb8(t),
+            (enc, st) => {
+                let img = Image { width: self.width, height: self.height, storage: st };
+                let t = img.texels();
+                match enc {
+                    Encoding::Float32 => Storage::F32(t.into_owned()),
+                    Encoding::Unorm8 => Storage::Unorm8(t.iter().map(|c| c.to_array().map(to_unorm8)).collect()),
+                    Encoding::Srgb8 => Storage::Srgb8(
+                        t.iter()
+                            .map(|c| [to_unorm8(srgb::linear_to_srgb(c.x)), to_unorm8(srgb::linear_to_srgb(c.y)), to_unorm8(srgb::linear_to_srgb(c.z)), to_unorm8(c.w)])
+                            .collect(),
+                    ),
+                }
+            }
+        };
+        Image { width: self.width, height: self.height, storage }
+    }
+
+    /// The packed texels of an RGBA8 unorm image (for the SIMD kernels).
+    #[inline(always)]
+    pub(crate) fn unorm8_texels(&self) -> Option<&[[u8; 4]]> {
+        match &self.storage {
+            Storage::Unorm8(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// How the texels are stored.
+    #[must_use]
+    pub fn encoding(&self) -> Encoding {
+        match self.storage {
+            Storage::F32(_) => Encoding::Float32,
+            Storage::Unorm8(_) => Encoding::Unorm8,
+            Storage::Srgb8(_) => Encoding::Srgb8,
+        }
+    }
+
+    /// Bytes of texel storage.
+    #[must_use]
+    pub fn byte_size(&self) -> usize {
+        match &self.storage {
+            Storage::F32(t) => t.len() * 16,
+            Storage::Unorm8(t) | Storage::Srgb8(t) => t.len() * 4,
+        }
+    }
+
     /// Width in texels.
     #[must_use]
     pub fn width(&self) -> u32 {
@@ -71,15 +155,29 @@ impl Image {
         self.height
     }
 
-    /// All texels, row-major, row 0 first.
+    /// All texels as linear-light RGBA, row-major, row 0 first (borrowed when stored as f32).
     #[must_use]
-    pub fn texels(&self) -> &[Vec4] {
-        &self.texels
+    pub fn texels(&self) -> Cow<'_, [Vec4]> {
+        match &self.storage {
+            Storage::F32(t) => Cow::Borrowed(t),
+            Storage::Unorm8(t) => Cow::Owned(t.iter().map(|&c| decode_unorm(c)).collect()),
+            Storage::Srgb8(t) => {
+                let lut = &*SRGB_LUT;
+                Cow::Owned(t.iter().map(|&c| decode_srgb(lut, c)).collect())
+            }
+        }
     }
 
-    /// Mutable access to the texels.
-    pub fn texels_mut(&mut self) -> &mut [Vec4] {
-        &mut self.texels
+    /// Number of texels.
+    #[must_use]
+    pub fn len(&self) -> usize {
+        self.width as usize * self.height as usize
+    }
+
+    /// Never true: images have at least one texel.
+    #[must_use]
+    pub fn is_empty(&self) -> bool {
+        false
     }
 
     /// The texel at column `i`, row `j`. Panics if out of range (an internal invariant:
@@ -87,7 +185,7 @@ impl Image {
     #[inline(always)]
     #[must_use]
     pub fn texel(&self, i: u32, j: u32) -> Vec4 {
-        self.texels[j as usize * self.width as usize + i as usize]
+        self.texel_wrapped(i as i32, j as i32)
     }
 
     /// The texel at `(i, j)`, which the caller has wrapped into range. Out-of-range indices
@@ -96,22 +194,17 @@ impl Image {
     pub(crate) fn texel_wrapped(&self, i: i32, j: i32) -> Vec4 {
         debug_assert!(i >= 0 && j >= 0 && (i as u32) < self.width && (j as u32) < self.height);
         let k = j as usize * self.width as usize + i as usize;
-        // One bounds check on the flat index only (the wrap already placed i and j).
-        self.texels[k]
+        match &self.storage {
+            Storage::Unorm8(t) => decode_unorm(t[k]),
+            Storage::F32(t) => t[k],
+            Storage::Srgb8(t) => decode_srgb(&SRGB_LUT, t[k]),
+        }
     }
 
     /// A copy of the rectangle `[x, x+w) x [y, y+h)`. Fails if it does not fit.
     pub fn sub_image(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Image> {
-        if x.checked_add(w).is_none_or(|e| e > self.width)
-            || y.checked_add(h).is_none_or(|e| e > self.height)
-        {
-            return Err(Error::invalid(
-                "rectangle",
-                format!(
-                    "{w}x{h} at ({x},{y}) does not fit in a {}x{} image",
-                    self.width, self.height
-                ),
-            ));
+        if x.checked_add(w).is_none_or(|e| e > self.width) || y.checked_add(h).is_none_or(|e| e > self.height) {
+            return Err(Error::invalid("rectangle", format!("{w}x{h} at ({x},{y}) does not fit in a {}x{} image", self.width, self.height)));
         }
         Image::from_fn(w, h, |i, j| self.texel(x + i, y + j))
     }
@@ -119,15 +212,34 @@ impl Image {
     /// The image with its rows in the opposite order (row 0 becomes the last row).
     #[must_use]
     pub fn flipped_rows(&self) -> Image {
-        let w = self.width as usize;
-        let mut texels = Vec::with_capacity(self.texels.len());
-        for row in self.texels.chunks_exact(w).rev() {
-            texels.extend_from_slice(row);
-        }
-        Image {
-            width: self.width,
-            height: self.height,
-            texels,
+        let (w, h) = (self.width as usize, self.height as usize);
+        let flip = |k: usize| (h - 1 - k / w) * w + k % w;
+        let storage = match &self.storage {
+            Storage::F32(t) => Storage::F32((0..t.len()).map(|k| t[flip(k)]).collect()),
+            Storage::Unorm8(t) => Storage::Unorm8((0..t.len()).map(|k| t[flip(k)]).collect()),
+            Storage::Srgb8(t) => Storage::Srgb8((0..t.len()).map(|k| t[flip(k)]).collect()),
+        };
+        Image { width: self.width, height: self.height, storage }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn packing_8bit_images_is_lossless_for_8bit_values() {
+        let img = Image::from_fn(16, 16, |i, j| Vec4::new(unorm8((i * 16 + j) as u8), unorm8(j as u8), 1.0, unorm8(200))).unwrap();
+        let packed = img.clone().encoded(Encoding::Unorm8);
+        assert_eq!(packed.byte_size(), 16 * 16 * 4);
+        assert_eq!(packed.texels().as_ref(), img.texels().as_ref());
+        let s = img.clone().encoded(Encoding::Srgb8).encoded(Encoding::Float32);
+        let back = s.clone().encoded(Encoding::Srgb8).encoded(Encoding::Float32);
+        assert_eq!(s, back, "sRGB packing round-trips its own values");
+        assert_eq!(unorm8(255), 1.0);
+        assert_eq!(unorm8(0), 0.0);
+        for v in 0..=255u8 {
+            assert_eq!(to_unorm8(unorm8(v)), v);
         }
     }
 }

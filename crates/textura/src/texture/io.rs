@@ -167,7 +167,7 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
             },
         )
     };
-    let mut image = Image::new(w, h, texels).map_err(|e| decode_error(path, e))?;
+    let mut image = Image::new(w, h, texels).map_err(|e| decode_error(path, e))?.encoded(encoding);
     if opts.flip_y {
         image = image.flipped_rows();
     }
@@ -217,7 +217,7 @@ pub fn write_atomically(
 pub fn to_rgba8(image: &Image, encoding: Encoding) -> Vec<u8> {
     let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
     let mut out = Vec::with_capacity(image.texels().len() * 4);
-    for t in image.texels() {
+    for t in image.texels().iter() {
         let (r, g, b) = if encoding == Encoding::Srgb8 {
             (
                 srgb::linear_to_srgb(t.x),
@@ -278,7 +278,7 @@ mod tests {
             Image::from_fn(3, 2, |i, j| Vec4::new(i as f32 / 2.0, j as f32, 0.2, 1.0)).unwrap();
         save_png(&p, &img, Encoding::Unorm8).unwrap();
         let back = load_image(&p, &LoadOptions::default()).unwrap();
-        for (a, b) in img.texels().iter().zip(back.image.texels()) {
+        for (a, b) in img.texels().iter().zip(back.image.texels().iter()) {
             assert!((*a - *b).abs().max_element() <= 0.5 / 255.0 + 1e-6);
         }
         let flipped = load_image(
@@ -303,7 +303,7 @@ mod tests {
         save_exr(&p, &img).unwrap();
         let back = load_image(&p, &LoadOptions::default()).unwrap();
         assert_eq!(back.encoding, Encoding::Float32);
-        assert_eq!(back.image, img);
+        assert_eq!(back.image.texels(), img.texels());
     }
 
     #[test]

@@ -156,7 +156,7 @@ mod tests {
     fn chain_storage_is_within_four_thirds() {
         let base = Image::filled(256, 64, Vec4::ONE).unwrap();
         let chain = generate(base, Encoding::Unorm8);
-        let total: usize = chain.iter().map(|l| l.texels().len()).sum();
+        let total: usize = chain.iter().map(|l| l.len()).sum();
         assert!(total as f64 <= 256.0 * 64.0 * 4.0 / 3.0 + 16.0, "{total}");
         assert_eq!(chain.len(), 9);
     }

@@ -70,6 +70,7 @@ impl Texture {
         if levels.is_empty() {
             return Err(Error::invalid("levels", "a texture needs at least level 0"));
         }
+        let levels = levels.into_iter().map(|l| l.encoded(encoding)).collect();
         Ok(Texture {
             target: Target::Texture2D,
             base_format,
@@ -126,11 +127,12 @@ impl Texture {
                 ));
             }
         }
+        let faces: Vec<Vec<Image>> = faces.into_iter().map(|chain| chain.into_iter().map(|l| l.encoded(encoding)).collect()).collect();
         Ok(Texture {
             target: Target::CubeMap,
             base_format,
             encoding,
-            faces: faces.into(),
+            faces,
             base_level: 0,
             max_level: 1000,
         })
@@ -151,7 +153,7 @@ impl Texture {
             }
             chain.truncate(base + 1);
             let mut rest = mipmap::generate(chain[base].clone(), enc);
-            chain.extend(rest.drain(1..));
+            chain.extend(rest.drain(1..).map(|l| l.encoded(enc)));
         }
     }
 
@@ -267,10 +269,16 @@ impl Texture {
         Ok(())
     }
 
-    /// Texels held by all levels of all faces (for memory accounting).
+    /// Texels held by all levels of all faces.
     #[must_use]
     pub fn texel_count(&self) -> usize {
-        self.faces.iter().flatten().map(|l| l.texels().len()).sum()
+        self.faces.iter().flatten().map(Image::len).sum()
+    }
+
+    /// Bytes of texel storage held by all levels of all faces.
+    #[must_use]
+    pub fn byte_size(&self) -> usize {
+        self.faces.iter().flatten().map(Image::byte_size).sum()
     }
 }
 

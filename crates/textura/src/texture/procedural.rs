@@ -116,8 +116,13 @@ pub enum Procedural {
     },
 }
 
+/// Rounds to the nearest 8-bit value (so generated textures pack losslessly).
+fn q8(v: f32) -> f32 {
+    super::image::unorm8(super::image::to_unorm8(v))
+}
+
 fn unorm(v: u32) -> f32 {
-    v.min(255) as f32 / 255.0
+    super::image::unorm8(v.min(255) as u8)
 }
 
 /// A 3x5 bitmap of each decimal digit, top row first, 3 bits a row (MSB = left).
@@ -215,7 +220,7 @@ impl Procedural {
                     let cell_px = (w as f64 / n as f64).min(h as f64 / n as f64);
                     let line = 1.0 / cell_px.max(1.0);
                     if fx < line || fy < line {
-                        return Vec4::new(0.1, 0.1, 0.1, 1.0).map(|v| (v * 255.0).round() / 255.0);
+                        return Vec4::new(0.1, 0.1, 0.1, 1.0).map(q8);
                     }
                     let base = Vec4::new(
                         unorm((64 + 191 * ci / n.max(1)) as u32),
@@ -276,7 +281,7 @@ impl Procedural {
                     let shade = (lowbias32(row.wrapping_mul(7919) ^ col ^ s) & 63) as f32 / 255.0;
                     let c =
                         (*brick - Vec4::new(shade, shade, shade, 0.0)).clamp(Vec4::ZERO, Vec4::ONE);
-                    c.map(|v| (v * 255.0).round() / 255.0)
+                    c.map(q8)
                 })
             }
             Procedural::ValueNoise {
@@ -331,7 +336,7 @@ impl Procedural {
                     // Smoothstep falloff from the centre to the rim.
                     let k = 1.0 - d * d * (3.0 - 2.0 * d);
                     let c = *b + (*a - *b) * k;
-                    c.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() / 255.0)
+                    c.map(q8)
                 })
             }
             Procedural::BenchPattern { seed } => {
