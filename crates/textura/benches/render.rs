@@ -4,22 +4,48 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{Vec2, Vec3, Vec4};
-use textura::pipeline::{self, transform, DrawState, EnvMode, Framebuffer, Mesh, TextureUnit, Vertex};
+use textura::pipeline::{
+    self, transform, DrawState, EnvMode, Framebuffer, Mesh, TextureUnit, Vertex,
+};
 use textura::sampler::{MinFilter, SamplerState};
 use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
 
 fn bench(c: &mut Criterion) {
-    let img = Procedural::Checker { checks: 8, a: Vec4::ONE, b: Vec4::new(0.0, 0.0, 0.0, 1.0) }.generate(256, 256).unwrap();
+    let img = Procedural::Checker {
+        checks: 8,
+        a: Vec4::ONE,
+        b: Vec4::new(0.0, 0.0, 0.0, 1.0),
+    }
+    .generate(256, 256)
+    .unwrap();
     let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
-    let v = |x: f32, z: f32, s: f32, t: f32| Vertex::new(Vec3::new(x, 0.0, z), Vec3::Y, Vec2::new(s, t));
-    let mesh = Mesh::quad([v(-50.0, 50.0, 0.0, 0.0), v(50.0, 50.0, 50.0, 0.0), v(50.0, -50.0, 50.0, 50.0), v(-50.0, -50.0, 0.0, 50.0)]);
+    let v = |x: f32, z: f32, s: f32, t: f32| {
+        Vertex::new(Vec3::new(x, 0.0, z), Vec3::Y, Vec2::new(s, t))
+    };
+    let mesh = Mesh::quad([
+        v(-50.0, 50.0, 0.0, 0.0),
+        v(50.0, 50.0, 50.0, 0.0),
+        v(50.0, -50.0, 50.0, 50.0),
+        v(-50.0, -50.0, 0.0, 50.0),
+    ]);
     let mut g = c.benchmark_group("render");
     g.sample_size(20);
     for size in [512u32, 1024] {
         let mut st = DrawState::new(size, size);
         st.clip_from_eye = transform::perspective(60.0, 1.0, 0.1, 200.0);
-        st.eye_from_object = transform::look_at(Vec3::new(0.0, 1.0, 0.0), Vec3::new(0.0, 0.6, -10.0), Vec3::Y);
-        let mut unit = TextureUnit::new(SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() }.bind(&tex).unwrap());
+        st.eye_from_object = transform::look_at(
+            Vec3::new(0.0, 1.0, 0.0),
+            Vec3::new(0.0, 0.6, -10.0),
+            Vec3::Y,
+        );
+        let mut unit = TextureUnit::new(
+            SamplerState {
+                min_filter: MinFilter::LinearMipmapLinear,
+                ..SamplerState::default()
+            }
+            .bind(&tex)
+            .unwrap(),
+        );
         unit.env = EnvMode::Replace;
         st.units.push(unit);
         let mut fb = Framebuffer::new(size, size).unwrap();

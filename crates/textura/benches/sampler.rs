@@ -12,27 +12,50 @@ fn grid(n: u32, step: f32, count: usize) -> Vec<Footprint> {
     let cols = (count as f32).sqrt() as usize;
     (0..count)
         .map(|i| {
-            let (x, y) = ((i % cols) as f32 - cols as f32 / 2.0, (i / cols) as f32 - cols as f32 / 2.0);
-            Footprint::new(0.5 + k * (c * x - s * y), 0.5 + k * (s * x + c * y), k * c, k * s, -k * s, k * c)
+            let (x, y) = (
+                (i % cols) as f32 - cols as f32 / 2.0,
+                (i / cols) as f32 - cols as f32 / 2.0,
+            );
+            Footprint::new(
+                0.5 + k * (c * x - s * y),
+                0.5 + k * (s * x + c * y),
+                k * c,
+                k * s,
+                -k * s,
+                k * c,
+            )
         })
         .collect()
 }
 
 fn bench(c: &mut Criterion) {
-    let img = Procedural::BenchPattern { seed: 1 }.generate(1024, 1024).unwrap();
+    let img = Procedural::BenchPattern { seed: 1 }
+        .generate(1024, 1024)
+        .unwrap();
     let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
     let count = 1 << 18;
     let mut out = vec![Vec4::ZERO; count];
     let mut g = c.benchmark_group("sample");
     g.throughput(Throughput::Elements(count as u64));
-    let mag = SamplerState { min_filter: MinFilter::Linear, mag_filter: MagFilter::Linear, ..SamplerState::default() };
+    let mag = SamplerState {
+        min_filter: MinFilter::Linear,
+        mag_filter: MagFilter::Linear,
+        ..SamplerState::default()
+    };
     let b = mag.bind(&tex).unwrap();
     let fps = grid(1024, 0.25, count);
-    g.bench_function("linear_repeat_magnify", |bn| bn.iter(|| b.sample_many(&fps, 0.0, &mut out)));
-    let tri = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() };
+    g.bench_function("linear_repeat_magnify", |bn| {
+        bn.iter(|| b.sample_many(&fps, 0.0, &mut out))
+    });
+    let tri = SamplerState {
+        min_filter: MinFilter::LinearMipmapLinear,
+        ..SamplerState::default()
+    };
     let b = tri.bind(&tex).unwrap();
     let fps = grid(1024, 3.0, count);
-    g.bench_function("linear_mipmap_linear_minify3x", |bn| bn.iter(|| b.sample_many(&fps, 0.0, &mut out)));
+    g.bench_function("linear_mipmap_linear_minify3x", |bn| {
+        bn.iter(|| b.sample_many(&fps, 0.0, &mut out))
+    });
     g.finish();
 }
 

@@ -61,7 +61,15 @@ fn derivs<T: Copy + std::ops::Sub<Output = T>>(v: &[T; 4], p: usize) -> (T, T) {
 
 /// Stage 1 for one quad: records the covered pixels (`mask`) as fragments and their footprints.
 #[inline(always)]
-pub(crate) fn push_quad(state: &DrawState<'_>, flat: Option<&[f32; NV]>, attrs: &[[f32; NV]; 4], z: &[f32; 4], mask: [bool; 4], ks: [usize; 4], sc: &mut Scratch) {
+pub(crate) fn push_quad(
+    state: &DrawState<'_>,
+    flat: Option<&[f32; NV]>,
+    attrs: &[[f32; NV]; 4],
+    z: &[f32; 4],
+    mask: [bool; 4],
+    ks: [usize; 4],
+    sc: &mut Scratch,
+) {
     let phong = state.shading == Shading::Phong && state.lighting.is_some();
     for p in 0..4 {
         if mask[p] {
@@ -71,8 +79,16 @@ pub(crate) fn push_quad(state: &DrawState<'_>, flat: Option<&[f32; NV]>, attrs: 
                 z: z[p],
                 primary: vec4_at(a, PRIMARY),
                 secondary: vec4_at(a, SECONDARY),
-                eye: if phong { vec3_at(&attrs[p], EYE) } else { Vec3::ZERO },
-                normal: if phong { vec3_at(&attrs[p], NORMAL) } else { Vec3::ZERO },
+                eye: if phong {
+                    vec3_at(&attrs[p], EYE)
+                } else {
+                    Vec3::ZERO
+                },
+                normal: if phong {
+                    vec3_at(&attrs[p], NORMAL)
+                } else {
+                    Vec3::ZERO
+                },
             });
         }
     }
@@ -95,7 +111,11 @@ pub(crate) fn push_quad(state: &DrawState<'_>, flat: Option<&[f32; NV]>, attrs: 
             for p in 0..4 {
                 if mask[p] {
                     let (dx, dy) = derivs(&st, p);
-                    sc.fps[u].push(Footprint { st: st[p], d_dx: dx, d_dy: dy });
+                    sc.fps[u].push(Footprint {
+                        st: st[p],
+                        d_dx: dx,
+                        d_dy: dy,
+                    });
                 }
             }
         }
@@ -104,7 +124,13 @@ pub(crate) fn push_quad(state: &DrawState<'_>, flat: Option<&[f32; NV]>, attrs: 
 
 /// Stages 2 and 3: sample, combine, write.
 #[inline(always)]
-pub(crate) fn resolve(state: &DrawState<'_>, sc: &mut Scratch, color: &mut [[u8; 4]], depth: &mut [f32], depth_tested: bool) {
+pub(crate) fn resolve(
+    state: &DrawState<'_>,
+    sc: &mut Scratch,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    depth_tested: bool,
+) {
     let n = sc.frags.len();
     if n == 0 {
         return;
@@ -148,19 +174,39 @@ pub(crate) fn resolve(state: &DrawState<'_>, sc: &mut Scratch, color: &mut [[u8;
         let mut c = primary;
         for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
             if let Some(texel) = sampled[u] {
-                let inp = EnvInputs { previous: c, primary, texel, units: &sampled, constant: unit.env_color };
+                let inp = EnvInputs {
+                    previous: c,
+                    primary,
+                    texel,
+                    units: &sampled,
+                    constant: unit.env_color,
+                };
                 c = texenv::apply(&unit.env, unit.texture.texture().base_format(), &inp);
             }
         }
         // Colour sum (section 16.3): the secondary colour is added after texturing.
         let c = (c + secondary.xyz().extend(0.0)).clamp(Vec4::ZERO, Vec4::ONE);
-        output(state, c, f.z, depth_tested, &mut color[f.k], &mut depth[f.k]);
+        output(
+            state,
+            c,
+            f.z,
+            depth_tested,
+            &mut color[f.k],
+            &mut depth[f.k],
+        );
     }
 }
 
 /// Alpha test, depth test, blending and the writes for one fragment (chapter 17).
-#[inline]
-pub(crate) fn output(state: &DrawState<'_>, color: Vec4, z: f32, depth_tested: bool, dst: &mut [u8; 4], depth: &mut f32) {
+#[inline(always)]
+pub(crate) fn output(
+    state: &DrawState<'_>,
+    color: Vec4,
+    z: f32,
+    depth_tested: bool,
+    dst: &mut [u8; 4],
+    depth: &mut f32,
+) {
     if let Some((func, reference)) = state.alpha_test {
         if !func.passes(color.w, reference.clamp(0.0, 1.0)) {
             return;

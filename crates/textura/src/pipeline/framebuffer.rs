@@ -19,7 +19,7 @@ pub struct Framebuffer {
 }
 
 /// Converts a colour in [0,1] to RGBA8 (GL's unorm conversion: round to nearest).
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
     let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
@@ -27,7 +27,7 @@ pub fn to_rgba8(c: Vec4) -> [u8; 4] {
 }
 
 /// Converts RGBA8 back to [0,1].
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn from_rgba8(c: [u8; 4]) -> Vec4 {
     Vec4::new(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32) / 255.0

@@ -116,67 +116,108 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     report.triangles = tris.len();
 
     // 4-7. Rasterise and shade, one band of rows per task.
-    let ranges = attribute_ranges(state);
+    let chunks = attribute_chunks(state);
     let wu = w as usize;
-    let bands = fb.color.par_chunks_mut(BAND_ROWS * wu).zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
-    bands.enumerate().for_each_init(Scratch::default, |scratch, (b, (color, depth))| {
-        let y0 = (b * BAND_ROWS) as i64;
-        let y1 = y0 + (color.len() / wu) as i64;
-        for t in &tris {
-            if t.bounds[3] < y0 || t.bounds[1] >= y1 {
-                continue;
+    let bands = fb
+        .color
+        .par_chunks_mut(BAND_ROWS * wu)
+        .zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
+    bands
+        .enumerate()
+        .for_each_init(Scratch::default, |scratch, (b, (color, depth))| {
+            let y0 = (b * BAND_ROWS) as i64;
+            let y1 = y0 + (color.len() / wu) as i64;
+            for t in &tris {
+                if t.bounds[3] < y0 || t.bounds[1] >= y1 {
+                    continue;
+                }
+                rasterize(state, t, chunks, y0, y1, wu, color, depth, scratch);
             }
-            rasterize(state, t, &ranges, y0, y1, wu, color, depth, scratch);
-        }
-    });
+        });
     Ok(report)
 }
 
-/// The attribute slots this draw needs interpolated (the rest are never read).
-fn attribute_ranges(state: &DrawState<'_>) -> Vec<(usize, usize)> {
-    let mut r = Vec::with_capacity(3);
-    if state.shading != Shading::Flat {
-        let secondary = state.lighting.as_ref().is_some_and(|l| l.separate_specular);
-        r.push((vertex::PRIMARY, if secondary { vertex::SECONDARY + 4 } else { vertex::PRIMARY + 4 }));
+/// How many eight-slot chunks of attributes this draw needs interpolated (the rest are
+/// never read): see the slot order in [`vertex`].
+fn attribute_chunks(state: &DrawState<'_>) -> usize {
+    let mut end = vertex::PRIMARY + 4;
+    if !state.units.is_empty() {
+        end = end.max(TEX + 4 * state.units.len().min(MAX_UNITS));
+    }
+    if state.lighting.as_ref().is_some_and(|l| l.separate_specular) {
+        end = end.max(vertex::SECONDARY + 4);
     }
     if state.shading == Shading::Phong && state.lighting.is_some() {
-        r.push((vertex::EYE, vertex::NORMAL + 3));
+        end = end.max(vertex::NORMAL + 3);
     }
-    if !state.units.is_empty() {
-        r.push((TEX, TEX + 4 * state.units.len().min(MAX_UNITS)));
-    }
-    r
+    end.div_ceil(8)
 }
 
 /// One triangle over one band, compiled for AVX2 and FMA where the CPU has them (the same
 /// operations either way: Rust never fuses a multiply and an add on its own, so the pixels
 /// are identical).
 #[allow(clippy::too_many_arguments)]
-fn rasterize(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32], sc: &mut Scratch) {
+fn rasterize(
+    state: &DrawState<'_>,
+    t: &Setup,
+    chunks: usize,
+    y0: i64,
+    y1: i64,
+    w: usize,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    sc: &mut Scratch,
+) {
     #[cfg(target_arch = "x86_64")]
     {
-        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
             // SAFETY: the CPU has the features the function is compiled for.
-            unsafe { rasterize_avx2(state, t, ranges, y0, y1, w, color, depth, sc) };
+            unsafe { rasterize_avx2(state, t, chunks, y0, y1, w, color, depth, sc) };
             return;
         }
     }
-    rasterize_band(state, t, ranges, y0, y1, w, color, depth, sc)
+    rasterize_band(state, t, chunks, y0, y1, w, color, depth, sc)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[allow(clippy::too_many_arguments)]
-unsafe fn rasterize_avx2(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32], sc: &mut Scratch) {
-    rasterize_band(state, t, ranges, y0, y1, w, color, depth, sc)
+unsafe fn rasterize_avx2(
+    state: &DrawState<'_>,
+    t: &Setup,
+    chunks: usize,
+    y0: i64,
+    y1: i64,
+    w: usize,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    sc: &mut Scratch,
+) {
+    rasterize_band(state, t, chunks, y0, y1, w, color, depth, sc)
 }
 
 /// Visits the 2x2 quads of `t` inside rows `y0..y1`, then resolves its fragments.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn rasterize_band(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y0: i64, y1: i64, w: usize, color: &mut [[u8; 4]], depth: &mut [f32], sc: &mut Scratch) {
+fn rasterize_band(
+    state: &DrawState<'_>,
+    t: &Setup,
+    chunks: usize,
+    y0: i64,
+    y1: i64,
+    w: usize,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    sc: &mut Scratch,
+) {
     let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
-    let (mut xa, mut ya, mut xb, mut yb) = (t.bounds[0], t.bounds[1].max(y0), t.bounds[2], t.bounds[3].min(y1 - 1));
+    let (mut xa, mut ya, mut xb, mut yb) = (
+        t.bounds[0],
+        t.bounds[1].max(y0),
+        t.bounds[2],
+        t.bounds[3].min(y1 - 1),
+    );
     if let Some([sx, sy, sw, sh]) = state.scissor {
         xa = xa.max(sx as i64);
         ya = ya.max(sy as i64);
@@ -199,16 +240,21 @@ fn rasterize_band(state: &DrawState<'_>, t: &Setup, ranges: &[(usize, usize)], y
         let mut qx = qx0;
         while qx <= xb {
             // The four pixels' edge values from the quad's corner, exactly.
-            let e: [[i64; 3]; 4] = std::array::from_fn(|p| std::array::from_fn(|k| e_row[k] + sx[k] * (p & 1) as i64 + sy[k] * (p >> 1) as i64));
+            let e: [[i64; 3]; 4] = std::array::from_fn(|p| {
+                std::array::from_fn(|k| e_row[k] + sx[k] * (p & 1) as i64 + sy[k] * (p >> 1) as i64)
+            });
             let mut mask = [false; 4];
             for p in 0..4 {
                 let (px, py) = (qx + (p & 1) as i64, qy + (p >> 1) as i64);
-                mask[p] = raster::covered(&e[p], &tl) && px >= xa && px <= xb && py >= ya && py <= yb;
+                mask[p] =
+                    raster::covered(&e[p], &tl) && px >= xa && px <= xb && py >= ya && py <= yb;
             }
             if mask.iter().any(|&m| m) {
-                let ks: [usize; 4] = std::array::from_fn(|p| (qy as usize + (p >> 1) - y0 as usize) * w + qx as usize + (p & 1));
+                let ks: [usize; 4] = std::array::from_fn(|p| {
+                    (qy as usize + (p >> 1) - y0 as usize) * w + qx as usize + (p & 1)
+                });
                 for p in 0..4 {
-                    z[p] = raster::interpolate(t, &e[p], ranges, &mut attrs[p]);
+                    z[p] = raster::interpolate(t, &e[p], chunks, &mut attrs[p]);
                     if early_depth && mask[p] {
                         if let Some(f) = state.depth_test {
                             mask[p] = f.passes(z[p], depth[ks[p]]);

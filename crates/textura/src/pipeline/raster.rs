@@ -151,17 +151,27 @@ pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
     (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
 }
 
-/// Perspective-correct attributes in the slot ranges `ranges` and the window depth at a pixel
-/// from its edge functions (which may be negative for helper pixels: the plane equations
-/// extrapolate).
+/// Perspective-correct attributes in slots `0..8*chunks` and the window depth at a pixel from
+/// its edge functions (which may be negative for helper pixels: the plane equations
+/// extrapolate). Each chunk of eight is one vector operation.
 #[inline(always)]
-pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], ranges: &[(usize, usize)], out: &mut [f32; NV]) -> f32 {
-    let l = [(e[0] as f64 * t.inv_area) as f32, (e[1] as f64 * t.inv_area) as f32, (e[2] as f64 * t.inv_area) as f32];
+pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], chunks: usize, out: &mut [f32; NV]) -> f32 {
+    let l = [
+        (e[0] as f64 * t.inv_area) as f32,
+        (e[1] as f64 * t.inv_area) as f32,
+        (e[2] as f64 * t.inv_area) as f32,
+    ];
     let denom = l[0] * t.inv_w[0] + l[1] * t.inv_w[1] + l[2] * t.inv_w[2];
     let r = 1.0 / denom;
-    for &(a, b) in ranges {
-        for i in a..b {
-            out[i] = (l[0] * t.attrs[0][i] + l[1] * t.attrs[1][i] + l[2] * t.attrs[2][i]) * r;
+    for c in 0..chunks.min(NV / 8) {
+        let (a0, a1, a2) = (
+            &t.attrs[0][c * 8..c * 8 + 8],
+            &t.attrs[1][c * 8..c * 8 + 8],
+            &t.attrs[2][c * 8..c * 8 + 8],
+        );
+        let o = &mut out[c * 8..c * 8 + 8];
+        for i in 0..8 {
+            o[i] = (l[0] * a0[i] + l[1] * a1[i] + l[2] * a2[i]) * r;
         }
     }
     (l[0] * t.z[0] + l[1] * t.z[1] + l[2] * t.z[2]).clamp(0.0, 1.0)

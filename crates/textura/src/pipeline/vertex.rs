@@ -8,19 +8,23 @@ use super::geometry::Vertex;
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texgen::{self, TexGenInput};
 
-/// Attribute slots: primary colour 0..4, secondary colour 4..8, eye position 8..11, eye normal
-/// 11..14, then `(s, t, r, q)` of each texture unit.
-pub const NV: usize = 14 + 4 * MAX_UNITS;
+/// Attribute slots: primary colour 0..4, then `(s, t, r, q)` of each texture unit, then the
+/// secondary colour, the eye-space position and normal, padded to a multiple of eight. The
+/// order puts what nearly every draw needs first, so interpolation reads one contiguous run
+/// of whole eight-float chunks (one AVX register each).
+pub const NV: usize = 48;
 /// First slot of the primary colour.
 pub const PRIMARY: usize = 0;
-/// First slot of the secondary colour.
-pub const SECONDARY: usize = 4;
-/// First slot of the eye-space position.
-pub const EYE: usize = 8;
-/// First slot of the eye-space normal.
-pub const NORMAL: usize = 11;
 /// First slot of texture unit 0's coordinates.
-pub const TEX: usize = 14;
+pub const TEX: usize = 4;
+/// First slot of the secondary colour.
+pub const SECONDARY: usize = TEX + 4 * MAX_UNITS;
+/// First slot of the eye-space position.
+pub const EYE: usize = SECONDARY + 4;
+/// First slot of the eye-space normal.
+pub const NORMAL: usize = EYE + 3;
+
+const _: () = assert!(NORMAL + 3 <= NV && NV.is_multiple_of(8));
 
 /// A clip-space vertex with its attributes.
 pub type Processed = ClipVertex<NV>;

@@ -149,18 +149,8 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
             let f = st.min_filter.texel_filter();
             let mut lo = [Vec4::ZERO; LANES];
             let mut hi = [Vec4::ZERO; LANES];
-            level_lanes::<S, T>(simd, &levels[d1 as usize],
-                f,
-                &s,
-                &t,
-                b.border,
-                &mut lo);
-            level_lanes::<S, T>(simd, &levels[d2 as usize],
-                f,
-                &s,
-                &t,
-                b.border,
-                &mut hi);
+            level_lanes::<S, T>(simd, &levels[d1 as usize], f, &s, &t, b.border, &mut lo);
+            level_lanes::<S, T>(simd, &levels[d2 as usize], f, &s, &t, b.border, &mut hi);
             for k in 0..LANES {
                 out[k] = lo[k] * (1.0 - frac[k]) + hi[k] * frac[k];
             }

@@ -19,11 +19,11 @@
 
 mod batch;
 mod bound;
-#[cfg(target_arch = "x86_64")]
-mod simd;
 pub mod explain;
 pub(crate) mod filter;
 pub mod lod;
+#[cfg(target_arch = "x86_64")]
+mod simd;
 pub mod wrap;
 
 pub use bound::BoundTexture;

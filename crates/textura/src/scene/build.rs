@@ -357,12 +357,14 @@ fn parse_source(p: &Parsed, field: &str, s: &str) -> Result<Source> {
                 .parse()
                 .map_err(|_| p.error(field, format!("unknown source \"{s}\"")))?,
         ),
-        _ => return Err(p.error(
-            field,
-            format!(
+        _ => {
+            return Err(p.error(
+                field,
+                format!(
                 "unknown source \"{s}\" (use texture, textureN, constant, primary_color, previous)"
             ),
-        )),
+            ))
+        }
     })
 }
 

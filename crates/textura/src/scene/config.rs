@@ -281,7 +281,6 @@ pub struct CopyCfg {
     pub height: Option<u32>,
 }
 
-
 /// `[[texture]]`.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]

@@ -45,7 +45,12 @@ fn decode_unorm(t: [u8; 4]) -> Vec4 {
 
 #[inline(always)]
 fn decode_srgb(lut: &[f32; 256], t: [u8; 4]) -> Vec4 {
-    Vec4::new(lut[t[0] as usize], lut[t[1] as usize], lut[t[2] as usize], unorm8(t[3]))
+    Vec4::new(
+        lut[t[0] as usize],
+        lut[t[1] as usize],
+        lut[t[2] as usize],
+        unorm8(t[3]),
+    )
 }
 
 /// A rectangle of RGBA texels, row 0 first. Texels read back as linear-light `f32` whatever
@@ -65,13 +70,26 @@ impl Image {
     /// texel count does not match.
     pub fn new(width: u32, height: u32, texels: Vec<Vec4>) -> Result<Self> {
         if width == 0 || height == 0 {
-            return Err(Error::invalid("image size", format!("{width}x{height} has a zero dimension")));
+            return Err(Error::invalid(
+                "image size",
+                format!("{width}x{height} has a zero dimension"),
+            ));
         }
         let expected = width as usize * height as usize;
         if texels.len() != expected {
-            return Err(Error::invalid("image texels", format!("{} texels given for a {width}x{height} image ({expected} needed)", texels.len())));
+            return Err(Error::invalid(
+                "image texels",
+                format!(
+                    "{} texels given for a {width}x{height} image ({expected} needed)",
+                    texels.len()
+                ),
+            ));
         }
-        Ok(Image { width, height, storage: Storage::F32(texels) })
+        Ok(Image {
+            width,
+            height,
+            storage: Storage::F32(texels),
+        })
     }
 
     /// An image of one colour.
@@ -99,20 +117,37 @@ impl Image {
             (Encoding::Unorm8, Storage::Unorm8(t)) => Storage::Unorm8(t),
             (Encoding::Srgb8, Storage::Srgb8(t)) => Storage::Srgb8(t),
             (enc, st) => {
-                let img = Image { width: self.width, height: self.height, storage: st };
+                let img = Image {
+                    width: self.width,
+                    height: self.height,
+                    storage: st,
+                };
                 let t = img.texels();
                 match enc {
                     Encoding::Float32 => Storage::F32(t.into_owned()),
-                    Encoding::Unorm8 => Storage::Unorm8(t.iter().map(|c| c.to_array().map(to_unorm8)).collect()),
+                    Encoding::Unorm8 => {
+                        Storage::Unorm8(t.iter().map(|c| c.to_array().map(to_unorm8)).collect())
+                    }
                     Encoding::Srgb8 => Storage::Srgb8(
                         t.iter()
-                            .map(|c| [to_unorm8(srgb::linear_to_srgb(c.x)), to_unorm8(srgb::linear_to_srgb(c.y)), to_unorm8(srgb::linear_to_srgb(c.z)), to_unorm8(c.w)])
+                            .map(|c| {
+                                [
+                                    to_unorm8(srgb::linear_to_srgb(c.x)),
+                                    to_unorm8(srgb::linear_to_srgb(c.y)),
+                                    to_unorm8(srgb::linear_to_srgb(c.z)),
+                                    to_unorm8(c.w),
+                                ]
+                            })
                             .collect(),
                     ),
                 }
             }
         };
-        Image { width: self.width, height: self.height, storage }
+        Image {
+            width: self.width,
+            height: self.height,
+            storage,
+        }
     }
 
     /// The packed texels of an RGBA8 unorm image (for the SIMD kernels).
@@ -203,8 +238,16 @@ impl Image {
 
     /// A copy of the rectangle `[x, x+w) x [y, y+h)`. Fails if it does not fit.
     pub fn sub_image(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Image> {
-        if x.checked_add(w).is_none_or(|e| e > self.width) || y.checked_add(h).is_none_or(|e| e > self.height) {
-            return Err(Error::invalid("rectangle", format!("{w}x{h} at ({x},{y}) does not fit in a {}x{} image", self.width, self.height)));
+        if x.checked_add(w).is_none_or(|e| e > self.width)
+            || y.checked_add(h).is_none_or(|e| e > self.height)
+        {
+            return Err(Error::invalid(
+                "rectangle",
+                format!(
+                    "{w}x{h} at ({x},{y}) does not fit in a {}x{} image",
+                    self.width, self.height
+                ),
+            ));
         }
         Image::from_fn(w, h, |i, j| self.texel(x + i, y + j))
     }
@@ -219,7 +262,11 @@ impl Image {
             Storage::Unorm8(t) => Storage::Unorm8((0..t.len()).map(|k| t[flip(k)]).collect()),
             Storage::Srgb8(t) => Storage::Srgb8((0..t.len()).map(|k| t[flip(k)]).collect()),
         };
-        Image { width: self.width, height: self.height, storage }
+        Image {
+            width: self.width,
+            height: self.height,
+            storage,
+        }
     }
 }
 
@@ -229,12 +276,26 @@ mod tests {
 
     #[test]
     fn packing_8bit_images_is_lossless_for_8bit_values() {
-        let img = Image::from_fn(16, 16, |i, j| Vec4::new(unorm8((i * 16 + j) as u8), unorm8(j as u8), 1.0, unorm8(200))).unwrap();
+        let img = Image::from_fn(16, 16, |i, j| {
+            Vec4::new(
+                unorm8((i * 16 + j) as u8),
+                unorm8(j as u8),
+                1.0,
+                unorm8(200),
+            )
+        })
+        .unwrap();
         let packed = img.clone().encoded(Encoding::Unorm8);
         assert_eq!(packed.byte_size(), 16 * 16 * 4);
         assert_eq!(packed.texels().as_ref(), img.texels().as_ref());
-        let s = img.clone().encoded(Encoding::Srgb8).encoded(Encoding::Float32);
-        let back = s.clone().encoded(Encoding::Srgb8).encoded(Encoding::Float32);
+        let s = img
+            .clone()
+            .encoded(Encoding::Srgb8)
+            .encoded(Encoding::Float32);
+        let back = s
+            .clone()
+            .encoded(Encoding::Srgb8)
+            .encoded(Encoding::Float32);
         assert_eq!(s, back, "sRGB packing round-trips its own values");
         assert_eq!(unorm8(255), 1.0);
         assert_eq!(unorm8(0), 0.0);

@@ -167,7 +167,9 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
             },
         )
     };
-    let mut image = Image::new(w, h, texels).map_err(|e| decode_error(path, e))?.encoded(encoding);
+    let mut image = Image::new(w, h, texels)
+        .map_err(|e| decode_error(path, e))?
+        .encoded(encoding);
     if opts.flip_y {
         image = image.flipped_rows();
     }

@@ -127,7 +127,10 @@ impl Texture {
                 ));
             }
         }
-        let faces: Vec<Vec<Image>> = faces.into_iter().map(|chain| chain.into_iter().map(|l| l.encoded(encoding)).collect()).collect();
+        let faces: Vec<Vec<Image>> = faces
+            .into_iter()
+            .map(|chain| chain.into_iter().map(|l| l.encoded(encoding)).collect())
+            .collect();
         Ok(Texture {
             target: Target::CubeMap,
             base_format,

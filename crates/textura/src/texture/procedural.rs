@@ -225,7 +225,11 @@ impl Procedural {
                     let base = Vec4::new(
                         unorm((64 + 191 * ci / n.max(1)) as u32),
                         unorm((64 + 191 * cj / n.max(1)) as u32),
-                        unorm(if (ci + cj).is_multiple_of(2) { 200 } else { 140 }),
+                        unorm(if (ci + cj).is_multiple_of(2) {
+                            200
+                        } else {
+                            140
+                        }),
                         1.0,
                     );
                     // The cell number, drawn in a box of 0.6 x 0.4 of the cell.
