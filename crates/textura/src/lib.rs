@@ -18,6 +18,36 @@
 //! One texel-centre convention holds everywhere: texel `i` of a level `w` texels wide covers
 //! `[i, i+1)` in `u = s*w`, so its centre is `s = (i + 1/2)/w`. LINEAR filtering uses
 //! `floor(u - 1/2)` and `frac(u - 1/2)`.
+//!
+//! A textured quad, the GL way:
+//!
+//! ```
+//! use textura::glam::{Vec2, Vec3, Vec4};
+//! use textura::pipeline::{self, transform, DrawState, EnvMode, Framebuffer, Mesh, TextureUnit, Vertex};
+//! use textura::sampler::{MinFilter, SamplerState};
+//! use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
+//!
+//! // glTexImage2D of a checkerboard, then glGenerateMipmap.
+//! let img = Procedural::Checker { checks: 4, a: Vec4::ONE, b: Vec4::new(0.0, 0.0, 0.0, 1.0) }.generate(64, 64)?;
+//! let tex = Texture::with_mipmaps(img, BaseFormat::Rgb, Encoding::Unorm8)?;
+//! let sampler = SamplerState { min_filter: MinFilter::LinearMipmapLinear, ..SamplerState::default() };
+//!
+//! let mut state = DrawState::new(32, 32);
+//! state.clip_from_eye = transform::ortho(-1.0, 1.0, -1.0, 1.0, -1.0, 1.0);
+//! let mut unit = TextureUnit::new(sampler.bind(&tex)?);
+//! unit.env = EnvMode::Replace; // glTexEnvi(GL_TEXTURE_ENV, GL_TEXTURE_ENV_MODE, GL_REPLACE)
+//! state.units.push(unit);
+//!
+//! // t = 0 at the top of the quad, so the picture is upright.
+//! let v = |x: f32, y: f32| Vertex::new(Vec3::new(x, y, 0.0), Vec3::Z, Vec2::new((x + 1.0) / 2.0, (1.0 - y) / 2.0));
+//! let quad = Mesh::quad([v(-1.0, -1.0), v(1.0, -1.0), v(1.0, 1.0), v(-1.0, 1.0)]);
+//! let mut fb = Framebuffer::new(32, 32)?;
+//! pipeline::draw(&mut fb, &quad, &state)?;
+//! // Window row 31 is the top (GL's rows go up): s = 0, t = 0 is the first, white square.
+//! assert_eq!(fb.pixel(0, 31), [255, 255, 255, 255]);
+//! assert_eq!(fb.pixel(8, 31), [0, 0, 0, 255]);
+//! # Ok::<(), textura::Error>(())
+//! ```
 
 #![warn(missing_docs)]
 // Lane-parallel loops index several arrays by the lane number on purpose (they vectorise);

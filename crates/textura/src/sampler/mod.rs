@@ -10,6 +10,21 @@
 //!    of detail (section 8.14.1, [`lod`]), choose magnification or minification and the level(s)
 //!    (8.14.3, 8.15), and filter inside each level ([`filter`], 8.14.2).
 //!
+//! ```
+//! use textura::glam::Vec4;
+//! use textura::sampler::{Footprint, MinFilter, SamplerState, Wrap};
+//! use textura::texture::{BaseFormat, Encoding, Image, Texture};
+//!
+//! let img = Image::from_fn(2, 1, |i, _| Vec4::splat(i as f32))?;
+//! let tex = Texture::new_2d(vec![img], BaseFormat::Rgba, Encoding::Float32)?;
+//! let state = SamplerState { min_filter: MinFilter::Linear, wrap_s: Wrap::ClampToEdge, ..SamplerState::default() };
+//! let bound = state.bind(&tex)?;
+//! // Half-way between the texel centres s = 0.25 and s = 0.75: their average.
+//! let c = bound.sample(&Footprint::new(0.5, 0.5, 0.0, 0.0, 0.0, 0.0), 0.0);
+//! assert_eq!(c, Vec4::splat(0.5));
+//! # Ok::<(), textura::Error>(())
+//! ```
+//!
 //! Texel centres: texel `i` of a level `w` texels wide covers `u in [i, i+1)` with `u = s*w`;
 //! NEAREST takes `floor(u)`, LINEAR takes `floor(u - 1/2)` and `frac(u - 1/2)`.
 //!
