@@ -373,3 +373,28 @@ fn images_are_identical_for_any_thread_count_and_the_near_plane_is_clipped() {
     assert!((0..96).all(|x| one.pixel(x, 79)[3] == 0));
     let _ = Mat4::IDENTITY;
 }
+
+#[test]
+fn polygons_fan_and_the_scissor_clips() {
+    // A regular octagon covering the window centre, drawn with a scissor box.
+    let (w, h) = (32u32, 32u32);
+    let verts: Vec<Vertex> = (0..8)
+        .map(|k| {
+            let a = k as f32 / 8.0 * std::f32::consts::TAU;
+            vtx(16.0 + 15.0 * a.cos(), 16.0 + 15.0 * a.sin(), 0.0, 0.0, 0.0)
+        })
+        .collect();
+    let mesh = Mesh::polygon(&verts);
+    assert_eq!(mesh.triangles.len(), 6);
+    let mut st = pixel_state(w, h);
+    st.color = Some(Vec4::ONE);
+    st.scissor = Some([8, 4, 10, 6]);
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    pipeline::draw(&mut fb, &mesh, &st).unwrap();
+    for y in 0..h {
+        for x in 0..w {
+            let inside = (8..18).contains(&x) && (4..10).contains(&y);
+            assert_eq!(fb.pixel(x, y)[0] == 255, inside, "pixel ({x},{y})");
+        }
+    }
+}

@@ -102,6 +102,17 @@ impl Mesh {
         }
     }
 
+    /// A convex polygon (GL_POLYGON) from its vertices in counter-clockwise order,
+    /// triangulated as a fan from the first vertex. Fewer than three vertices give no faces.
+    #[must_use]
+    pub fn polygon(v: &[Vertex]) -> Self {
+        let n = v.len() as u32;
+        Mesh {
+            vertices: v.to_vec(),
+            triangles: (1..n.saturating_sub(1)).map(|k| [0, k, k + 1]).collect(),
+        }
+    }
+
     /// Appends another mesh.
     pub fn append(&mut self, other: &Mesh) {
         let base = self.vertices.len() as u32;
