@@ -14,7 +14,7 @@
 use glam::Vec4;
 
 use super::bound::BoundTexture;
-use super::filter::{fetch, floor_i32, linear_split, texel_space, NoTrace};
+use super::filter::{fetch, floor_i32, linear_split, texel_coords, NoTrace};
 use super::lod::{self, Levels};
 use super::wrap::WrapMode;
 use super::{Footprint, MagFilter};
@@ -47,14 +47,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
     let mut u = [0f64; LANES];
     let mut v = [0f64; LANES];
     for k in 0..LANES {
-        u[k] = texel_space(s[k], w);
-        v[k] = texel_space(t[k], h);
-        if S::CLAMP_COORD {
-            u[k] = u[k].clamp(0.0, w as f64);
-        }
-        if T::CLAMP_COORD {
-            v[k] = v[k].clamp(0.0, h as f64);
-        }
+        (u[k], v[k]) = texel_coords::<S, T>(img, s[k], t[k]);
     }
     let put = |o: &mut Vec4, c: Vec4| *o = c;
     match f {

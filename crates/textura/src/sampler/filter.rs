@@ -63,6 +63,21 @@ pub(crate) fn fetch<S: WrapMode, T: WrapMode, R: Trace>(
     img.texel_wrapped(i, j)
 }
 
+/// `(u, v) = (s * width, t * height)` per [`texel_space`], with the legacy CLAMP's clamp of
+/// the coordinate to `[0, size]` (eq. 8.14's u') where a mode asks for it.
+#[inline(always)]
+pub(crate) fn texel_coords<S: WrapMode, T: WrapMode>(img: &Image, s: f32, t: f32) -> (f64, f64) {
+    let mut u = texel_space(s, img.width());
+    let mut v = texel_space(t, img.height());
+    if S::CLAMP_COORD {
+        u = u.clamp(0.0, img.width() as f64);
+    }
+    if T::CLAMP_COORD {
+        v = v.clamp(0.0, img.height() as f64);
+    }
+    (u, v)
+}
+
 /// NEAREST: the texel containing `(u, v)`.
 #[inline(always)]
 pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(
@@ -72,14 +87,7 @@ pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(
     border: Vec4,
     tr: &mut R,
 ) -> Vec4 {
-    let mut u = texel_space(s, img.width());
-    let mut v = texel_space(t, img.height());
-    if S::CLAMP_COORD {
-        u = u.clamp(0.0, img.width() as f64);
-    }
-    if T::CLAMP_COORD {
-        v = v.clamp(0.0, img.height() as f64);
-    }
+    let (u, v) = texel_coords::<S, T>(img, s, t);
     let (mut i, mut j) = (floor_i32(u), floor_i32(v));
     // Legacy CLAMP with NEAREST is clamp(coord, 0, size-1) (Table 8.28): u' = w selects the edge.
     if S::CLAMP_COORD {
@@ -116,14 +124,7 @@ pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
     border: Vec4,
     tr: &mut R,
 ) -> Vec4 {
-    let mut u = texel_space(s, img.width());
-    let mut v = texel_space(t, img.height());
-    if S::CLAMP_COORD {
-        u = u.clamp(0.0, img.width() as f64);
-    }
-    if T::CLAMP_COORD {
-        v = v.clamp(0.0, img.height() as f64);
-    }
+    let (u, v) = texel_coords::<S, T>(img, s, t);
     let (i0, a) = linear_split(u);
     let (j0, b) = linear_split(v);
     let t00 = fetch::<S, T, R>(img, i0, j0, border, (1.0 - a) * (1.0 - b), tr);
