@@ -22,8 +22,23 @@ pub struct Framebuffer {
 #[inline(always)]
 #[must_use]
 pub fn to_rgba8(c: Vec4) -> [u8; 4] {
-    let q = |v: f32| (v.clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
-    [q(c.x), q(c.y), q(c.z), q(c.w)]
+    // round(clamp(c, 0, 1) * 255): the value is in [0.5, 255.5], so truncation is the rounding.
+    let v = c.clamp(Vec4::ZERO, Vec4::ONE) * 255.0 + 0.5;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64. Truncate four lanes and pack them to bytes at once
+        // (the per-lane `as u8` is a saturating conversion that costs far more).
+        unsafe {
+            let i = _mm_cvttps_epi32(v.into());
+            let b = _mm_packus_epi16(_mm_packs_epi32(i, i), _mm_setzero_si128());
+            (_mm_cvtsi128_si32(b) as u32).to_le_bytes()
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [v.x as u8, v.y as u8, v.z as u8, v.w as u8]
+    }
 }
 
 /// Converts RGBA8 back to [0,1].
@@ -143,6 +158,19 @@ impl Framebuffer {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unorm_conversion_rounds_and_clamps() {
+        for k in 0..=1020 {
+            let v = k as f32 / 1020.0;
+            let want = (v * 255.0).round() as u8;
+            assert_eq!(to_rgba8(Vec4::splat(v)), [want; 4], "{v}");
+        }
+        assert_eq!(
+            to_rgba8(Vec4::new(-1.0, 2.0, 0.5, 1e30)),
+            [0, 255, 128, 255]
+        );
+    }
 
     #[test]
     fn sizes_are_checked() {
