@@ -160,6 +160,15 @@ impl TextureArgs {
         )?)
     }
 
+    /// Binds the sampler state to `tex`, warning on stderr if GL would call it incomplete.
+    fn bind<'t>(&self, tex: &'t Texture) -> Result<textura::sampler::BoundTexture<'t>> {
+        let bound = self.state().bind(tex)?;
+        if let Some(i) = bound.incomplete() {
+            eprintln!("warning: {i}");
+        }
+        Ok(bound)
+    }
+
     fn record_len(&self) -> usize {
         if self.cube.is_some() {
             9
@@ -200,10 +209,7 @@ fn v3(r: &[f32]) -> Vec3 {
 /// `textura sample`.
 pub fn run(a: &SampleArgs) -> Result<()> {
     let tex = a.tex.load()?;
-    let bound = a.tex.state().bind(&tex)?;
-    if let Some(i) = bound.incomplete() {
-        eprintln!("warning: {i}");
-    }
+    let bound = a.tex.bind(&tex)?;
     let n = a.tex.record_len();
     let recs = read_records(&a.tex.coords, n)?;
     let mut out = Vec::with_capacity(recs.len() / n * 16);
@@ -236,10 +242,7 @@ pub fn run(a: &SampleArgs) -> Result<()> {
 pub fn bench(a: &BenchSampleArgs) -> Result<()> {
     use rayon::prelude::*;
     let tex = a.tex.load()?;
-    let bound = a.tex.state().bind(&tex)?;
-    if let Some(i) = bound.incomplete() {
-        eprintln!("warning: {i}");
-    }
+    let bound = a.tex.bind(&tex)?;
     let n = a.tex.record_len();
     let recs = read_records(&a.tex.coords, n)?;
     let count = recs.len() / n;

@@ -377,17 +377,18 @@ fn batch<S: WrapMode, T: WrapMode>(
     // The eight-lane path needs isotropic 2D lookups (1D textures and anisotropy go one by one).
     let lanes_ok = b.texture().target() == Target::Texture2D
         && !(b.state().max_anisotropy > 1.0 && b.state().min_filter.uses_mipmaps());
-    let mut fc = fps.chunks_exact(8);
-    let mut oc = out.chunks_exact_mut(8);
-    for (f8, o8) in (&mut fc).zip(&mut oc) {
-        let o8: &mut [Vec4; 8] = o8.try_into().expect("chunks of eight");
+    let n = fps.len().min(out.len());
+    let (fps, out) = (&fps[..n], &mut out[..n]);
+    let (f8s, f_rest) = fps.as_chunks::<8>();
+    let (o8s, o_rest) = out.as_chunks_mut::<8>();
+    for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
         if !(lanes_ok && super::batch::lanes::<S, T>(simd, b, f8, unit_bias, o8)) {
             for (fp, o) in f8.iter().zip(o8.iter_mut()) {
                 one(fp, o);
             }
         }
     }
-    for (fp, o) in fc.remainder().iter().zip(oc.into_remainder()) {
+    for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
         one(fp, o);
     }
 }

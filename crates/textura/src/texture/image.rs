@@ -92,6 +92,17 @@ impl Image {
         })
     }
 
+    /// An image from texels the caller has counted: `width, height >= 1` and
+    /// `texels.len() == width * height` (checked in debug builds).
+    pub(crate) fn from_texels_unchecked(width: u32, height: u32, texels: Vec<Vec4>) -> Self {
+        debug_assert!(width > 0 && height > 0 && texels.len() == width as usize * height as usize);
+        Image {
+            width,
+            height,
+            storage: Storage::F32(texels),
+        }
+    }
+
     /// An image of one colour.
     pub fn filled(width: u32, height: u32, color: Vec4) -> Result<Self> {
         Image::new(width, height, vec![color; width as usize * height as usize])

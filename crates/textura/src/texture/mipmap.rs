@@ -71,7 +71,8 @@ pub fn reduce(img: &Image, encoding: Encoding) -> Image {
             out.push(encoding.quantize(acc));
         }
     }
-    Image::new(w, h, out).expect("a reduced level has a positive size and matching texels")
+    // w, h >= 1 and out has w*h texels by construction.
+    Image::from_texels_unchecked(w, h, out)
 }
 
 /// The full chain below `base`, base first, down to 1x1.
@@ -79,11 +80,12 @@ pub fn reduce(img: &Image, encoding: Encoding) -> Image {
 pub fn generate(base: Image, encoding: Encoding) -> Vec<Image> {
     let n = level_count(base.width(), base.height());
     let mut levels = Vec::with_capacity(n as usize);
-    levels.push(base);
-    while levels.len() < n as usize {
-        let next = reduce(levels.last().expect("chain is never empty"), encoding);
-        levels.push(next);
+    let mut last = base;
+    while levels.len() + 1 < n as usize {
+        let next = reduce(&last, encoding);
+        levels.push(std::mem::replace(&mut last, next));
     }
+    levels.push(last);
     levels
 }
 

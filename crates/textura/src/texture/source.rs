@@ -53,14 +53,13 @@ pub fn load_texture(source: &Source, opts: &LoadOptions, mipmaps: bool) -> Resul
             Texture::new_2d(loaded.into_iter().map(|l| l.image).collect(), f, e)
         }
         Source::Cube(paths) => {
-            let mut faces = Vec::with_capacity(6);
-            let mut fmt = None;
-            for p in paths {
-                let l = load_image(p, opts)?;
-                fmt.get_or_insert((l.base_format, l.encoding));
-                faces.push(chain(l));
-            }
-            let (f, e) = fmt.expect("six faces were loaded");
+            let loaded = paths
+                .iter()
+                .map(|p| load_image(p, opts))
+                .collect::<Result<Vec<_>>>()?;
+            // The cube takes the format and encoding of its +X face.
+            let (f, e) = (loaded[0].base_format, loaded[0].encoding);
+            let faces: Vec<_> = loaded.into_iter().map(chain).collect();
             let faces: [Vec<_>; 6] = faces
                 .try_into()
                 .map_err(|_| Error::invalid("cube", "needs six faces"))?;
