@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
-use textura::glam::{Vec3, Vec4};
+use textura::glam::{Vec2, Vec3, Vec4};
 use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState, Wrap};
 use textura::texture::{load_texture, LoadOptions, Source, Texture};
 
@@ -84,6 +84,68 @@ pub struct BenchSampleArgs {
     /// Timed repetitions (the median is reported).
     #[arg(long, default_value_t = 7)]
     reps: usize,
+    /// What each result is stored as: `rgba8` (GL's unorm conversion, what a colour buffer
+    /// or `cv2.remap` of an RGBA8 texture stores) or `f32` (four floats, as `sample` writes).
+    #[arg(long, default_value = "rgba8", value_parser = ["rgba8", "f32"])]
+    output: String,
+    /// Sample every record as its own footprint (`sample_many`). By default consecutive
+    /// records whose derivatives are bit-for-bit equal are sampled as one run that shares
+    /// them (`sample_grad`, the same results): an affine map's records are one run.
+    #[arg(long)]
+    per_record: bool,
+}
+
+/// Consecutive 2D records that share their four derivatives: `st[start..]` until the next run.
+struct Run {
+    start: usize,
+    d_dx: Vec2,
+    d_dy: Vec2,
+}
+
+/// The `(s, t)` of every record and the runs of equal derivatives (compared bit for bit).
+fn runs(recs: &[f32]) -> (Vec<Vec2>, Vec<Run>) {
+    let mut st = Vec::with_capacity(recs.len() / 6);
+    let mut runs: Vec<Run> = Vec::new();
+    let mut last = [u32::MAX; 4];
+    for (k, r) in recs.chunks_exact(6).enumerate() {
+        st.push(Vec2::new(r[0], r[1]));
+        let d = [r[2], r[3], r[4], r[5]].map(f32::to_bits);
+        if k == 0 || d != last {
+            runs.push(Run {
+                start: k,
+                d_dx: Vec2::new(r[2], r[3]),
+                d_dy: Vec2::new(r[4], r[5]),
+            });
+            last = d;
+        }
+    }
+    (st, runs)
+}
+
+/// Samples records `[a, a + out.len())` run by run into `out`.
+fn sample_runs<O>(
+    st: &[Vec2],
+    runs: &[Run],
+    a: usize,
+    out: &mut [O],
+    grad: impl Fn(&[Vec2], Vec2, Vec2, &mut [O]),
+) {
+    let b = a + out.len();
+    // The run containing `a`, then every run that starts before `b`.
+    let first = runs.partition_point(|r| r.start <= a).saturating_sub(1);
+    for (i, r) in runs.iter().enumerate().skip(first) {
+        if r.start >= b {
+            break;
+        }
+        let end = runs.get(i + 1).map_or(st.len(), |n| n.start).min(b);
+        let start = r.start.max(a);
+        grad(
+            &st[start..end],
+            r.d_dx,
+            r.d_dy,
+            &mut out[start - a..end - a],
+        );
+    }
 }
 
 fn parse_wrap(s: &str) -> Result<Wrap, String> {
@@ -253,42 +315,100 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
         .num_threads(a.threads.unwrap_or(0))
         .build()?;
     let threads = pool.current_num_threads();
-    let fps = if n == 6 {
+    // The inputs in the form each path reads (built before timing, like cv2's maps).
+    let planar = n == 6;
+    let fps = if planar && a.per_record {
         footprints(&recs)
     } else {
         Vec::new()
     };
-    let mut out = vec![Vec4::ZERO; count];
+    let (st, run_list) = if planar && !a.per_record {
+        runs(&recs)
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let rgba8 = a.output == "rgba8";
+    let mut out = vec![Vec4::ZERO; if rgba8 { 0 } else { count }];
+    let mut out8 = vec![[0u8; 4]; if rgba8 { count } else { 0 }];
     const CHUNK: usize = 16384;
-    let run_once = |out: &mut [Vec4]| {
-        pool.install(|| {
-            if n == 6 {
-                out.par_chunks_mut(CHUNK)
-                    .zip(fps.par_chunks(CHUNK))
-                    .for_each(|(o, f)| bound.sample_many(f, 0.0, o));
-            } else {
-                out.par_chunks_mut(CHUNK)
-                    .zip(recs.par_chunks(CHUNK * 9))
-                    .for_each(|(o, r)| {
-                        for (o, r) in o.iter_mut().zip(r.chunks_exact(9)) {
-                            *o = bound.sample_cube(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]), 0.0);
-                        }
-                    })
+    let put8 = |o: &mut [[u8; 4]], c: &[Vec4]| {
+        o.iter_mut()
+            .zip(c)
+            .for_each(|(o, c)| *o = textura::texture::image::to_unorm8x4(*c))
+    };
+    let mut run_once = || {
+        pool.install(|| match (planar, a.per_record, rgba8) {
+            (true, false, false) => out.par_chunks_mut(CHUNK).enumerate().for_each(|(k, o)| {
+                sample_runs(&st, &run_list, k * CHUNK, o, |s, dx, dy, o| {
+                    bound.sample_grad(s, dx, dy, 0.0, o)
+                })
+            }),
+            (true, false, true) => out8.par_chunks_mut(CHUNK).enumerate().for_each(|(k, o)| {
+                sample_runs(&st, &run_list, k * CHUNK, o, |s, dx, dy, o| {
+                    bound.sample_grad_rgba8(s, dx, dy, 0.0, o)
+                })
+            }),
+            (true, true, false) => out
+                .par_chunks_mut(CHUNK)
+                .zip(fps.par_chunks(CHUNK))
+                .for_each(|(o, f)| bound.sample_many(f, 0.0, o)),
+            (true, true, true) => out8
+                .par_chunks_mut(CHUNK)
+                .zip(fps.par_chunks(CHUNK))
+                .for_each(|(o, f)| {
+                    let mut tmp = [Vec4::ZERO; 256];
+                    for (o, f) in o.chunks_mut(256).zip(f.chunks(256)) {
+                        bound.sample_many(f, 0.0, &mut tmp[..f.len()]);
+                        put8(o, &tmp[..f.len()]);
+                    }
+                }),
+            (false, _, _) => {
+                let cube =
+                    |r: &[f32]| bound.sample_cube(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]), 0.0);
+                if rgba8 {
+                    out8.par_chunks_mut(CHUNK)
+                        .zip(recs.par_chunks(CHUNK * 9))
+                        .for_each(|(o, r)| {
+                            for (o, r) in o.iter_mut().zip(r.chunks_exact(9)) {
+                                *o = textura::texture::image::to_unorm8x4(cube(r));
+                            }
+                        })
+                } else {
+                    out.par_chunks_mut(CHUNK)
+                        .zip(recs.par_chunks(CHUNK * 9))
+                        .for_each(|(o, r)| {
+                            for (o, r) in o.iter_mut().zip(r.chunks_exact(9)) {
+                                *o = cube(r);
+                            }
+                        })
+                }
             }
         })
     };
-    run_once(&mut out); // warm-up
+    run_once(); // warm-up
     let mut times = Vec::with_capacity(a.reps.max(1));
     for _ in 0..a.reps.max(1) {
         let t0 = Instant::now();
-        run_once(&mut out);
+        run_once();
         times.push(t0.elapsed().as_secs_f64());
     }
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
-    let checksum: f64 = out.iter().map(|c| c.x as f64 + c.w as f64).sum();
+    let checksum: f64 = if rgba8 {
+        out8.iter()
+            .map(|c| (c[0] as u32 + c[3] as u32) as f64 / 255.0)
+            .sum()
+    } else {
+        out.iter().map(|c| c.x as f64 + c.w as f64).sum()
+    };
+    let how = match (planar, a.per_record) {
+        (true, false) => format!("{} runs of shared derivatives", run_list.len()),
+        (true, true) => "one footprint per record".to_string(),
+        (false, _) => "cube directions".to_string(),
+    };
     println!(
-        "samples: {count}  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}",
+        "samples: {count} ({how}, output {})  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}",
+        a.output,
         median * 1e3
     );
     println!("{:.1} Msamples/s", count as f64 / median / 1e6);

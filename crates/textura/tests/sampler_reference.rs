@@ -2,9 +2,10 @@
 //! written here from the spec's text and nothing else: every wrap mode and filter, random
 //! coordinates far outside [0,1], negative, and exactly on texel edges.
 
-use glam::Vec4;
+use glam::{Vec2, Vec4};
 use proptest::prelude::*;
 use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState, Wrap};
+use textura::texture::image::to_unorm8x4;
 use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Image, Texture};
 
 // ---------------------------------------------------------------- the reference, in f64
@@ -344,22 +345,56 @@ fn anisotropic_filtering_probes_along_the_major_axis() {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
 
-    /// The eight-lane batch path gives exactly what one-at-a-time sampling gives.
+    /// The eight-lane batch path gives exactly what one-at-a-time sampling gives, on
+    /// power-of-two sizes (the AVX2 kernels' REPEAT and MIRRORED_REPEAT) and others, with
+    /// coordinates in [0, 3) (the f32 fast path) and around zero (the f64 path).
     #[test]
     fn batch_equals_single(
         ws in any_wrap(), wt in any_wrap(), min in any_min(), mag_linear in any::<bool>(),
+        (w, h) in prop_oneof![Just((16u32, 8u32)), Just((13, 16)), Just((64, 64))],
+        positive in any::<bool>(),
         s0 in -3.0f32..3.0, t0 in -3.0f32..3.0, step in 0.0001f32..0.3, angle in 0.0f32..6.3, n in 1usize..40,
     ) {
-        let tex = texture(13, 16, 3);
+        let tex = texture(w, h, 3);
         let state = SamplerState { wrap_s: ws, wrap_t: wt, min_filter: min,
             mag_filter: if mag_linear { MagFilter::Linear } else { MagFilter::Nearest }, ..SamplerState::default() };
         let b = state.bind(&tex).unwrap();
         let (c, sn) = (angle.cos() * step, angle.sin() * step);
+        let (s0, t0) = if positive { (s0.abs() + 2.0, t0.abs() + 2.0) } else { (s0, t0) };
         let fps: Vec<Footprint> = (0..n).map(|k| Footprint::new(s0 + c * k as f32, t0 + sn * k as f32, c, sn, -sn, c)).collect();
         let mut out = vec![Vec4::ZERO; n];
         b.sample_many(&fps, 0.0, &mut out);
         for (fp, o) in fps.iter().zip(&out) {
             prop_assert_eq!(b.sample(fp, 0.0).to_array().map(f32::to_bits), o.to_array().map(f32::to_bits));
+        }
+    }
+
+    /// `sample_grad` (one shared footprint) gives exactly what `sample` gives at each
+    /// coordinate, and `sample_grad_rgba8` exactly `to_unorm8x4` of that.
+    #[test]
+    fn shared_gradient_runs_equal_single(
+        ws in any_wrap(), wt in any_wrap(), min in any_min(), mag_linear in any::<bool>(),
+        (w, h) in prop_oneof![Just((16u32, 8u32)), Just((13, 16)), Just((64, 64))],
+        positive in any::<bool>(),
+        s0 in -3.0f32..3.0, t0 in -3.0f32..3.0, step in 0.0001f32..0.3, angle in 0.0f32..6.3,
+        n in 1usize..70, bias in prop_oneof![Just(0.0f32), -2.0f32..3.0],
+    ) {
+        let tex = texture(w, h, 5);
+        let state = SamplerState { wrap_s: ws, wrap_t: wt, min_filter: min,
+            mag_filter: if mag_linear { MagFilter::Linear } else { MagFilter::Nearest }, ..SamplerState::default() };
+        let b = state.bind(&tex).unwrap();
+        let (c, sn) = (angle.cos() * step, angle.sin() * step);
+        let (s0, t0) = if positive { (s0.abs() + 2.0, t0.abs() + 2.0) } else { (s0, t0) };
+        let st: Vec<Vec2> = (0..n).map(|k| Vec2::new(s0 + c * k as f32, t0 + sn * k as f32)).collect();
+        let (dx, dy) = (Vec2::new(c, sn), Vec2::new(-sn, c));
+        let mut out = vec![Vec4::ZERO; n];
+        let mut out8 = vec![[0u8; 4]; n];
+        b.sample_grad(&st, dx, dy, bias, &mut out);
+        b.sample_grad_rgba8(&st, dx, dy, bias, &mut out8);
+        for k in 0..n {
+            let want = b.sample(&Footprint { st: st[k], d_dx: dx, d_dy: dy }, bias);
+            prop_assert_eq!(want.to_array().map(f32::to_bits), out[k].to_array().map(f32::to_bits));
+            prop_assert_eq!(to_unorm8x4(want), out8[k]);
         }
     }
 }

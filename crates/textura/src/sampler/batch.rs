@@ -14,7 +14,7 @@
 use glam::Vec4;
 
 use super::bound::BoundTexture;
-use super::filter::{fetch, floor_i32, linear_split, texel_coords, NoTrace};
+use super::filter::{self, NoTrace};
 use super::lod::{self, Levels};
 use super::wrap::WrapMode;
 use super::{Footprint, MagFilter};
@@ -22,8 +22,62 @@ use crate::texture::Image;
 
 const LANES: usize = 8;
 
-/// Filters the same level for eight lanes: coordinates and weights lane-parallel, then the
-/// loads and blends.
+/// Where a run of lookups writes its results.
+pub(crate) enum Out<'a> {
+    /// Linear RGBA as `Vec4`.
+    Rgba(&'a mut [Vec4]),
+    /// RGBA8 texels (GL's unorm conversion of the `Vec4`).
+    Rgba8(&'a mut [[u8; 4]]),
+}
+
+impl Out<'_> {
+    /// The number of results it holds.
+    pub(crate) fn len(&self) -> usize {
+        match self {
+            Out::Rgba(o) => o.len(),
+            Out::Rgba8(o) => o.len(),
+        }
+    }
+
+    /// The first `n` results (`n <= len`).
+    pub(crate) fn take(self, n: usize) -> Self {
+        match self {
+            Out::Rgba(o) => Out::Rgba(&mut o[..n]),
+            Out::Rgba8(o) => Out::Rgba8(&mut o[..n]),
+        }
+    }
+
+    /// The same slice, borrowed again.
+    pub(crate) fn reborrow(&mut self) -> Out<'_> {
+        match self {
+            Out::Rgba(o) => Out::Rgba(o),
+            Out::Rgba8(o) => Out::Rgba8(o),
+        }
+    }
+
+    /// Stores result `k`.
+    #[inline(always)]
+    pub(crate) fn put(&mut self, k: usize, c: Vec4) {
+        match self {
+            Out::Rgba(o) => o[k] = c,
+            Out::Rgba8(o) => o[k] = crate::texture::image::to_unorm8x4(c),
+        }
+    }
+}
+
+/// What a run of lookups sharing one level of detail reads: one level with `filter`, or two
+/// levels blended by `frac` (eq. 8.17).
+pub(crate) struct RunLevels<'a> {
+    /// The level, or the first of the two.
+    pub(crate) lo: &'a Image,
+    /// The second level and the blend weight, for the `*_MIPMAP_LINEAR` filters.
+    pub(crate) hi: Option<(&'a Image, f32)>,
+    /// The texel filter within each level.
+    pub(crate) filter: MagFilter,
+}
+
+/// Filters the same level for eight lanes: with the AVX2 kernel where it applies, else lane
+/// by lane with the scalar kernels.
 #[inline(always)]
 fn level_lanes<S: WrapMode, T: WrapMode>(
     simd: bool,
@@ -36,56 +90,29 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
 ) {
     #[cfg(target_arch = "x86_64")]
     {
+        use super::simd;
         // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-        if simd && unsafe { super::simd::level8::<S, T>(img, f, s, t, out) } {
-            return;
+        if simd && simd::handles::<S, T>(img) {
+            unsafe {
+                let (sv, tv) = simd::load_st(s, t);
+                if let Some(c) = simd::filter8::<S, T>(img, f, sv, tv) {
+                    simd::store_rgba(c, out);
+                    return;
+                }
+            }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = simd;
-    let (w, h) = (img.width(), img.height());
-    let mut u = [0f64; LANES];
-    let mut v = [0f64; LANES];
     for k in 0..LANES {
-        (u[k], v[k]) = texel_coords::<S, T>(img, s[k], t[k]);
-    }
-    let put = |o: &mut Vec4, c: Vec4| *o = c;
-    match f {
-        MagFilter::Nearest => {
-            for k in 0..LANES {
-                let (mut i, mut j) = (floor_i32(u[k]), floor_i32(v[k]));
-                if S::CLAMP_COORD {
-                    i = i.min(w as i32 - 1);
-                }
-                if T::CLAMP_COORD {
-                    j = j.min(h as i32 - 1);
-                }
-                put(
-                    &mut out[k],
-                    fetch::<S, T, NoTrace>(img, i, j, border, 1.0, &mut NoTrace),
-                );
+        out[k] = match f {
+            MagFilter::Nearest => {
+                filter::nearest::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
             }
-        }
-        MagFilter::Linear => {
-            let mut i0 = [0i32; LANES];
-            let mut j0 = [0i32; LANES];
-            let mut a = [0f32; LANES];
-            let mut b = [0f32; LANES];
-            for k in 0..LANES {
-                (i0[k], a[k]) = linear_split(u[k]);
-                (j0[k], b[k]) = linear_split(v[k]);
+            MagFilter::Linear => {
+                filter::linear::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
             }
-            for k in 0..LANES {
-                let t00 = fetch::<S, T, NoTrace>(img, i0[k], j0[k], border, 0.0, &mut NoTrace);
-                let t10 = fetch::<S, T, NoTrace>(img, i0[k] + 1, j0[k], border, 0.0, &mut NoTrace);
-                let t01 = fetch::<S, T, NoTrace>(img, i0[k], j0[k] + 1, border, 0.0, &mut NoTrace);
-                let t11 =
-                    fetch::<S, T, NoTrace>(img, i0[k] + 1, j0[k] + 1, border, 0.0, &mut NoTrace);
-                let top = t00 + (t10 - t00) * a[k];
-                let bottom = t01 + (t11 - t01) * a[k];
-                put(&mut out[k], top + (bottom - top) * b[k]);
-            }
-        }
+        };
     }
 }
 
@@ -140,10 +167,29 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
                 }
             }
             let f = st.min_filter.texel_filter();
+            let (img1, img2) = (&levels[d1 as usize], &levels[d2 as usize]);
+            #[cfg(target_arch = "x86_64")]
+            {
+                use super::simd;
+                // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
+                if simd && simd::handles::<S, T>(img1) && simd::handles::<S, T>(img2) {
+                    unsafe {
+                        let (sv, tv) = simd::load_st(&s, &t);
+                        if let (Some(lo), Some(hi)) = (
+                            simd::filter8::<S, T>(img1, f, sv, tv),
+                            simd::filter8::<S, T>(img2, f, sv, tv),
+                        ) {
+                            let fv = simd::load_st(&frac, &frac).0;
+                            simd::store_rgba(simd::blend_levels(lo, hi, fv), out);
+                            return true;
+                        }
+                    }
+                }
+            }
             let mut lo = [Vec4::ZERO; LANES];
             let mut hi = [Vec4::ZERO; LANES];
-            level_lanes::<S, T>(simd, &levels[d1 as usize], f, &s, &t, b.border, &mut lo);
-            level_lanes::<S, T>(simd, &levels[d2 as usize], f, &s, &t, b.border, &mut hi);
+            level_lanes::<S, T>(simd, img1, f, &s, &t, b.border, &mut lo);
+            level_lanes::<S, T>(simd, img2, f, &s, &t, b.border, &mut hi);
             for k in 0..LANES {
                 out[k] = lo[k] * (1.0 - frac[k]) + hi[k] * frac[k];
             }

@@ -4,6 +4,7 @@ use std::marker::PhantomData;
 
 use glam::{Vec2, Vec3, Vec4};
 
+use super::batch::{Out, RunLevels};
 use super::explain::{Explanation, Recorder};
 use super::filter::{self, Kernel, NoTrace, Trace};
 use super::lod::{self, Levels};
@@ -163,6 +164,100 @@ impl<'a> BoundTexture<'a> {
         }))
     }
 
+    /// Samples every `(s, t)` of `st` with one pair of window-space derivatives shared by all
+    /// (GLSL's `textureGrad` with the same gradients for every lookup: an affine warp of an
+    /// image, a screen-aligned quad). The level of detail is computed once, so the results
+    /// equal [`BoundTexture::sample`] at each footprint bit for bit at a fraction of the cost.
+    /// Writes `min(st.len(), out.len())` results.
+    ///
+    /// ```
+    /// use textura::glam::{Vec2, Vec4};
+    /// use textura::sampler::SamplerState;
+    /// use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
+    ///
+    /// // An 8x8 checkerboard of 1-texel checks, mipmapped (GL's default min filter needs it).
+    /// let img = Procedural::Checker { checks: 8, a: Vec4::ONE, b: Vec4::ZERO }.generate(8, 8)?;
+    /// let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8)?;
+    /// let bound = SamplerState::default().bind(&tex)?;
+    /// // Two neighbouring texel centres, one texel per pixel: lambda = 0, magnification.
+    /// let st = [Vec2::new(0.0625, 0.0625), Vec2::new(0.1875, 0.0625)];
+    /// let mut out = [Vec4::ZERO; 2];
+    /// bound.sample_grad(&st, Vec2::new(0.125, 0.0), Vec2::new(0.0, 0.125), 0.0, &mut out);
+    /// assert_eq!((out[0], out[1]), (Vec4::ONE, Vec4::ZERO));
+    /// # Ok::<(), textura::Error>(())
+    /// ```
+    pub fn sample_grad(
+        &self,
+        st: &[Vec2],
+        d_dx: Vec2,
+        d_dy: Vec2,
+        unit_bias: f32,
+        out: &mut [Vec4],
+    ) {
+        self.grad(st, d_dx, d_dy, unit_bias, Out::Rgba(out));
+    }
+
+    /// [`BoundTexture::sample_grad`] with each result stored as an RGBA8 texel (GL's unorm
+    /// conversion, as a colour buffer stores it): a quarter of the memory traffic.
+    pub fn sample_grad_rgba8(
+        &self,
+        st: &[Vec2],
+        d_dx: Vec2,
+        d_dy: Vec2,
+        unit_bias: f32,
+        out: &mut [[u8; 4]],
+    ) {
+        self.grad(st, d_dx, d_dy, unit_bias, Out::Rgba8(out));
+    }
+
+    fn grad(&self, st: &[Vec2], d_dx: Vec2, d_dy: Vec2, unit_bias: f32, out: Out<'_>) {
+        let n = st.len().min(out.len());
+        let (st, mut out) = (&st[..n], out.take(n));
+        if self.incomplete.is_some() || self.texture.target() == Target::CubeMap {
+            (0..n).for_each(|k| out.put(k, INCOMPLETE_COLOR));
+            return;
+        }
+        // The eight-lane path reads isotropic 2D lookups (anisotropy and 1D go one by one).
+        #[cfg(target_arch = "x86_64")]
+        if self.texture.target() == Target::Texture2D
+            && !(self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps())
+            && std::arch::is_x86_feature_detected!("avx2")
+            && std::arch::is_x86_feature_detected!("fma")
+        {
+            let (_, lam) = self.lambda(0, d_dx, d_dy, unit_bias);
+            let levels = self.texture.levels(0);
+            let min = self.state.min_filter;
+            let run = match lod::select(lam, min, self.base, self.q) {
+                Levels::Magnify => RunLevels {
+                    lo: &levels[self.base as usize],
+                    hi: None,
+                    filter: self.state.mag_filter,
+                },
+                Levels::One(d) => RunLevels {
+                    lo: &levels[d as usize],
+                    hi: None,
+                    filter: min.texel_filter(),
+                },
+                Levels::Two(d1, d2, f) => RunLevels {
+                    lo: &levels[d1 as usize],
+                    hi: Some((&levels[d2 as usize], f)),
+                    filter: min.texel_filter(),
+                },
+            };
+            let done = with_wrap!(self.wrap.0, S => with_wrap!(self.wrap.1, T => {
+                // SAFETY: the CPU has the features the function is compiled for.
+                unsafe { super::simd::run::<S, T>(&run, st, out.reborrow()) }
+            }));
+            if done {
+                return;
+            }
+        }
+        for (k, p) in st.iter().enumerate() {
+            let fp = Footprint { st: *p, d_dx, d_dy };
+            out.put(k, self.sample(&fp, unit_bias));
+        }
+    }
+
     /// Samples a cube map in direction `r`, with `dr_dx`, `dr_dy` its window-space
     /// derivatives (section 8.13). Other targets give (0,0,0,1).
     #[inline]
@@ -287,10 +382,25 @@ impl<'a> BoundTexture<'a> {
                 }
             }
         }
-        let r2 = lod::rho_sq(ux, vx, uy, vy);
-        let lam = lod::lambda_sq(r2, bias, min_lod, max_lod);
+        let (r2, lam) = self.lambda(face, dx, dy, unit_bias);
         o.lod(r2.sqrt(), lam, 1);
         self.at_lambda(face, st, lam, o)
+    }
+
+    /// The squared scale factor and the isotropic level of detail for derivatives `dx`, `dy`
+    /// (eqs. 8.11-8.13, with the bias and the LOD clamps).
+    #[inline(always)]
+    fn lambda(&self, face: usize, dx: Vec2, dy: Vec2, unit_bias: f32) -> (f32, f32) {
+        let base_img = &self.texture.levels(face)[self.base as usize];
+        let (w, h) = (base_img.width() as f32, base_img.height() as f32);
+        let r2 = lod::rho_sq(dx.x * w, dx.y * h, dy.x * w, dy.y * h);
+        let lam = lod::lambda_sq(
+            r2,
+            self.state.lod_bias + unit_bias,
+            self.state.min_lod,
+            self.state.max_lod,
+        );
+        (r2, lam)
     }
 
     #[inline(always)]

@@ -115,6 +115,53 @@ pub(crate) fn linear_split(u: f64) -> (i32, f32) {
     (i, (x - i as f64) as f32)
 }
 
+/// `alpha` of an 8-bit LINEAR blend in fixed point: `round(alpha * 2^14)` (ties to even, as
+/// the SIMD conversion rounds), in `[0, 2^14]`.
+pub(crate) const ALPHA_ONE: i32 = 1 << 14;
+
+/// `2^-14 / 255` as f32 (exactly `unorm8`'s `1/255` scaled by a power of two): takes an
+/// 8-bit blend in units of `2^-14` texel values back to `[0, 1]`.
+pub(crate) const UNORM8_FIXED_SCALE: f32 = (1.0 / 255.0) / ALPHA_ONE as f32;
+
+/// `alpha` in units of `2^-14` (see [`ALPHA_ONE`]).
+#[inline(always)]
+pub(crate) fn alpha_fixed(a: f32) -> i32 {
+    (a * ALPHA_ONE as f32).round_ties_even() as i32
+}
+
+/// LINEAR on an RGBA8 level where no border texel can be read: the horizontal blends are
+/// exact integer sums `t0 * (2^14 - A) + t1 * A` with `A = round(alpha * 2^14)` (a subtexel
+/// precision of 1/16384; GPUs use 1/256), the vertical blend is f32 with the exact `beta`,
+/// and the result is scaled back by `2^-14 / 255`. At texel centres this is exactly
+/// `unorm8` of the texel; elsewhere within 1e-5 of the real-number blend. The AVX2 kernel
+/// (`simd::filter8`) computes the same numbers eight lanes at a time.
+#[inline(always)]
+fn linear_unorm8<S: WrapMode, T: WrapMode, R: Trace>(
+    img: &Image,
+    texels: &[[u8; 4]],
+    (i0, a): (i32, f32),
+    (j0, b): (i32, f32),
+    tr: &mut R,
+) -> Vec4 {
+    let (w, h) = (img.width() as i32, img.height() as i32);
+    let (ia, ib) = (S::wrap(i0, w), S::wrap(i0 + 1, w));
+    let (ja, jb) = (T::wrap(j0, h), T::wrap(j0 + 1, h));
+    tr.texel(None, ia, ja, (1.0 - a) * (1.0 - b), false);
+    tr.texel(None, ib, ja, a * (1.0 - b), false);
+    tr.texel(None, ia, jb, (1.0 - a) * b, false);
+    tr.texel(None, ib, jb, a * b, false);
+    let at = |i: i32, j: i32| texels[j as usize * w as usize + i as usize];
+    let aq = alpha_fixed(a);
+    let row = |p: [u8; 4], q: [u8; 4]| {
+        Vec4::from_array(std::array::from_fn(|c| {
+            (p[c] as i32 * (ALPHA_ONE - aq) + q[c] as i32 * aq) as f32
+        }))
+    };
+    let top = row(at(ia, ja), at(ib, ja));
+    let bottom = row(at(ia, jb), at(ib, jb));
+    (top + (bottom - top) * b) * UNORM8_FIXED_SCALE
+}
+
 /// LINEAR: the bilinear blend of the 2x2 texels around `(u - 1/2, v - 1/2)` (eq. 8.14's 2D form).
 #[inline(always)]
 pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
@@ -127,6 +174,11 @@ pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
     let (u, v) = texel_coords::<S, T>(img, s, t);
     let (i0, a) = linear_split(u);
     let (j0, b) = linear_split(v);
+    if !S::BORDER && !T::BORDER {
+        if let Some(texels) = img.unorm8_texels() {
+            return linear_unorm8::<S, T, R>(img, texels, (i0, a), (j0, b), tr);
+        }
+    }
     let t00 = fetch::<S, T, R>(img, i0, j0, border, (1.0 - a) * (1.0 - b), tr);
     let t10 = fetch::<S, T, R>(img, i0 + 1, j0, border, a * (1.0 - b), tr);
     let t01 = fetch::<S, T, R>(img, i0, j0 + 1, border, (1.0 - a) * b, tr);

@@ -1,29 +1,42 @@
 //! AVX2 kernels for eight lookups in one level of an RGBA8 texture (x86-64 only).
 //!
-//! They compute exactly what [`super::filter`]'s scalar kernels compute, operation for
-//! operation (f64 texel coordinates, floor, the same wrap, decode by `v * (1/255)`, and the
-//! bilinear blend as sub, mul, add without fusing), so results are identical bit for bit;
-//! only the texel loads become gathers and the arithmetic runs eight lanes at a time.
+//! They compute exactly what [`super::filter`]'s scalar kernels compute (the same texel
+//! coordinates, floor and wrap; NEAREST decoded by `v * (1/255)`; LINEAR's horizontal blends
+//! in exact 14-bit fixed point and its vertical blend in f32, see `filter::linear_unorm8`),
+//! so results are identical bit for bit; only the texel loads become gathers and the
+//! arithmetic runs eight lanes at a time.
+//!
+//! Coordinates come in as eight `s` and eight `t`; results leave in [`Pairs`] (each vector
+//! holds two lanes' RGBA, the order the unpack instructions give), stored as `Vec4`s
+//! ([`store_rgba`]) or as RGBA8 texels ([`store_rgba8`]).
+//!
 //! Modes without an eight-lane form (the border modes, non-power-of-two REPEAT and
-//! MIRRORED_REPEAT) and other encodings report `false` and take the scalar path.
+//! MIRRORED_REPEAT) and other encodings report `None` and take the scalar path.
 
 #![allow(unsafe_op_in_unsafe_fn)]
 
 use std::arch::x86_64::*;
 
-use glam::Vec4;
+use glam::{Vec2, Vec4};
 
+use super::batch::{Out, RunLevels};
+use super::filter::{ALPHA_ONE, UNORM8_FIXED_SCALE};
 use super::wrap::{SimdWrap, WrapMode};
 use super::MagFilter;
 use crate::texture::Image;
 
 const LIMIT: f64 = (1u64 << 30) as f64;
 
-/// `s * size` in f64 for eight lanes, NaN taken as 0, clamped to +-2^30 (as `texel_space`).
+/// Eight RGBA results in pairs: element `k` holds lane `k`'s (r, g, b, a) in its low 128
+/// bits and lane `k + 4`'s in its high 128 bits, the layout the AVX2 unpack instructions
+/// produce from eight gathered texels.
+pub(crate) type Pairs = [__m256; 4];
+
+/// `x * size` in f64 for eight lanes (two halves), NaN taken as 0, clamped to +-2^30
+/// (as the scalar `texel_space`).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn texel_space(s: &[f32; 8], size: u32) -> (__m256d, __m256d) {
-    let v = _mm256_loadu_ps(s.as_ptr());
+unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
     let n = _mm256_set1_pd(size as f64);
     let f = |x: __m256d| {
         let u = _mm256_mul_pd(x, n);
@@ -35,12 +48,12 @@ unsafe fn texel_space(s: &[f32; 8], size: u32) -> (__m256d, __m256d) {
         )
     };
     (
-        f(_mm256_cvtps_pd(_mm256_castps256_ps128(v))),
-        f(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(v))),
+        f(_mm256_cvtps_pd(_mm256_castps256_ps128(x))),
+        f(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(x))),
     )
 }
 
-/// floor of eight f64 (two halves) as i32, and optionally the fraction `x - floor(x)` as f32.
+/// floor of eight f64 (two halves) as i32, and the fraction `x - floor(x)` as f32.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
@@ -51,6 +64,41 @@ unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
         _mm256_cvtpd_ps(_mm256_sub_pd(x.0, f0)),
     );
     (i, fr)
+}
+
+/// `floor(x * size - off)` as i32 and its fraction, for eight lanes: `off` is 0 for NEAREST
+/// and 1/2 for LINEAR. The same values as the scalar `texel_space` and `linear_split`.
+///
+/// For a power-of-two `size`, `x * size` is exact in f32; when every lane's `u = x * size`
+/// also lies in `[off, 2^22)`, `u - off`, its floor and fraction are exact in f32 too, so
+/// the f32 arithmetic gives the f64 path's results at half the width. Otherwise (negative
+/// or huge coordinates, NaN, other sizes) the lanes take the f64 path.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
+    if size.is_power_of_two() {
+        let u = _mm256_mul_ps(x, _mm256_set1_ps(size as f32));
+        let ok = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(u, _mm256_set1_ps(off)),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(u, _mm256_set1_ps((1u32 << 22) as f32)),
+        );
+        if _mm256_movemask_ps(ok) == 0xff {
+            let v = _mm256_sub_ps(u, _mm256_set1_ps(off));
+            let fl = _mm256_floor_ps(v);
+            return (_mm256_cvttps_epi32(fl), _mm256_sub_ps(v, fl));
+        }
+    }
+    let u = texel_space(x, size);
+    let o = _mm256_set1_pd(off as f64);
+    split((_mm256_sub_pd(u.0, o), _mm256_sub_pd(u.1, o)))
+}
+
+/// `j * w` for eight row indices `j` in `[0, 2^15)` and a width `w < 2^15`: one `madd`
+/// of 16-bit halves (the high halves are zero), cheaper than a 32-bit `mullo`.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn row_offset(j: __m256i, w: __m256i) -> __m256i {
+    _mm256_madd_epi16(j, w)
 }
 
 /// The wrap of `W` on eight indices (`size` a power of two where the mode needs it).
@@ -76,7 +124,7 @@ unsafe fn wrap8<W: WrapMode>(i: __m256i, size: i32) -> __m256i {
     }
 }
 
-/// Whether this kernel handles `W` on a dimension of `size` texels.
+/// Whether these kernels handle `W` on a dimension of `size` texels.
 fn supported<W: WrapMode>(size: u32) -> bool {
     match W::SIMD {
         SimdWrap::None => false,
@@ -85,86 +133,313 @@ fn supported<W: WrapMode>(size: u32) -> bool {
     }
 }
 
-/// Eight texels gathered and decoded to four channel vectors.
+/// Whether [`filter8`] handles `img` with wrap modes `S`, `T` (an RGBA8 level whose modes
+/// have an eight-lane form).
+pub(crate) fn handles<S: WrapMode, T: WrapMode>(img: &Image) -> bool {
+    // Sides below 2^15 keep row offsets within `row_offset`'s 16-bit multiply.
+    const SIDE: u32 = 1 << 15;
+    img.unorm8_texels().is_some()
+        && img.width() < SIDE
+        && img.height() < SIDE
+        && supported::<S>(img.width())
+        && supported::<T>(img.height())
+}
+
+/// Eight raw RGBA8 texels (one per 32-bit lane).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn gather(base: *const i32, idx: __m256i) -> [__m256; 4] {
-    let g = _mm256_i32gather_epi32::<4>(base, idx);
-    let m = _mm256_set1_epi32(0xff);
-    let k = _mm256_set1_ps(1.0 / 255.0);
-    let ch = |v: __m256i| _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(v, m)), k);
+unsafe fn gather(base: *const i32, idx: __m256i) -> __m256i {
+    _mm256_i32gather_epi32::<4>(base, idx)
+}
+
+/// The bytes of `x` zero-extended to 16 bits: (low half of each 128-bit lane, high half).
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn widen8(x: __m256i) -> (__m256i, __m256i) {
+    let z = _mm256_setzero_si256();
+    (_mm256_unpacklo_epi8(x, z), _mm256_unpackhi_epi8(x, z))
+}
+
+/// Dword `K` of each 128-bit half broadcast over that half: lane `K` and lane `K + 4`.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn pair_ps<const IMM: i32>(x: __m256) -> __m256 {
+    _mm256_shuffle_ps::<IMM>(x, x)
+}
+
+/// The four pair vectors of eight `f32`, each lane's value on its four channels.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn pairs_of(x: __m256) -> Pairs {
     [
-        ch(g),
-        ch(_mm256_srli_epi32::<8>(g)),
-        ch(_mm256_srli_epi32::<16>(g)),
-        ch(_mm256_srli_epi32::<24>(g)),
+        pair_ps::<0x00>(x),
+        pair_ps::<0x55>(x),
+        pair_ps::<0xaa>(x),
+        pair_ps::<0xff>(x),
     ]
 }
 
-/// Filters one RGBA8 level for eight lanes into `out`; `false` if this kernel does not apply.
+/// Eight raw texels decoded with `unorm8` (`v * (1/255)`), as pairs.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn decode(g: __m256i) -> Pairs {
+    let (lo, hi) = widen8(g); // texels 0,1 | 4,5 and 2,3 | 6,7 as 16-bit channels
+    let z = _mm256_setzero_si256();
+    let k = _mm256_set1_ps(1.0 / 255.0);
+    let f = |w: __m256i| _mm256_mul_ps(_mm256_cvtepi32_ps(w), k);
+    [
+        f(_mm256_unpacklo_epi16(lo, z)),
+        f(_mm256_unpackhi_epi16(lo, z)),
+        f(_mm256_unpacklo_epi16(hi, z)),
+        f(_mm256_unpackhi_epi16(hi, z)),
+    ]
+}
+
+/// The horizontal blends `p * (2^14 - A) + q * A` of one row of texel pairs, per channel
+/// in exact integers, as f32 pairs (`weights` holds `(2^14 - A) | A << 16` per lane).
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn row_blend(p: __m256i, q: __m256i, weights: __m256i) -> Pairs {
+    // p0 q0 interleaved byte by byte: each texel pair's channels side by side (r_p r_q g_p g_q ...).
+    let (x01, x23) = (_mm256_unpacklo_epi8(p, q), _mm256_unpackhi_epi8(p, q));
+    let (l0, l1) = widen8(x01);
+    let (l2, l3) = widen8(x23);
+    let m = |l: __m256i, wk: __m256i| _mm256_cvtepi32_ps(_mm256_madd_epi16(l, wk));
+    [
+        m(l0, _mm256_shuffle_epi32::<0x00>(weights)),
+        m(l1, _mm256_shuffle_epi32::<0x55>(weights)),
+        m(l2, _mm256_shuffle_epi32::<0xaa>(weights)),
+        m(l3, _mm256_shuffle_epi32::<0xff>(weights)),
+    ]
+}
+
+/// Filters one RGBA8 level at eight `(s, t)`; `None` if [`handles`] says no. The result is
+/// in pairs (see [`Pairs`]), the numbers `filter::nearest` and `filter::linear` give.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn filter8<S: WrapMode, T: WrapMode>(
+    img: &Image,
+    f: MagFilter,
+    s: __m256,
+    t: __m256,
+) -> Option<Pairs> {
+    if !handles::<S, T>(img) {
+        return None;
+    }
+    let level = Level::new(img)?;
+    Some(match f {
+        MagFilter::Nearest => nearest8::<S, T>(&level, s, t),
+        MagFilter::Linear => linear8::<S, T>(&level, s, t),
+    })
+}
+
+/// An RGBA8 level as the kernels read it (checked by [`handles`] beforehand).
+pub(crate) struct Level {
+    base: *const i32,
+    w: u32,
+    h: u32,
+}
+
+impl Level {
+    /// The level's texels, if they are RGBA8.
+    pub(crate) fn new(img: &Image) -> Option<Level> {
+        Some(Level {
+            base: img.unorm8_texels()?.as_ptr() as *const i32,
+            w: img.width(),
+            h: img.height(),
+        })
+    }
+}
+
+/// NEAREST at eight `(s, t)` of a level [`handles`] accepted.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level, s: __m256, t: __m256) -> Pairs {
+    let (wi, hi) = (l.w as i32, l.h as i32);
+    let (i, _) = texel_split(s, l.w, 0.0);
+    let (j, _) = texel_split(t, l.h, 0.0);
+    let row = row_offset(wrap8::<T>(j, hi), _mm256_set1_epi32(wi));
+    decode(gather(l.base, _mm256_add_epi32(row, wrap8::<S>(i, wi))))
+}
+
+/// LINEAR at eight `(s, t)` of a level [`handles`] accepted.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn linear8<S: WrapMode, T: WrapMode>(l: &Level, s: __m256, t: __m256) -> Pairs {
+    let (wi, hi) = (l.w as i32, l.h as i32);
+    let wv = _mm256_set1_epi32(wi);
+    let (i0, a) = texel_split(s, l.w, 0.5);
+    let (j0, b) = texel_split(t, l.h, 0.5);
+    let one = _mm256_set1_epi32(1);
+    let (ia, ib) = (
+        wrap8::<S>(i0, wi),
+        wrap8::<S>(_mm256_add_epi32(i0, one), wi),
+    );
+    let (ja, jb) = (
+        row_offset(wrap8::<T>(j0, hi), wv),
+        row_offset(wrap8::<T>(_mm256_add_epi32(j0, one), hi), wv),
+    );
+    let t00 = gather(l.base, _mm256_add_epi32(ja, ia));
+    let t10 = gather(l.base, _mm256_add_epi32(ja, ib));
+    let t01 = gather(l.base, _mm256_add_epi32(jb, ia));
+    let t11 = gather(l.base, _mm256_add_epi32(jb, ib));
+    // A = round(alpha * 2^14) (cvtps rounds to nearest even), paired with 2^14 - A.
+    let aq = _mm256_cvtps_epi32(_mm256_mul_ps(a, _mm256_set1_ps(ALPHA_ONE as f32)));
+    let weights = _mm256_or_si256(
+        _mm256_slli_epi32::<16>(aq),
+        _mm256_sub_epi32(_mm256_set1_epi32(ALPHA_ONE), aq),
+    );
+    let top = row_blend(t00, t10, weights);
+    let bottom = row_blend(t01, t11, weights);
+    let bs = pairs_of(b);
+    let k = _mm256_set1_ps(UNORM8_FIXED_SCALE);
+    std::array::from_fn(|c| {
+        let v = _mm256_add_ps(
+            top[c],
+            _mm256_mul_ps(_mm256_sub_ps(bottom[c], top[c]), bs[c]),
+        );
+        _mm256_mul_ps(v, k)
+    })
+}
+
+/// `lo * (1 - f) + hi * f`: the blend of two levels (eq. 8.17), as the scalar path, with
+/// `f` given per lane.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn blend_levels(lo: Pairs, hi: Pairs, f: __m256) -> Pairs {
+    let g = _mm256_sub_ps(_mm256_set1_ps(1.0), f);
+    let (fs, gs) = (pairs_of(f), pairs_of(g));
+    std::array::from_fn(|c| _mm256_add_ps(_mm256_mul_ps(lo[c], gs[c]), _mm256_mul_ps(hi[c], fs[c])))
+}
+
+/// Stores eight results as `Vec4`s.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn store_rgba(c: Pairs, out: &mut [Vec4; 8]) {
+    let p = out.as_mut_ptr() as *mut f32;
+    for k in 0..4 {
+        _mm_storeu_ps(p.add(4 * k), _mm256_castps256_ps128(c[k]));
+        _mm_storeu_ps(p.add(4 * (k + 4)), _mm256_extractf128_ps::<1>(c[k]));
+    }
+}
+
+/// Stores eight filtered RGBA8 results as RGBA8 texels, exactly as
+/// [`crate::texture::image::to_unorm8x4`] converts them: `trunc(c * 255 + 1/2)`. Filtering
+/// RGBA8 texels gives values in `[0, 1]`, at most a few ulps above one, where the clamp
+/// changes nothing (such a value still truncates to 255), so it is left out.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn store_rgba8(c: Pairs, out: &mut [[u8; 4]; 8]) {
+    let q = |v: __m256| {
+        _mm256_cvttps_epi32(_mm256_add_ps(
+            _mm256_mul_ps(v, _mm256_set1_ps(255.0)),
+            _mm256_set1_ps(0.5),
+        ))
+    };
+    // Pairs 0,1 | 4,5 and 2,3 | 6,7 as 16 bits, then all eight in order as bytes.
+    let a = _mm256_packs_epi32(q(c[0]), q(c[1]));
+    let b = _mm256_packs_epi32(q(c[2]), q(c[3]));
+    _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, _mm256_packus_epi16(a, b));
+}
+
+/// Loads eight `s` and eight `t` from arrays.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn load_st(s: &[f32; 8], t: &[f32; 8]) -> (__m256, __m256) {
+    (_mm256_loadu_ps(s.as_ptr()), _mm256_loadu_ps(t.as_ptr()))
+}
+
+/// Loads eight interleaved `(s, t)` pairs as one `s` and one `t` vector.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn load_pairs(st: &[Vec2; 8]) -> (__m256, __m256) {
+    let p = st.as_ptr() as *const f32;
+    let (x, y) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)));
+    // shuffle_ps works within 128-bit halves: s0 s1 s4 s5 | s2 s3 s6 s7; the permute restores order.
+    let order = |v: __m256| _mm256_castpd_ps(_mm256_permute4x64_pd::<0xd8>(_mm256_castps_pd(v)));
+    (
+        order(_mm256_shuffle_ps::<0x88>(x, y)),
+        order(_mm256_shuffle_ps::<0xdd>(x, y)),
+    )
+}
+
+/// Samples every `(s, t)` of `st` from `levels` into `out` (as long as `st`), eight at a
+/// time; `false` (nothing written) if a level has no eight-lane form.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn level8<S: WrapMode, T: WrapMode>(
-    img: &Image,
-    f: MagFilter,
-    s: &[f32; 8],
-    t: &[f32; 8],
-    out: &mut [Vec4; 8],
+pub(crate) unsafe fn run<S: WrapMode, T: WrapMode>(
+    levels: &RunLevels<'_>,
+    st: &[Vec2],
+    mut out: Out<'_>,
 ) -> bool {
-    let Some(texels) = img.unorm8_texels() else {
-        return false;
-    };
-    let (w, h) = (img.width(), img.height());
-    if !(supported::<S>(w) && supported::<T>(h)) {
+    if !handles::<S, T>(levels.lo) || levels.hi.is_some_and(|(h, _)| !handles::<S, T>(h)) {
         return false;
     }
-    let base = texels.as_ptr() as *const i32;
-    let (wi, hi) = (w as i32, h as i32);
-    let wv = _mm256_set1_epi32(wi);
-    let (u, v) = (texel_space(s, w), texel_space(t, h));
-    let chans: [__m256; 4] = match f {
-        MagFilter::Nearest => {
-            let (i, _) = split(u);
-            let (j, _) = split(v);
-            let idx =
-                _mm256_add_epi32(_mm256_mullo_epi32(wrap8::<T>(j, hi), wv), wrap8::<S>(i, wi));
-            gather(base, idx)
-        }
-        MagFilter::Linear => {
-            let half = _mm256_set1_pd(0.5);
-            let (i0, a) = split((_mm256_sub_pd(u.0, half), _mm256_sub_pd(u.1, half)));
-            let (j0, b) = split((_mm256_sub_pd(v.0, half), _mm256_sub_pd(v.1, half)));
-            let one = _mm256_set1_epi32(1);
-            let (ia, ib) = (
-                wrap8::<S>(i0, wi),
-                wrap8::<S>(_mm256_add_epi32(i0, one), wi),
-            );
-            let (ja, jb) = (
-                _mm256_mullo_epi32(wrap8::<T>(j0, hi), wv),
-                _mm256_mullo_epi32(wrap8::<T>(_mm256_add_epi32(j0, one), hi), wv),
-            );
-            let t00 = gather(base, _mm256_add_epi32(ja, ia));
-            let t10 = gather(base, _mm256_add_epi32(ja, ib));
-            let t01 = gather(base, _mm256_add_epi32(jb, ia));
-            let t11 = gather(base, _mm256_add_epi32(jb, ib));
-            let lerp = |p: __m256, q: __m256, w: __m256| {
-                _mm256_add_ps(p, _mm256_mul_ps(_mm256_sub_ps(q, p), w))
-            };
-            std::array::from_fn(|c| {
-                let top = lerp(t00[c], t10[c], a);
-                let bottom = lerp(t01[c], t11[c], a);
-                lerp(top, bottom, b)
-            })
+    let (Some(lo), hi) = (
+        Level::new(levels.lo),
+        levels.hi.and_then(|(h, f)| Some((Level::new(h)?, f))),
+    ) else {
+        return false;
+    };
+    let one = |l: &Level, s: __m256, t: __m256| match levels.filter {
+        MagFilter::Nearest => nearest8::<S, T>(l, s, t),
+        MagFilter::Linear => linear8::<S, T>(l, s, t),
+    };
+    let eight = |st8: &[Vec2; 8]| -> Pairs {
+        let (s, t) = load_pairs(st8);
+        match &hi {
+            None => one(&lo, s, t),
+            Some((h, f)) => blend_levels(one(&lo, s, t), one(h, s, t), _mm256_set1_ps(*f)),
         }
     };
-    let mut lanes = [[0f32; 8]; 4];
-    for c in 0..4 {
-        _mm256_storeu_ps(lanes[c].as_mut_ptr(), chans[c]);
+    let (st8s, rest) = st.as_chunks::<8>();
+    // The coordinates stream from memory once; asking for them 4 KiB ahead hides the
+    // latency the hardware prefetcher leaves (measured: a fifth of the time otherwise).
+    const AHEAD: usize = 64;
+    let prefetch = |k: usize| {
+        if let Some(p) = st8s.get(k + AHEAD) {
+            _mm_prefetch::<_MM_HINT_T0>(p.as_ptr() as *const i8);
+        }
+    };
+    match &mut out {
+        Out::Rgba(o) => {
+            let (o8s, _) = o.as_chunks_mut::<8>();
+            for (k, (st8, o8)) in st8s.iter().zip(o8s.iter_mut()).enumerate() {
+                prefetch(k);
+                store_rgba(eight(st8), o8);
+            }
+        }
+        Out::Rgba8(o) => {
+            let (o8s, _) = o.as_chunks_mut::<8>();
+            for (k, (st8, o8)) in st8s.iter().zip(o8s.iter_mut()).enumerate() {
+                prefetch(k);
+                store_rgba8(eight(st8), o8);
+            }
+        }
     }
-    for k in 0..8 {
-        out[k] = Vec4::new(lanes[0][k], lanes[1][k], lanes[2][k], lanes[3][k]);
+    if !rest.is_empty() {
+        // The tail: pad to eight lanes with the last coordinate and keep what is needed.
+        let done = st8s.len() * 8;
+        let mut st8 = [rest[rest.len() - 1]; 8];
+        st8[..rest.len()].copy_from_slice(rest);
+        let c = eight(&st8);
+        match &mut out {
+            Out::Rgba(o) => {
+                let mut tmp = [Vec4::ZERO; 8];
+                store_rgba(c, &mut tmp);
+                o[done..].copy_from_slice(&tmp[..rest.len()]);
+            }
+            Out::Rgba8(o) => {
+                let mut tmp = [[0u8; 4]; 8];
+                store_rgba8(c, &mut tmp);
+                o[done..].copy_from_slice(&tmp[..rest.len()]);
+            }
+        }
     }
     true
 }

@@ -36,6 +36,31 @@ pub fn to_unorm8(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
+/// Four channels in [0,1] to RGBA8 with GL's unorm conversion (section 2.3.5.2, round to
+/// nearest): `trunc(min(max(c, 0), 1) * 255 + 1/2)`, NaN giving 0. The framebuffer and the
+/// sampler's RGBA8 output both use it (the AVX2 form is `sampler::simd::store_rgba8`).
+#[inline(always)]
+#[must_use]
+pub fn to_unorm8x4(c: Vec4) -> [u8; 4] {
+    // round(clamp(c, 0, 1) * 255): the value is in [0.5, 255.5], so truncation is the rounding.
+    let v = c.clamp(Vec4::ZERO, Vec4::ONE) * 255.0 + 0.5;
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64. Truncate four lanes and pack them to bytes at once
+        // (the per-lane `as u8` is a saturating conversion that costs far more).
+        unsafe {
+            let i = _mm_cvttps_epi32(v.into());
+            let b = _mm_packus_epi16(_mm_packs_epi32(i, i), _mm_setzero_si128());
+            (_mm_cvtsi128_si32(b) as u32).to_le_bytes()
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        [v.x as u8, v.y as u8, v.z as u8, v.w as u8]
+    }
+}
+
 static SRGB_LUT: LazyLock<[f32; 256]> = LazyLock::new(srgb::decode_table);
 
 #[inline(always)]
