@@ -91,13 +91,15 @@ pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
     let pool = pool(a.threads)?;
     let threads = pool.current_num_threads();
     let mut times = pool.install(|| -> Result<Vec<f64>> {
-        prepared.render()?; // warm-up
+        // One framebuffer for every frame, cleared and drawn each time (glClear + draw +
+        // glFinish, what the llvmpipe comparison times); the warm-up allocates it.
+        let (mut fb, _) = prepared.render()?;
         let mut t = Vec::with_capacity(a.frames.max(1));
         for _ in 0..a.frames.max(1) {
             let t0 = Instant::now();
-            let (fb, _) = prepared.render()?;
+            prepared.render_into(&mut fb)?;
             t.push(t0.elapsed().as_secs_f64());
-            std::hint::black_box(fb);
+            std::hint::black_box(&fb);
         }
         Ok(t)
     })?;

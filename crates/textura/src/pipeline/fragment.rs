@@ -27,7 +27,11 @@ pub(crate) struct Frag {
     /// Primary and secondary colour (before Phong lighting, if any).
     pub primary: Vec4,
     pub secondary: Vec4,
-    /// Eye-space position and normal (Phong only).
+}
+
+/// What Phong shading reads per fragment: the eye-space position and normal.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Surface {
     pub eye: Vec3,
     pub normal: Vec3,
 }
@@ -36,6 +40,8 @@ pub(crate) struct Frag {
 #[derive(Default)]
 pub(crate) struct Scratch {
     pub frags: Vec<Frag>,
+    /// Per fragment, in the same order, when the shading is Phong (else empty).
+    pub surfaces: Vec<Surface>,
     pub fps: [Vec<Footprint>; MAX_UNITS],
     pub dirs: [Vec<[Vec3; 3]>; MAX_UNITS],
     pub texels: [Vec<Vec4>; MAX_UNITS],
@@ -44,6 +50,7 @@ pub(crate) struct Scratch {
 impl Scratch {
     pub fn clear(&mut self) {
         self.frags.clear();
+        self.surfaces.clear();
         for u in 0..MAX_UNITS {
             self.fps[u].clear();
             self.dirs[u].clear();
@@ -79,17 +86,13 @@ pub(crate) fn push_quad(
                 z: z[p],
                 primary: vec4_at(a, PRIMARY),
                 secondary: vec4_at(a, SECONDARY),
-                eye: if phong {
-                    vec3_at(&attrs[p], EYE)
-                } else {
-                    Vec3::ZERO
-                },
-                normal: if phong {
-                    vec3_at(&attrs[p], NORMAL)
-                } else {
-                    Vec3::ZERO
-                },
             });
+            if phong {
+                sc.surfaces.push(Surface {
+                    eye: vec3_at(&attrs[p], EYE),
+                    normal: vec3_at(&attrs[p], NORMAL),
+                });
+            }
         }
     }
     for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
@@ -156,23 +159,24 @@ pub(crate) fn resolve(
         (Shading::Phong, Some(l)) => Some(l),
         _ => None,
     };
+    let units = state.units.len().min(MAX_UNITS);
     for (i, f) in sc.frags.iter().enumerate() {
-        let (primary, secondary) = match phong {
+        let (primary, secondary) = match (phong, sc.surfaces.get(i)) {
             // Two-sided lighting is off (GL's default): back faces are lit with the front normal.
-            Some(l) => {
-                let c = l.shade(&state.material, f.eye, f.normal.normalize_or_zero());
+            (Some(l), Some(sf)) => {
+                let c = l.shade(&state.material, sf.eye, sf.normal.normalize_or_zero());
                 (c.primary, c.secondary)
             }
-            None => (f.primary, f.secondary),
+            _ => (f.primary, f.secondary),
         };
         let mut sampled = [None; MAX_UNITS];
-        for u in 0..MAX_UNITS {
+        for u in 0..units {
             if active[u] {
                 sampled[u] = Some(sc.texels[u][i]);
             }
         }
         let mut c = primary;
-        for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
+        for (u, unit) in state.units.iter().enumerate().take(units) {
             if let Some(texel) = sampled[u] {
                 let inp = EnvInputs {
                     previous: c,

@@ -1,9 +1,13 @@
 //! The framebuffer: RGBA8 colour and f32 depth, GL's row order (row 0 at the bottom).
 
 use glam::Vec4;
+use rayon::prelude::*;
 
 use crate::error::{Error, Result};
 use crate::texture::{io, BaseFormat, Encoding, Image, Texture};
+
+/// Pixels per task when clearing (a clear is as parallel as the draw after it).
+const CLEAR_CHUNK: usize = 1 << 16;
 
 /// Largest accepted width or height.
 pub const MAX_SIZE: u32 = 16384;
@@ -62,13 +66,17 @@ impl Framebuffer {
     /// glClear of the colour buffer with glClearColor `c`.
     pub fn clear_color(&mut self, c: Vec4) {
         let v = to_rgba8(c);
-        self.color.iter_mut().for_each(|p| *p = v);
+        self.color
+            .par_chunks_mut(CLEAR_CHUNK)
+            .for_each(|ch| ch.fill(v));
     }
 
     /// glClear of the depth buffer with glClearDepth `d`.
     pub fn clear_depth(&mut self, d: f32) {
         let d = d.clamp(0.0, 1.0);
-        self.depth.iter_mut().for_each(|p| *p = d);
+        self.depth
+            .par_chunks_mut(CLEAR_CHUNK)
+            .for_each(|ch| ch.fill(d));
     }
 
     /// glReadPixels of one pixel (x from the left, y from the bottom).

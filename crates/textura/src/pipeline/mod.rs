@@ -243,13 +243,17 @@ fn rasterize_band(
             let e: [[i64; 3]; 4] = std::array::from_fn(|p| {
                 std::array::from_fn(|k| e_row[k] + sx[k] * (p & 1) as i64 + sy[k] * (p >> 1) as i64)
             });
-            let mut mask = [false; 4];
+            // Coverage as bits (bit p for pixel p): testing "any" on a byte array just
+            // written costs a store-forwarding stall per quad.
+            let mut bits = 0u8;
             for p in 0..4 {
                 let (px, py) = (qx + (p & 1) as i64, qy + (p >> 1) as i64);
-                mask[p] =
+                let inside =
                     raster::covered(&e[p], &tl) && px >= xa && px <= xb && py >= ya && py <= yb;
+                bits |= (inside as u8) << p;
             }
-            if mask.iter().any(|&m| m) {
+            if bits != 0 {
+                let mut mask: [bool; 4] = std::array::from_fn(|p| bits >> p & 1 != 0);
                 let ks: [usize; 4] = std::array::from_fn(|p| {
                     (qy as usize + (p >> 1) - y0 as usize) * w + qx as usize + (p & 1)
                 });
@@ -258,10 +262,11 @@ fn rasterize_band(
                     if early_depth && mask[p] {
                         if let Some(f) = state.depth_test {
                             mask[p] = f.passes(z[p], depth[ks[p]]);
+                            bits &= !((!mask[p] as u8) << p);
                         }
                     }
                 }
-                if mask.iter().any(|&m| m) {
+                if bits != 0 {
                     fragment::push_quad(state, flat, &attrs, &z, mask, ks, sc);
                 }
             }

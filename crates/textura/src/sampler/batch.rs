@@ -145,10 +145,14 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
     let first = lod::select(lam[0], st.min_filter, base, b.last_level());
     match first {
         Levels::Magnify | Levels::One(_) => {
-            if lam
-                .iter()
-                .any(|&l| lod::select(l, st.min_filter, base, b.last_level()) != first)
-            {
+            // Magnification is `lambda <= 0` (8.15); other single levels ask `select`.
+            let same = if first == Levels::Magnify {
+                lam.iter().fold(true, |ok, &l| ok & (l <= 0.0))
+            } else {
+                lam.iter()
+                    .all(|&l| lod::select(l, st.min_filter, base, b.last_level()) == first)
+            };
+            if !same {
                 return false;
             }
             let (d, f) = match first {
@@ -159,12 +163,19 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
             true
         }
         Levels::Two(d1, d2, _) => {
+            // `select` gives lane k the same pair exactly when lambda > 0, base + lambda < q
+            // and floor(base + lambda) = d1; its weight is then fract(lambda). The test is
+            // branch-free so the eight lanes vectorise.
+            let (lo, q) = (d1 as f32, b.last_level() as f32);
             let mut frac = [0f32; LANES];
+            let mut same = true;
             for k in 0..LANES {
-                match lod::select(lam[k], st.min_filter, base, b.last_level()) {
-                    Levels::Two(e1, _, f) if e1 == d1 => frac[k] = f,
-                    _ => return false,
-                }
+                let bl = base as f32 + lam[k];
+                same &= (lam[k] > 0.0) & (bl < q) & (bl >= lo) & (bl < lo + 1.0);
+                frac[k] = lam[k].fract();
+            }
+            if !same {
+                return false;
             }
             let f = st.min_filter.texel_filter();
             let (img1, img2) = (&levels[d1 as usize], &levels[d2 as usize]);

@@ -837,6 +837,25 @@ impl Prepared {
     /// warnings (incomplete textures, unsupported mesh features).
     pub fn render(&self) -> Result<(Framebuffer, Vec<String>)> {
         let mut fb = Framebuffer::new(self.width, self.height)?;
+        let warnings = self.render_into(&mut fb)?;
+        Ok((fb, warnings))
+    }
+
+    /// [`Prepared::render`] into an existing framebuffer of the scene's size (as a GL context
+    /// draws every frame into its default framebuffer): glClear, then every object.
+    pub fn render_into(&self, fb: &mut Framebuffer) -> Result<Vec<String>> {
+        if (fb.width(), fb.height()) != (self.width, self.height) {
+            return Err(Error::invalid(
+                "framebuffer",
+                format!(
+                    "{}x{} does not match the scene's {}x{}",
+                    fb.width(),
+                    fb.height(),
+                    self.width,
+                    self.height
+                ),
+            ));
+        }
         fb.clear_color(self.background);
         fb.clear_depth(1.0);
         let mut warnings = self.warnings.clone();
@@ -864,7 +883,7 @@ impl Prepared {
                     unit.lod_bias = u.lod_bias;
                     st.units.push(unit);
                 }
-                let report = pipeline::draw(&mut fb, &part.mesh, &st)?;
+                let report = pipeline::draw(fb, &part.mesh, &st)?;
                 warnings.extend(
                     report
                         .warnings
@@ -874,6 +893,6 @@ impl Prepared {
             }
         }
         warnings.dedup();
-        Ok((fb, warnings))
+        Ok(warnings)
     }
 }
