@@ -61,18 +61,30 @@ def cv_rate(s, t):
     return s.size / r["median_s"] / 1e6
 
 
-def textura_rate(path, min_filter):
+def textura_rate(path, min_filter, *extra):
     cmd = [args.textura, "bench", "sample", "--texture", tex_path, "--coords", path, "--wrap-s", "repeat",
-           "--wrap-t", "repeat", "--mag-filter", "linear", "--min-filter", min_filter, "--threads", str(args.threads)]
+           "--wrap-t", "repeat", "--mag-filter", "linear", "--min-filter", min_filter, "--threads", str(args.threads),
+           *extra]
     out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout.strip().splitlines()
     return float(re.match(r"([0-9.]+) Msamples/s", out[-1]).group(1))
 
 
 zin, s_in, t_in = records("rotate_zoom_in")
 zout, _, _ = records("rotate_zoom_out")
-cv = cv_rate(s_in, t_in)
-mag = textura_rate(zin, "linear")
-tri = textura_rate(zout, "linear_mipmap_linear")
+# Interleaved, median of three rounds each (the machine is shared).
+rounds = {k: [] for k in ("cv", "mag", "tri", "mag_rec", "tri_rec")}
+for _ in range(3):
+    rounds["cv"].append(cv_rate(s_in, t_in))
+    rounds["mag"].append(textura_rate(zin, "linear"))
+    rounds["tri"].append(textura_rate(zout, "linear_mipmap_linear"))
+    rounds["mag_rec"].append(textura_rate(zin, "linear", "--per-record", "--output", "f32"))
+    rounds["tri_rec"].append(textura_rate(zout, "linear_mipmap_linear", "--per-record", "--output", "f32"))
+med = {k: sorted(v)[1] for k, v in rounds.items()}
+cv = med["cv"]
 print(f"cv2.remap INTER_LINEAR BORDER_WRAP, magnifying rotation: {cv:.1f} Msamples/s ({args.threads} thread)")
-print(f"textura LINEAR/REPEAT, magnifying rotation:              {mag:.1f} Msamples/s  ratio {mag / cv:.2f}")
-print(f"textura LINEAR_MIPMAP_LINEAR, 3x-minifying rotation:      {tri:.1f} Msamples/s  ratio {tri / cv:.2f} (target >= 0.5)")
+print("textura, records grouped into runs of shared derivatives, RGBA8 out (the default):")
+print(f"  LINEAR/REPEAT, magnifying rotation:           {med['mag']:.1f} Msamples/s  ratio {med['mag'] / cv:.2f} (target >= 1.0)")
+print(f"  LINEAR_MIPMAP_LINEAR, 3x-minifying rotation:  {med['tri']:.1f} Msamples/s  ratio {med['tri'] / cv:.2f} (target >= 0.5)")
+print("textura --per-record --output f32 (one footprint per record in, four floats per sample out):")
+print(f"  LINEAR/REPEAT, magnifying rotation:           {med['mag_rec']:.1f} Msamples/s  ratio {med['mag_rec'] / cv:.2f}")
+print(f"  LINEAR_MIPMAP_LINEAR, 3x-minifying rotation:  {med['tri_rec']:.1f} Msamples/s  ratio {med['tri_rec'] / cv:.2f}")

@@ -143,6 +143,8 @@ fn file_errors_name_the_file() {
     );
     let e = fails(&missing, &[]);
     assert!(e.contains("texture[0]") && e.contains("nothere.png"), "{e}");
+    // The operating system's reason is said once, not once per level of the error chain.
+    assert_eq!(e.matches("os error").count(), 1, "{e}");
     // A corrupt image beside the scene.
     let s = scene(
         dir.path(),

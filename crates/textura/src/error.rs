@@ -7,13 +7,13 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file could not be read or written.
-    #[error("{path}: {source}")]
+    #[error("{path}: {reason}")]
     Io {
         /// The file.
         path: PathBuf,
-        /// What the operating system said.
-        #[source]
-        source: std::io::Error,
+        /// What the operating system said. It is part of the message and deliberately not
+        /// the error's `source()`, so a reporter that prints the chain says it once.
+        reason: std::io::Error,
     },
     /// A file was read but its contents could not be decoded (truncated, corrupt, unknown format).
     #[error("{path}: cannot decode image: {reason}")]

@@ -339,7 +339,7 @@ pub(crate) unsafe fn store_rgba8(c: Pairs, out: &mut [[u8; 4]; 8]) {
             _mm256_set1_ps(0.5),
         ))
     };
-    // Pairs 0,1 | 4,5 and 2,3 | 6,7 as 16 bits, then all eight in order as bytes.
+    // Lanes 0,1 | 4,5 and 2,3 | 6,7 as 16 bits, then all eight in order as bytes.
     let a = _mm256_packs_epi32(q(c[0]), q(c[1]));
     let b = _mm256_packs_epi32(q(c[2]), q(c[3]));
     _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, _mm256_packus_epi16(a, b));

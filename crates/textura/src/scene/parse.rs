@@ -265,9 +265,9 @@ fn field_at(src: &str, offset: usize) -> Option<String> {
 
 /// Reads and parses a scene file.
 pub fn parse_file(path: &Path, overrides: &[String]) -> Result<Parsed> {
-    let src = std::fs::read_to_string(path).map_err(|source| Error::Io {
+    let src = std::fs::read_to_string(path).map_err(|reason| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason,
     })?;
     parse_str(&src, path, overrides)
 }

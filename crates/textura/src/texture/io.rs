@@ -71,9 +71,9 @@ fn decode_error(path: &Path, e: impl std::fmt::Display) -> Error {
 /// Errors name the path: [`Error::Io`] if it cannot be opened, [`Error::Limits`] if it is
 /// over the limits, [`Error::Decode`] if it is truncated, corrupt or of an unknown format.
 pub fn load_image(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
-    let bytes = std::fs::read(path).map_err(|source| Error::Io {
+    let bytes = std::fs::read(path).map_err(|reason| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason,
     })?;
     decode_image(&bytes, path, opts)
 }
@@ -84,9 +84,9 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
     let open = || {
         image::ImageReader::new(std::io::Cursor::new(bytes))
             .with_guessed_format()
-            .map_err(|source| Error::Io {
+            .map_err(|reason| Error::Io {
                 path: path.to_path_buf(),
-                source,
+                reason,
             })
     };
     let reader = open()?;
@@ -186,9 +186,9 @@ pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
-    let io = |source| Error::Io {
+    let io = |reason| Error::Io {
         path: path.to_path_buf(),
-        source,
+        reason,
     };
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
