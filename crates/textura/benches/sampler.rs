@@ -2,7 +2,7 @@
 //! minification of the shared benchmark texture along rotated grids (as bench/sample_vs_opencv.py).
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use glam::Vec4;
+use glam::{Vec2, Vec4};
 use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState};
 use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
 
@@ -56,6 +56,20 @@ fn bench(c: &mut Criterion) {
     g.bench_function("linear_mipmap_linear_minify3x", |bn| {
         bn.iter(|| b.sample_many(&fps, 0.0, &mut out))
     });
+    // The shared-footprint form (`sample_grad_rgba8`), as `textura bench sample` runs it.
+    let mut out8 = vec![[0u8; 4]; count];
+    for (name, state, step) in [
+        ("grad_rgba8_linear_repeat_magnify", mag, 0.25),
+        ("grad_rgba8_linear_mipmap_linear_minify3x", tri, 3.0),
+    ] {
+        let b = state.bind(&tex).unwrap();
+        let fps = grid(1024, step, count);
+        let st: Vec<Vec2> = fps.iter().map(|f| f.st).collect();
+        let (dx, dy) = (fps[0].d_dx, fps[0].d_dy);
+        g.bench_function(name, |bn| {
+            bn.iter(|| b.sample_grad_rgba8(&st, dx, dy, 0.0, &mut out8))
+        });
+    }
     g.finish();
 }
 
