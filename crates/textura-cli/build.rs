@@ -26,7 +26,7 @@ fn main() {
             "    ({n:?}, include_str!({:?})),",
             p.display().to_string()
         )
-        .unwrap();
+        .expect("writing to a String cannot fail");
     }
     out.push_str("];\n");
     let dest = Path::new(&std::env::var("OUT_DIR").expect("OUT_DIR")).join("scenes.rs");

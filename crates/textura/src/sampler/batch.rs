@@ -92,14 +92,12 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
     {
         use super::simd;
         // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-        if simd && simd::handles::<S, T>(img) {
+        if let Some(level) = simd.then(|| simd::Level::<S, T>::new(img)).flatten() {
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
-                if let Some(c) = simd::filter8::<S, T>(img, f, sv, tv) {
-                    simd::store_rgba(c, out);
-                    return;
-                }
+                simd::store_rgba(level.filter8(f, sv, tv), out);
             }
+            return;
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
@@ -183,18 +181,20 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
             {
                 use super::simd;
                 // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-                if simd && simd::handles::<S, T>(img1) && simd::handles::<S, T>(img2) {
+                let pair = simd.then(|| {
+                    Some((
+                        simd::Level::<S, T>::new(img1)?,
+                        simd::Level::<S, T>::new(img2)?,
+                    ))
+                });
+                if let Some((l1, l2)) = pair.flatten() {
                     unsafe {
                         let (sv, tv) = simd::load_st(&s, &t);
-                        if let (Some(lo), Some(hi)) = (
-                            simd::filter8::<S, T>(img1, f, sv, tv),
-                            simd::filter8::<S, T>(img2, f, sv, tv),
-                        ) {
-                            let fv = simd::load_st(&frac, &frac).0;
-                            simd::store_rgba(simd::blend_levels(lo, hi, fv), out);
-                            return true;
-                        }
+                        let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
+                        let fv = simd::load_st(&frac, &frac).0;
+                        simd::store_rgba(simd::blend_levels(lo, hi, fv), out);
                     }
+                    return true;
                 }
             }
             let mut lo = [Vec4::ZERO; LANES];

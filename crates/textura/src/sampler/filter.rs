@@ -134,7 +134,7 @@ pub(crate) fn alpha_fixed(a: f32) -> i32 {
 /// precision of 1/16384; GPUs use 1/256), the vertical blend is f32 with the exact `beta`,
 /// and the result is scaled back by `2^-14 / 255`. At texel centres this is exactly
 /// `unorm8` of the texel; elsewhere within 1e-5 of the real-number blend. The AVX2 kernel
-/// (`simd::filter8`) computes the same numbers eight lanes at a time.
+/// (`simd::Level::filter8`) computes the same numbers eight lanes at a time.
 #[inline(always)]
 fn linear_unorm8<S: WrapMode, T: WrapMode, R: Trace>(
     img: &Image,

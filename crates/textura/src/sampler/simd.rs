@@ -11,11 +11,12 @@
 //! ([`store_rgba`]) or as RGBA8 texels ([`store_rgba8`]).
 //!
 //! Modes without an eight-lane form (the border modes, non-power-of-two REPEAT and
-//! MIRRORED_REPEAT) and other encodings report `None` and take the scalar path.
+//! MIRRORED_REPEAT) and other encodings have no [`Level`] and take the scalar path.
 
 #![allow(unsafe_op_in_unsafe_fn)]
 
 use std::arch::x86_64::*;
+use std::marker::PhantomData;
 
 use glam::{Vec2, Vec4};
 
@@ -133,18 +134,6 @@ fn supported<W: WrapMode>(size: u32) -> bool {
     }
 }
 
-/// Whether [`filter8`] handles `img` with wrap modes `S`, `T` (an RGBA8 level whose modes
-/// have an eight-lane form).
-pub(crate) fn handles<S: WrapMode, T: WrapMode>(img: &Image) -> bool {
-    // Sides below 2^15 keep row offsets within `row_offset`'s 16-bit multiply.
-    const SIDE: u32 = 1 << 15;
-    img.unorm8_texels().is_some()
-        && img.width() < SIDE
-        && img.height() < SIDE
-        && supported::<S>(img.width())
-        && supported::<T>(img.height())
-}
-
 /// Eight raw RGBA8 texels (one per 32-bit lane).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
@@ -213,51 +202,52 @@ unsafe fn row_blend(p: __m256i, q: __m256i, weights: __m256i) -> Pairs {
     ]
 }
 
-/// Filters one RGBA8 level at eight `(s, t)`; `None` if [`handles`] says no. The result is
-/// in pairs (see [`Pairs`]), the numbers `filter::nearest` and `filter::linear` give.
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn filter8<S: WrapMode, T: WrapMode>(
-    img: &Image,
-    f: MagFilter,
-    s: __m256,
-    t: __m256,
-) -> Option<Pairs> {
-    if !handles::<S, T>(img) {
-        return None;
-    }
-    let level = Level::new(img)?;
-    Some(match f {
-        MagFilter::Nearest => nearest8::<S, T>(&level, s, t),
-        MagFilter::Linear => linear8::<S, T>(&level, s, t),
-    })
-}
-
-/// An RGBA8 level as the kernels read it (checked by [`handles`] beforehand).
-pub(crate) struct Level {
+/// An RGBA8 level that these kernels handle with wrap modes `S`, `T`: the only way to reach
+/// them, so their preconditions are checked once per level, not once per eight lookups.
+pub(crate) struct Level<S, T> {
     base: *const i32,
     w: u32,
     h: u32,
+    modes: PhantomData<(S, T)>,
 }
 
-impl Level {
-    /// The level's texels, if they are RGBA8.
-    pub(crate) fn new(img: &Image) -> Option<Level> {
+impl<S: WrapMode, T: WrapMode> Level<S, T> {
+    /// `img` as the kernels read it, or `None` if it is not RGBA8 or a mode has no eight-lane
+    /// form at its size (the caller then takes the scalar path).
+    pub(crate) fn new(img: &Image) -> Option<Self> {
+        // Sides below 2^15 keep row offsets within `row_offset`'s 16-bit multiply.
+        const SIDE: u32 = 1 << 15;
+        let (w, h) = (img.width(), img.height());
+        if !(w < SIDE && h < SIDE && supported::<S>(w) && supported::<T>(h)) {
+            return None;
+        }
         Some(Level {
             base: img.unorm8_texels()?.as_ptr() as *const i32,
-            w: img.width(),
-            h: img.height(),
+            w,
+            h,
+            modes: PhantomData,
         })
+    }
+
+    /// Filters the level at eight `(s, t)` with `f`, in pairs (see [`Pairs`]): the numbers
+    /// `filter::nearest` and `filter::linear` give.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline]
+    #[target_feature(enable = "avx2,fma")]
+    pub(crate) unsafe fn filter8(&self, f: MagFilter, s: __m256, t: __m256) -> Pairs {
+        match f {
+            MagFilter::Nearest => nearest8(self, s, t),
+            MagFilter::Linear => linear8(self, s, t),
+        }
     }
 }
 
-/// NEAREST at eight `(s, t)` of a level [`handles`] accepted.
+/// NEAREST at eight `(s, t)`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level, s: __m256, t: __m256) -> Pairs {
+unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let (i, _) = texel_split(s, l.w, 0.0);
     let (j, _) = texel_split(t, l.h, 0.0);
@@ -265,10 +255,10 @@ unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level, s: __m256, t: __m256) ->
     decode(gather(l.base, _mm256_add_epi32(row, wrap8::<S>(i, wi))))
 }
 
-/// LINEAR at eight `(s, t)` of a level [`handles`] accepted.
+/// LINEAR at eight `(s, t)`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn linear8<S: WrapMode, T: WrapMode>(l: &Level, s: __m256, t: __m256) -> Pairs {
+unsafe fn linear8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let wv = _mm256_set1_epi32(wi);
     let (i0, a) = texel_split(s, l.w, 0.5);
@@ -377,24 +367,24 @@ pub(crate) unsafe fn run<S: WrapMode, T: WrapMode>(
     st: &[Vec2],
     mut out: Out<'_>,
 ) -> bool {
-    if !handles::<S, T>(levels.lo) || levels.hi.is_some_and(|(h, _)| !handles::<S, T>(h)) {
-        return false;
-    }
-    let (Some(lo), hi) = (
-        Level::new(levels.lo),
-        levels.hi.and_then(|(h, f)| Some((Level::new(h)?, f))),
-    ) else {
+    let Some(lo) = Level::<S, T>::new(levels.lo) else {
         return false;
     };
-    let one = |l: &Level, s: __m256, t: __m256| match levels.filter {
-        MagFilter::Nearest => nearest8::<S, T>(l, s, t),
-        MagFilter::Linear => linear8::<S, T>(l, s, t),
+    let hi = match levels.hi {
+        None => None,
+        Some((h, f)) => match Level::<S, T>::new(h) {
+            Some(l) => Some((l, f)),
+            None => return false,
+        },
     };
+    let f = levels.filter;
     let eight = |st8: &[Vec2; 8]| -> Pairs {
         let (s, t) = load_pairs(st8);
         match &hi {
-            None => one(&lo, s, t),
-            Some((h, f)) => blend_levels(one(&lo, s, t), one(h, s, t), _mm256_set1_ps(*f)),
+            None => lo.filter8(f, s, t),
+            Some((h, w)) => {
+                blend_levels(lo.filter8(f, s, t), h.filter8(f, s, t), _mm256_set1_ps(*w))
+            }
         }
     };
     let (st8s, rest) = st.as_chunks::<8>();
