@@ -1,202 +1,317 @@
-//! Fragment shading, in stages over all the fragments one triangle leaves in one band:
+//! Fragment shading, eight lanes at a time (a block of two 2x2 quads from
+//! [`super::rasterize_band`]):
 //!
-//! 1. (in [`super::rasterize_band`]) each 2x2 quad yields, per covered pixel, a [`Frag`] and
-//!    per texture unit a footprint whose derivatives come from the quad's four pixels;
-//! 2. [`resolve`] samples every unit's footprints in one batch (the sampler's eight-lane path),
-//! 3. then per fragment: Phong lighting, the texture environments in unit order, the colour
-//!    sum, and the per-fragment operations (alpha test, depth test, blending, writes).
-//!
-//! A triangle covers a pixel at most once, so deferring its fragments changes nothing.
+//! 1. per texture unit, the coordinates `(s/q, t/q)` of every lane and their derivatives from
+//!    the lane's quad (fine derivatives, helper pixels included), sampled in one eight-lane
+//!    lookup ([`crate::sampler`]'s batch path);
+//! 2. then per covered lane: Phong lighting, the texture environments in unit order, the
+//!    colour sum, and the per-fragment operations (alpha test, depth test, blending, writes).
 
-use glam::{Vec2, Vec3, Vec4, Vec4Swizzles};
+use glam::{Vec3, Vec4};
 
 use super::framebuffer::{from_rgba8, to_rgba8};
-use super::state::{DrawState, Shading, MAX_UNITS};
-use super::texenv::{self, EnvInputs};
-use super::vertex::{vec3_at, vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
-use crate::sampler::Footprint;
+use super::raster::LANES;
+use super::state::{CompareFunc, DrawState, Shading, MAX_UNITS};
+use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
+use super::vertex::{vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
+use crate::sampler::{Lanes8, Sample8, Texels8};
+use crate::texture::image::to_unorm8x4_lanes;
+use crate::texture::BaseFormat;
 use crate::texture::Target;
 
-/// One fragment waiting for its texels.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Frag {
-    /// Pixel index within the band.
-    pub k: usize,
+/// A block of eight lanes, interpolated and ready to shade.
+pub(crate) struct Block {
+    /// Each lane's pixel index within the band (meaningful for covered lanes only).
+    pub k: [usize; LANES],
     /// Window depth.
-    pub z: f32,
-    /// Primary and secondary colour (before Phong lighting, if any).
-    pub primary: Vec4,
-    pub secondary: Vec4,
+    pub z: [f32; LANES],
+    /// Attribute slots (see [`super::vertex`]), lane by lane; only the slots the draw reads
+    /// are filled.
+    pub a: [[f32; LANES]; NV],
 }
 
-/// What Phong shading reads per fragment: the eye-space position and normal.
-#[derive(Clone, Copy, Debug)]
-pub(crate) struct Surface {
-    pub eye: Vec3,
-    pub normal: Vec3,
-}
-
-/// Per-band scratch, reused for every triangle: bounded by the band's pixel count.
-#[derive(Default)]
-pub(crate) struct Scratch {
-    pub frags: Vec<Frag>,
-    /// Per fragment, in the same order, when the shading is Phong (else empty).
-    pub surfaces: Vec<Surface>,
-    pub fps: [Vec<Footprint>; MAX_UNITS],
-    pub dirs: [Vec<[Vec3; 3]>; MAX_UNITS],
-    pub texels: [Vec<Vec4>; MAX_UNITS],
-}
-
-impl Scratch {
-    pub fn clear(&mut self) {
-        self.frags.clear();
-        self.surfaces.clear();
-        for u in 0..MAX_UNITS {
-            self.fps[u].clear();
-            self.dirs[u].clear();
+impl Default for Block {
+    fn default() -> Self {
+        Block {
+            k: [0; LANES],
+            z: [0.0; LANES],
+            a: [[0.0; LANES]; NV],
         }
     }
 }
 
-/// Fine derivatives inside the quad: d/dx from the pixel's row, d/dy from its column
-/// (pixels in the order (x, y), (x+1, y), (x, y+1), (x+1, y+1)).
-#[inline(always)]
-fn derivs<T: Copy + std::ops::Sub<Output = T>>(v: &[T; 4], p: usize) -> (T, T) {
-    let (row, col) = (p & 2, p & 1);
-    (v[row + 1] - v[row], v[2 + col] - v[col])
+impl Block {
+    /// Slot `k..k+3` of lane `i`.
+    #[inline(always)]
+    fn vec3(&self, k: usize, i: usize) -> Vec3 {
+        Vec3::new(self.a[k][i], self.a[k + 1][i], self.a[k + 2][i])
+    }
 }
 
-/// Stage 1 for one quad: records the covered pixels (`mask`) as fragments and their footprints.
+/// How one texture unit reads its texels, decided once per draw.
+#[derive(Clone, Copy)]
+enum Lookup {
+    /// Incomplete (section 16.2): the unit passes its input through.
+    Off,
+    /// A cube map, sampled by direction lane by lane.
+    Cube,
+    /// A 1D or 2D texture: the eight-lane lookup of its binding.
+    Planar(Sample8),
+}
+
+/// What shading needs per draw: the units' lookups and environments, and the slots to
+/// interpolate.
+pub(crate) struct Plan {
+    lookups: [Lookup; MAX_UNITS],
+    envs: [(EnvLanes, Combine); MAX_UNITS],
+    units: usize,
+    phong: bool,
+    /// Attribute slots `0..slots` are interpolated; the others are never read.
+    pub slots: usize,
+}
+
+impl Plan {
+    /// The plan of `state`'s draw.
+    pub(crate) fn new(state: &DrawState<'_>) -> Self {
+        let units = state.units.len().min(MAX_UNITS);
+        let mut lookups = [Lookup::Off; MAX_UNITS];
+        let mut envs = [(
+            env_lanes(&EnvMode::Replace, BaseFormat::Rgba),
+            Combine::default(),
+        ); MAX_UNITS];
+        for (e, unit) in envs.iter_mut().zip(&state.units) {
+            let cb = match unit.env {
+                EnvMode::Combine(cb) => cb,
+                _ => Combine::default(),
+            };
+            *e = (
+                env_lanes(&unit.env, unit.texture.texture().base_format()),
+                cb,
+            );
+        }
+        for (l, unit) in lookups.iter_mut().zip(&state.units) {
+            *l = match (unit.texture.incomplete(), unit.texture.texture().target()) {
+                (Some(_), _) => Lookup::Off,
+                (None, Target::CubeMap) => Lookup::Cube,
+                (None, _) => Lookup::Planar(unit.texture.sample8()),
+            };
+        }
+        let phong = state.shading == Shading::Phong && state.lighting.is_some();
+        let mut slots = PRIMARY + 4;
+        if units > 0 {
+            slots = slots.max(TEX + 4 * units);
+        }
+        if state.lighting.as_ref().is_some_and(|l| l.separate_specular) {
+            slots = slots.max(SECONDARY + 4);
+        }
+        if phong {
+            slots = slots.max(NORMAL + 3);
+        }
+        Plan {
+            lookups,
+            envs,
+            units,
+            phong,
+            slots,
+        }
+    }
+}
+
+/// The quad-local fine derivatives of one value per lane: d/dx from the lane's row of its
+/// quad, d/dy from its column (lanes in [`LANES`] order).
 #[inline(always)]
-pub(crate) fn push_quad(
+fn derivs8(v: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
+    let dx = std::array::from_fn(|i| {
+        let row = (i & 4) + (i & 2);
+        v[row + 1] - v[row]
+    });
+    let dy = std::array::from_fn(|i| {
+        let col = (i & 4) + (i & 1);
+        v[col + 2] - v[col]
+    });
+    (dx, dy)
+}
+
+/// Eight `Vec4`s as the channels of eight lanes.
+#[inline(always)]
+fn lanes_of(v: &[Vec4; LANES]) -> Rgba<F8> {
+    Rgba {
+        r: F8(std::array::from_fn(|i| v[i].x)),
+        g: F8(std::array::from_fn(|i| v[i].y)),
+        b: F8(std::array::from_fn(|i| v[i].z)),
+        a: F8(std::array::from_fn(|i| v[i].w)),
+    }
+}
+
+/// Four attribute slots from `k` as the channels of eight lanes.
+#[inline(always)]
+fn slots_of(b: &Block, k: usize) -> Rgba<F8> {
+    Rgba {
+        r: F8(b.a[k]),
+        g: F8(b.a[k + 1]),
+        b: F8(b.a[k + 2]),
+        a: F8(b.a[k + 3]),
+    }
+}
+
+/// The lanes of a block whose depth passes `f` against the depth buffer (bit `i` for lane
+/// `i`; lanes past the band's end read its last pixel and are never covered).
+#[inline(always)]
+pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
+    let last = depth.len() - 1;
+    let d: [f32; LANES] = std::array::from_fn(|i| depth[b.k[i].min(last)]);
+    let mut pass = 0u8;
+    for i in 0..LANES {
+        pass |= (f.passes(b.z[i], d[i]) as u8) << i;
+    }
+    pass
+}
+
+/// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block and writes them.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shade_block(
     state: &DrawState<'_>,
+    plan: &Plan,
     flat: Option<&[f32; NV]>,
-    attrs: &[[f32; NV]; 4],
-    z: &[f32; 4],
-    mask: [bool; 4],
-    ks: [usize; 4],
-    sc: &mut Scratch,
-) {
-    let phong = state.shading == Shading::Phong && state.lighting.is_some();
-    for p in 0..4 {
-        if mask[p] {
-            let a = flat.unwrap_or(&attrs[p]);
-            sc.frags.push(Frag {
-                k: ks[p],
-                z: z[p],
-                primary: vec4_at(a, PRIMARY),
-                secondary: vec4_at(a, SECONDARY),
-            });
-            if phong {
-                sc.surfaces.push(Surface {
-                    eye: vec3_at(&attrs[p], EYE),
-                    normal: vec3_at(&attrs[p], NORMAL),
-                });
-            }
-        }
-    }
-    for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
-        if unit.texture.incomplete().is_some() {
-            continue;
-        }
-        let tc: [Vec4; 4] = std::array::from_fn(|p| vec4_at(&attrs[p], TEX + 4 * u));
-        if unit.texture.texture().target() == Target::CubeMap {
-            let d: [Vec3; 4] = std::array::from_fn(|p| tc[p].xyz());
-            for p in 0..4 {
-                if mask[p] {
-                    let (dx, dy) = derivs(&d, p);
-                    sc.dirs[u].push([d[p], dx, dy]);
-                }
-            }
-        } else {
-            // Projective texturing: (s/q, t/q) (chapter 8 introduction).
-            let st: [Vec2; 4] = std::array::from_fn(|p| Vec2::new(tc[p].x, tc[p].y) / tc[p].w);
-            for p in 0..4 {
-                if mask[p] {
-                    let (dx, dy) = derivs(&st, p);
-                    sc.fps[u].push(Footprint {
-                        st: st[p],
-                        d_dx: dx,
-                        d_dy: dy,
-                    });
-                }
-            }
-        }
-    }
-}
-
-/// Stages 2 and 3: sample, combine, write.
-#[inline(always)]
-pub(crate) fn resolve(
-    state: &DrawState<'_>,
-    sc: &mut Scratch,
+    b: &Block,
+    bits: u8,
     color: &mut [[u8; 4]],
     depth: &mut [f32],
     depth_tested: bool,
 ) {
-    let n = sc.frags.len();
-    if n == 0 {
+    let mut units: [Option<Rgba<F8>>; MAX_UNITS] = [None; MAX_UNITS];
+    for (u, unit) in state.units.iter().enumerate().take(plan.units) {
+        let tc = TEX + 4 * u;
+        let mut texels = Texels8::default();
+        match plan.lookups[u] {
+            Lookup::Off => continue,
+            Lookup::Planar(sample) => {
+                // Projective texturing: (s/q, t/q) (chapter 8 introduction).
+                let s: [f32; LANES] = std::array::from_fn(|i| b.a[tc][i] / b.a[tc + 3][i]);
+                let t: [f32; LANES] = std::array::from_fn(|i| b.a[tc + 1][i] / b.a[tc + 3][i]);
+                let ((ds_dx, ds_dy), (dt_dx, dt_dy)) = (derivs8(&s), derivs8(&t));
+                let fp = Lanes8 {
+                    s,
+                    t,
+                    ds_dx,
+                    dt_dx,
+                    ds_dy,
+                    dt_dy,
+                };
+                sample(&unit.texture, &fp, unit.lod_bias, &mut texels);
+            }
+            Lookup::Cube => {
+                // The direction (r_x, r_y, r_z) and its derivatives, per component.
+                let d = [
+                    derivs8(&b.a[tc]),
+                    derivs8(&b.a[tc + 1]),
+                    derivs8(&b.a[tc + 2]),
+                ];
+                let mut m = bits;
+                while m != 0 {
+                    let i = m.trailing_zeros() as usize;
+                    m &= m - 1;
+                    let d_dx = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
+                    let d_dy = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
+                    let c = unit
+                        .texture
+                        .sample_cube(b.vec3(tc, i), d_dx, d_dy, unit.lod_bias);
+                    (0..4).for_each(|ch| texels[ch][i] = c[ch]);
+                }
+            }
+        }
+        let [r, g, b, a] = texels.map(F8);
+        units[u] = Some(Rgba { r, g, b, a });
+    }
+    let (primary, secondary) = match (state.lighting.as_ref().filter(|_| plan.phong), flat) {
+        // Two-sided lighting is off (GL's default): back faces are lit with the front normal.
+        (Some(l), _) => {
+            let mut pc = [Vec4::ZERO; LANES];
+            let mut sc = [Vec4::ZERO; LANES];
+            let mut m = bits;
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
+                m &= m - 1;
+                let n = b.vec3(NORMAL, i).normalize_or_zero();
+                let c = l.shade(&state.material, b.vec3(EYE, i), n);
+                (pc[i], sc[i]) = (c.primary, c.secondary);
+            }
+            (lanes_of(&pc), lanes_of(&sc))
+        }
+        (None, Some(f)) => (
+            lanes_of(&[vec4_at(f, PRIMARY); LANES]),
+            lanes_of(&[vec4_at(f, SECONDARY); LANES]),
+        ),
+        (None, None) => (slots_of(b, PRIMARY), slots_of(b, SECONDARY)),
+    };
+    let mut c = primary;
+    for (u, unit) in state.units.iter().enumerate().take(plan.units) {
+        if let Some(texel) = units[u] {
+            let inp = Inputs {
+                previous: c,
+                primary,
+                texel,
+                units: &units[..plan.units],
+                constant: Rgba::from(unit.env_color).splat_lanes(),
+            };
+            let (env, cb) = &plan.envs[u];
+            c = env(cb, &inp);
+        }
+    }
+    // Colour sum (section 16.3): the secondary colour is added after texturing.
+    let c = Rgba {
+        r: c.r + secondary.r,
+        g: c.g + secondary.g,
+        b: c.b + secondary.b,
+        a: c.a + F8::splat(0.0),
+    }
+    .clamp01();
+    if state.alpha_test.is_none() && state.blend.is_none() {
+        // The common case, eight lanes at a time: GL's unorm conversion (as `to_rgba8`).
+        let px = to_unorm8x4_lanes(&[c.r.0, c.g.0, c.b.0, c.a.0]);
+        let write_depth = state.depth_test.is_some() && state.depth_write;
+        let late_depth = if depth_tested { None } else { state.depth_test };
+        let mut bits = bits;
+        if let Some(f) = late_depth {
+            bits &= depth_mask(f, b, depth);
+        }
+        if bits == 0xff {
+            // A whole block: two rows of four pixels (lanes 0, 1, 4, 5 and 2, 3, 6, 7).
+            let (k0, k1) = (b.k[0], b.k[2]);
+            color[k0..k0 + 4].copy_from_slice(&[px[0], px[1], px[4], px[5]]);
+            color[k1..k1 + 4].copy_from_slice(&[px[2], px[3], px[6], px[7]]);
+            if write_depth {
+                depth[k0..k0 + 4].copy_from_slice(&[b.z[0], b.z[1], b.z[4], b.z[5]]);
+                depth[k1..k1 + 4].copy_from_slice(&[b.z[2], b.z[3], b.z[6], b.z[7]]);
+            }
+            return;
+        }
+        let mut m = bits;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let k = b.k[i];
+            color[k] = px[i];
+            if write_depth {
+                depth[k] = b.z[i];
+            }
+        }
         return;
     }
-    let mut active = [false; MAX_UNITS];
-    for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
-        if unit.texture.incomplete().is_some() {
-            continue;
-        }
-        active[u] = true;
-        let out = &mut sc.texels[u];
-        out.clear();
-        out.resize(n, Vec4::ZERO);
-        if unit.texture.texture().target() == Target::CubeMap {
-            for (o, d) in out.iter_mut().zip(&sc.dirs[u]) {
-                *o = unit.texture.sample_cube(d[0], d[1], d[2], unit.lod_bias);
-            }
-        } else {
-            unit.texture.sample_many(&sc.fps[u], unit.lod_bias, out);
-        }
-    }
-    let phong = match (state.shading, &state.lighting) {
-        (Shading::Phong, Some(l)) => Some(l),
-        _ => None,
-    };
-    let units = state.units.len().min(MAX_UNITS);
-    for (i, f) in sc.frags.iter().enumerate() {
-        let (primary, secondary) = match (phong, sc.surfaces.get(i)) {
-            // Two-sided lighting is off (GL's default): back faces are lit with the front normal.
-            (Some(l), Some(sf)) => {
-                let c = l.shade(&state.material, sf.eye, sf.normal.normalize_or_zero());
-                (c.primary, c.secondary)
-            }
-            _ => (f.primary, f.secondary),
-        };
-        let mut sampled = [None; MAX_UNITS];
-        for u in 0..units {
-            if active[u] {
-                sampled[u] = Some(sc.texels[u][i]);
-            }
-        }
-        let mut c = primary;
-        for (u, unit) in state.units.iter().enumerate().take(units) {
-            if let Some(texel) = sampled[u] {
-                let inp = EnvInputs {
-                    previous: c,
-                    primary,
-                    texel,
-                    units: &sampled,
-                    constant: unit.env_color,
-                };
-                c = texenv::apply(&unit.env, unit.texture.texture().base_format(), &inp);
-            }
-        }
-        // Colour sum (section 16.3): the secondary colour is added after texturing.
-        let c = (c + secondary.xyz().extend(0.0)).clamp(Vec4::ZERO, Vec4::ONE);
+    let mut m = bits;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let ci = Vec4::new(c.r.0[i], c.g.0[i], c.b.0[i], c.a.0[i]);
+        let k = b.k[i];
         output(
             state,
-            c,
-            f.z,
+            ci,
+            b.z[i],
             depth_tested,
-            &mut color[f.k],
-            &mut depth[f.k],
+            &mut color[k],
+            &mut depth[k],
         );
     }
 }

@@ -5,7 +5,8 @@
 //! 1. vertex: transform, lighting per vertex, texgen, texture matrix ([`vertex`]);
 //! 2. clip: against the view volume in homogeneous coordinates ([`clip`]);
 //! 3. setup: snap to sub-pixels, orient, cull, bound ([`raster::Setup`]);
-//! 4. raster: 2x2 quads with the top-left rule, in horizontal bands over a thread pool ([`raster`]);
+//! 4. raster: 2x2 quads with the top-left rule, two at a time as eight lanes, in horizontal
+//!    bands over a thread pool ([`raster`]);
 //! 5. interpolate: perspective-correct attributes, window depth;
 //! 6. shade: Phong lighting, texture units and their environments, colour sum ([`fragment`]);
 //! 7. output: alpha test, depth test, blending, writes ([`framebuffer`]).
@@ -36,9 +37,8 @@ pub use transform::Viewport;
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use fragment::Scratch;
+use fragment::{Block, Plan};
 use raster::Setup;
-use vertex::{NV, TEX};
 
 /// Rows per band: the unit of parallel work (even, so quads never straddle two bands).
 pub const BAND_ROWS: usize = 16;
@@ -116,7 +116,7 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     report.triangles = tris.len();
 
     // 4-7. Rasterise and shade, one band of rows per task.
-    let chunks = attribute_chunks(state);
+    let plan = Plan::new(state);
     let wu = w as usize;
     let bands = fb
         .color
@@ -124,93 +124,74 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
         .zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
     bands
         .enumerate()
-        .for_each_init(Scratch::default, |scratch, (b, (color, depth))| {
+        .for_each_init(Block::default, |block, (b, (color, depth))| {
             let y0 = (b * BAND_ROWS) as i64;
             let y1 = y0 + (color.len() / wu) as i64;
             for t in &tris {
                 if t.bounds[3] < y0 || t.bounds[1] >= y1 {
                     continue;
                 }
-                rasterize(state, t, chunks, y0, y1, wu, color, depth, scratch);
+                let band = Band {
+                    y0,
+                    y1,
+                    w: wu,
+                    color: &mut *color,
+                    depth: &mut *depth,
+                };
+                rasterize(state, &plan, t, band, block);
             }
         });
     Ok(report)
 }
 
-/// How many eight-slot chunks of attributes this draw needs interpolated (the rest are
-/// never read): see the slot order in [`vertex`].
-fn attribute_chunks(state: &DrawState<'_>) -> usize {
-    let mut end = vertex::PRIMARY + 4;
-    if !state.units.is_empty() {
-        end = end.max(TEX + 4 * state.units.len().min(MAX_UNITS));
-    }
-    if state.lighting.as_ref().is_some_and(|l| l.separate_specular) {
-        end = end.max(vertex::SECONDARY + 4);
-    }
-    if state.shading == Shading::Phong && state.lighting.is_some() {
-        end = end.max(vertex::NORMAL + 3);
-    }
-    end.div_ceil(8)
+/// The rows `y0..y1` of the framebuffer that one task owns.
+struct Band<'a> {
+    y0: i64,
+    y1: i64,
+    w: usize,
+    color: &'a mut [[u8; 4]],
+    depth: &'a mut [f32],
 }
 
 /// One triangle over one band, compiled for AVX2 and FMA where the CPU has them (the same
 /// operations either way: Rust never fuses a multiply and an add on its own, so the pixels
 /// are identical).
-#[allow(clippy::too_many_arguments)]
-fn rasterize(
-    state: &DrawState<'_>,
-    t: &Setup,
-    chunks: usize,
-    y0: i64,
-    y1: i64,
-    w: usize,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-    sc: &mut Scratch,
-) {
+fn rasterize(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, block: &mut Block) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
         {
             // SAFETY: the CPU has the features the function is compiled for.
-            unsafe { rasterize_avx2(state, t, chunks, y0, y1, w, color, depth, sc) };
+            unsafe { rasterize_avx2(state, plan, t, band, block) };
             return;
         }
     }
-    rasterize_band(state, t, chunks, y0, y1, w, color, depth, sc)
+    rasterize_band(state, plan, t, band, block)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 unsafe fn rasterize_avx2(
     state: &DrawState<'_>,
+    plan: &Plan,
     t: &Setup,
-    chunks: usize,
-    y0: i64,
-    y1: i64,
-    w: usize,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-    sc: &mut Scratch,
+    band: Band<'_>,
+    block: &mut Block,
 ) {
-    rasterize_band(state, t, chunks, y0, y1, w, color, depth, sc)
+    rasterize_band(state, plan, t, band, block)
 }
 
-/// Visits the 2x2 quads of `t` inside rows `y0..y1`, then resolves its fragments.
+/// Visits the quads of `t` inside the band two at a time (eight lanes) and shades each block.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn rasterize_band(
-    state: &DrawState<'_>,
-    t: &Setup,
-    chunks: usize,
-    y0: i64,
-    y1: i64,
-    w: usize,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-    sc: &mut Scratch,
-) {
+fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, blk: &mut Block) {
+    use raster::{LANES, LANE_DX, LANE_DY};
+    let Band {
+        y0,
+        y1,
+        w,
+        color,
+        depth,
+    } = band;
     let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
     let (mut xa, mut ya, mut xb, mut yb) = (
         t.bounds[0],
@@ -227,55 +208,76 @@ fn rasterize_band(
     if xa > xb || ya > yb {
         return;
     }
-    sc.clear();
     let flat = (state.shading == Shading::Flat).then_some(&t.flat);
     let early_depth = state.alpha_test.is_none();
-    let (sx, sy) = (t.step_x(), t.step_y());
-    let mut attrs = [[0.0f32; NV]; 4];
-    let mut z = [0.0f32; 4];
+    let sx = t.step_x();
+    let off = raster::lane_offsets(t);
+    // Each edge's smallest offset over the block's lanes: a block whose corner value plus
+    // that is positive for all three edges is inside whole (no tie to break).
+    let off_min: [i64; 3] = std::array::from_fn(|k| off[k].iter().copied().fold(0, i64::min));
+    let k_off: [usize; LANES] =
+        std::array::from_fn(|i| LANE_DY[i] as usize * w + LANE_DX[i] as usize);
     let mut qy = ya & !1;
     while qy <= yb {
         let qx0 = xa & !1;
-        let mut e_row = raster::edges_at(t, qx0, qy);
-        let mut qx = qx0;
-        while qx <= xb {
-            // The four pixels' edge values from the quad's corner, exactly.
-            let e: [[i64; 3]; 4] = std::array::from_fn(|p| {
-                std::array::from_fn(|k| e_row[k] + sx[k] * (p & 1) as i64 + sy[k] * (p >> 1) as i64)
-            });
-            // Coverage as bits (bit p for pixel p): testing "any" on a byte array just
-            // written costs a store-forwarding stall per quad.
-            let mut bits = 0u8;
-            for p in 0..4 {
-                let (px, py) = (qx + (p & 1) as i64, qy + (p >> 1) as i64);
-                let inside =
-                    raster::covered(&e[p], &tl) && px >= xa && px <= xb && py >= ya && py <= yb;
-                bits |= (inside as u8) << p;
+        let e_row = raster::edges_at(t, qx0, qy);
+        let Some((n0, n1)) = raster::quad_span(t, &e_row, qx0, xb) else {
+            qy += 2;
+            continue;
+        };
+        let mut n = n0;
+        while n <= n1 {
+            let qx = qx0 + 2 * n;
+            let corner: [i64; 3] = std::array::from_fn(|k| e_row[k] + 2 * n * sx[k]);
+            n += 2;
+            let interior = (0..3).all(|k| corner[k] + off_min[k] > 0)
+                && qx >= xa
+                && qx + 3 <= xb
+                && qy >= ya
+                && qy < yb;
+            let mut bits = if interior { 0xff } else { 0u8 };
+            if !interior {
+                for i in 0..LANES {
+                    let e = [
+                        corner[0] + off[0][i],
+                        corner[1] + off[1][i],
+                        corner[2] + off[2][i],
+                    ];
+                    let (px, py) = (qx + LANE_DX[i], qy + LANE_DY[i]);
+                    let inside =
+                        raster::covered(&e, &tl) && px >= xa && px <= xb && py >= ya && py <= yb;
+                    bits |= (inside as u8) << i;
+                }
+                if bits == 0 {
+                    continue;
+                }
             }
-            if bits != 0 {
-                let mut mask: [bool; 4] = std::array::from_fn(|p| bits >> p & 1 != 0);
-                let ks: [usize; 4] = std::array::from_fn(|p| {
-                    (qy as usize + (p >> 1) - y0 as usize) * w + qx as usize + (p & 1)
-                });
-                for p in 0..4 {
-                    z[p] = raster::interpolate(t, &e[p], chunks, &mut attrs[p]);
-                    if early_depth && mask[p] {
-                        if let Some(f) = state.depth_test {
-                            mask[p] = f.passes(z[p], depth[ks[p]]);
-                            bits &= !((!mask[p] as u8) << p);
-                        }
+            // A quad with no covered pixel borrows the other quad's lanes, so that all eight
+            // lanes lie on the surface (and usually share their mipmap levels).
+            let src: [usize; LANES] = match (bits & 0x0f, bits & 0xf0) {
+                (0, _) => [4, 5, 6, 7, 4, 5, 6, 7],
+                (_, 0) => [0, 1, 2, 3, 0, 1, 2, 3],
+                _ => [0, 1, 2, 3, 4, 5, 6, 7],
+            };
+            let ef: [[f64; LANES]; 3] = std::array::from_fn(|k| {
+                let c = corner[k] as f64;
+                std::array::from_fn(|i| c + off[k][src[i]] as f64)
+            });
+            let bary = raster::bary8(t, &ef);
+            blk.z = bary.z;
+            let k0 = (qy - y0) as usize * w + qx as usize;
+            blk.k = k_off.map(|o| k0 + o);
+            if early_depth {
+                if let Some(f) = state.depth_test {
+                    bits &= fragment::depth_mask(f, blk, depth);
+                    if bits == 0 {
+                        continue;
                     }
                 }
-                if bits != 0 {
-                    fragment::push_quad(state, flat, &attrs, &z, mask, ks, sc);
-                }
             }
-            for k in 0..3 {
-                e_row[k] += 2 * sx[k];
-            }
-            qx += 2;
+            raster::interpolate8(t, &bary, plan.slots, &mut blk.a);
+            fragment::shade_block(state, plan, flat, blk, bits, color, depth, early_depth);
         }
         qy += 2;
     }
-    fragment::resolve(state, sc, color, depth, early_depth);
 }

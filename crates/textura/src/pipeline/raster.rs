@@ -8,7 +8,9 @@
 //!    pixel: no gaps, no double hits.
 //! 3. Pixels are visited in 2x2 quads aligned to even coordinates; a quad with any covered
 //!    pixel is shaded whole, its uncovered pixels acting as helpers for the derivatives.
-//! 4. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
+//! 4. Quads are shaded two at a time, as a [`LANES`]-lane block (a 4x2 pixel rectangle), and
+//!    each quad row visits only the quads its three edges allow ([`quad_span`]).
+//! 5. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
 //!    barycentrics; depth linearly in window space (eq. 14.10).
 
 use super::transform::Viewport;
@@ -145,34 +147,85 @@ impl Setup {
     }
 }
 
+/// Lanes of a block: two 2x2 quads side by side, lanes `0..4` the quad at the block's corner
+/// and `4..8` the one two pixels to its right, each quad in the order (x, y), (x+1, y),
+/// (x, y+1), (x+1, y+1).
+pub(crate) const LANES: usize = 8;
+/// Each lane's pixel offset from the block's corner in x.
+pub(crate) const LANE_DX: [i64; LANES] = [0, 1, 0, 1, 2, 3, 2, 3];
+/// Each lane's pixel offset from the block's corner in y.
+pub(crate) const LANE_DY: [i64; LANES] = [0, 0, 1, 1, 0, 0, 1, 1];
+
+/// The quads of one quad row that may hold a covered pixel, as quad indices `(first, last)`
+/// counted from the quad at `qx0` (whose edge values are `e_row`) and ending at or before
+/// pixel column `xb`; `None` if no quad can.
+///
+/// Quad `n`'s largest value of edge `k` over its four pixels is linear in `n`; a quad where
+/// that maximum is negative for some edge has no pixel inside, so the row's candidates are
+/// the interval where all three maxima are `>= 0` (exact integer bounds).
+pub(crate) fn quad_span(t: &Setup, e_row: &[i64; 3], qx0: i64, xb: i64) -> Option<(i64, i64)> {
+    let (sx, sy) = (t.step_x(), t.step_y());
+    let (mut lo, mut hi) = (0i64, (xb - qx0).div_euclid(2));
+    for k in 0..3 {
+        let m0 = e_row[k] + sx[k].max(0) + sy[k].max(0);
+        let step = 2 * sx[k];
+        // m0 + step * n >= 0, solved for n.
+        match step.signum() {
+            1 => lo = lo.max(-m0.div_euclid(step)),
+            -1 => hi = hi.min(m0.div_euclid(-step)),
+            _ if m0 < 0 => return None,
+            _ => {}
+        }
+    }
+    (lo <= hi).then_some((lo, hi))
+}
+
+/// Each lane's edge offsets from the block's corner: `step_x * dx + step_y * dy`, exactly.
+pub(crate) fn lane_offsets(t: &Setup) -> [[i64; LANES]; 3] {
+    let (sx, sy) = (t.step_x(), t.step_y());
+    std::array::from_fn(|k| std::array::from_fn(|i| sx[k] * LANE_DX[i] + sy[k] * LANE_DY[i]))
+}
+
+/// A block's barycentric weights, perspective factors and depths, lane by lane.
+pub(crate) struct Bary {
+    /// `lambda_k = e_k / (2 area)` of each lane (window space).
+    pub l: [[f32; LANES]; 3],
+    /// `1 / sum(lambda_k / w_k)`: turns window-space weights into perspective-correct ones.
+    pub r: [f32; LANES],
+    /// Window depth, clamped to [0, 1].
+    pub z: [f32; LANES],
+}
+
+/// The barycentrics of a block from each lane's edge values (which may be negative for helper
+/// pixels: the plane equations extrapolate). The same operations as a pixel at a time, so the
+/// values are identical; the edge values are exact integers below 2^53, so as `f64` too.
+#[inline(always)]
+pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
+    let l: [[f32; LANES]; 3] =
+        std::array::from_fn(|k| std::array::from_fn(|i| (e[k][i] * t.inv_area) as f32));
+    let r = std::array::from_fn(|i| {
+        1.0 / (l[0][i] * t.inv_w[0] + l[1][i] * t.inv_w[1] + l[2][i] * t.inv_w[2])
+    });
+    let z = std::array::from_fn(|i| {
+        (l[0][i] * t.z[0] + l[1][i] * t.z[1] + l[2][i] * t.z[2]).clamp(0.0, 1.0)
+    });
+    Bary { l, r, z }
+}
+
+/// Perspective-correct attribute slots `0..slots` of a block (eq. 14.9), lane by lane: one
+/// vector operation chain per slot.
+#[inline(always)]
+pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; LANES]; NV]) {
+    for (c, o) in out.iter_mut().enumerate().take(slots) {
+        let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
+        for i in 0..LANES {
+            o[i] = (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i];
+        }
+    }
+}
+
 /// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge).
 #[inline(always)]
 pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
     (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
-}
-
-/// Perspective-correct attributes in slots `0..8*chunks` and the window depth at a pixel from
-/// its edge functions (which may be negative for helper pixels: the plane equations
-/// extrapolate). Each chunk of eight is one vector operation.
-#[inline(always)]
-pub(crate) fn interpolate(t: &Setup, e: &[i64; 3], chunks: usize, out: &mut [f32; NV]) -> f32 {
-    let l = [
-        (e[0] as f64 * t.inv_area) as f32,
-        (e[1] as f64 * t.inv_area) as f32,
-        (e[2] as f64 * t.inv_area) as f32,
-    ];
-    let denom = l[0] * t.inv_w[0] + l[1] * t.inv_w[1] + l[2] * t.inv_w[2];
-    let r = 1.0 / denom;
-    for c in 0..chunks.min(NV / 8) {
-        let (a0, a1, a2) = (
-            &t.attrs[0][c * 8..c * 8 + 8],
-            &t.attrs[1][c * 8..c * 8 + 8],
-            &t.attrs[2][c * 8..c * 8 + 8],
-        );
-        let o = &mut out[c * 8..c * 8 + 8];
-        for i in 0..8 {
-            o[i] = (l[0] * a0[i] + l[1] * a1[i] + l[2] * a2[i]) * r;
-        }
-    }
-    (l[0] * t.z[0] + l[1] * t.z[1] + l[2] * t.z[2]).clamp(0.0, 1.0)
 }

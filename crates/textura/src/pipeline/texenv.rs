@@ -5,7 +5,11 @@
 //! `C_s`/`A_s` the texture's base colour (Table 16.1; textura stores texels expanded so
 //! this is the sampled RGBA), `C_c`/`A_c` the TEXTURE_ENV_COLOR, `C_v`/`A_v` the result.
 
-use glam::{Vec3, Vec4, Vec4Swizzles};
+use std::ops::{Add, Mul, Sub};
+
+use glam::Vec4;
+
+use super::state::MAX_UNITS;
 
 use crate::texture::BaseFormat;
 
@@ -133,54 +137,275 @@ pub struct EnvInputs<'a> {
 /// DECAL on formats where GL leaves it undefined passes the colour through.
 #[must_use]
 pub fn apply(mode: &EnvMode, fmt: BaseFormat, inp: &EnvInputs<'_>) -> Vec4 {
+    let mut units = [None; MAX_UNITS];
+    for (u, v) in units.iter_mut().zip(inp.units) {
+        *u = v.map(Rgba::from);
+    }
+    let n = inp.units.len().min(MAX_UNITS);
+    let lanes = Inputs {
+        previous: inp.previous.into(),
+        primary: inp.primary.into(),
+        texel: inp.texel.into(),
+        units: &units[..n],
+        constant: inp.constant.into(),
+    };
+    apply_lanes(mode, fmt, &lanes).into()
+}
+
+/// One colour channel of one fragment (`f32`) or of eight ([`F8`]). The tables are written
+/// once, over this, so the pipeline's eight-lane path and [`apply`] compute the same numbers.
+pub(crate) trait Chan:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self>
+{
+    /// Every lane `v`.
+    fn splat(v: f32) -> Self;
+    /// `min(max(x, 0), 1)` with SSE's `maxps`/`minps` rule (NaN gives 0), as glam's clamp.
+    fn clamp01(self) -> Self;
+}
+
+impl Chan for f32 {
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        v
+    }
+    #[inline(always)]
+    fn clamp01(self) -> Self {
+        let x = if self > 0.0 { self } else { 0.0 };
+        if x < 1.0 {
+            x
+        } else {
+            1.0
+        }
+    }
+}
+
+/// One channel of eight lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct F8(pub [f32; 8]);
+
+macro_rules! f8_op {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, o: F8) -> F8 {
+                F8(std::array::from_fn(|i| self.0[i] $op o.0[i]))
+            }
+        }
+    };
+}
+f8_op!(Add, add, +);
+f8_op!(Sub, sub, -);
+f8_op!(Mul, mul, *);
+
+impl Chan for F8 {
+    #[inline(always)]
+    fn splat(v: f32) -> Self {
+        F8([v; 8])
+    }
+    #[inline(always)]
+    fn clamp01(self) -> Self {
+        F8(std::array::from_fn(|i| self.0[i].clamp01()))
+    }
+}
+
+/// An RGBA colour of one fragment or of eight lanes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Rgba<C> {
+    pub r: C,
+    pub g: C,
+    pub b: C,
+    pub a: C,
+}
+
+impl From<Vec4> for Rgba<f32> {
+    fn from(v: Vec4) -> Self {
+        Rgba {
+            r: v.x,
+            g: v.y,
+            b: v.z,
+            a: v.w,
+        }
+    }
+}
+
+impl Rgba<f32> {
+    /// The colour in every one of eight lanes.
+    #[inline(always)]
+    pub(crate) fn splat_lanes(self) -> Rgba<F8> {
+        Rgba {
+            r: F8::splat(self.r),
+            g: F8::splat(self.g),
+            b: F8::splat(self.b),
+            a: F8::splat(self.a),
+        }
+    }
+}
+
+impl From<Rgba<f32>> for Vec4 {
+    fn from(c: Rgba<f32>) -> Self {
+        Vec4::new(c.r, c.g, c.b, c.a)
+    }
+}
+
+impl<C: Chan> Rgba<C> {
+    /// `f` of each colour channel (with `o`'s), alpha `a`.
+    #[inline(always)]
+    fn rgb_with(self, o: Self, a: C, f: impl Fn(C, C) -> C) -> Self {
+        Rgba {
+            r: f(self.r, o.r),
+            g: f(self.g, o.g),
+            b: f(self.b, o.b),
+            a,
+        }
+    }
+
+    /// The colour channels, alpha `a`.
+    #[inline(always)]
+    fn alpha(self, a: C) -> Self {
+        Rgba { a, ..self }
+    }
+
+    /// Every channel `v`.
+    #[inline(always)]
+    fn splat(v: C) -> Self {
+        Rgba {
+            r: v,
+            g: v,
+            b: v,
+            a: v,
+        }
+    }
+
+    /// Every channel clamped to [0, 1].
+    #[inline(always)]
+    pub(crate) fn clamp01(self) -> Self {
+        Rgba {
+            r: self.r.clamp01(),
+            g: self.g.clamp01(),
+            b: self.b.clamp01(),
+            a: self.a.clamp01(),
+        }
+    }
+}
+
+/// What [`EnvInputs`] holds, per channel type.
+pub(crate) struct Inputs<'a, C> {
+    pub previous: Rgba<C>,
+    pub primary: Rgba<C>,
+    pub texel: Rgba<C>,
+    pub units: &'a [Option<Rgba<C>>],
+    pub constant: Rgba<C>,
+}
+
+/// The eight-lane environment of one unit, its mode and base format resolved at compile time
+/// (a fixed-function unit's state is known for a whole draw, so the branches on it leave the
+/// per-fragment work; llvmpipe JIT-compiles each state for the same reason). The `Combine`
+/// argument is read by COMBINE only.
+pub(crate) type EnvLanes = fn(&Combine, &Inputs<'_, F8>) -> Rgba<F8>;
+
+/// The [`EnvLanes`] of `mode` on a texture of base format `fmt`.
+pub(crate) fn env_lanes(mode: &EnvMode, fmt: BaseFormat) -> EnvLanes {
+    match mode {
+        EnvMode::Replace => env_for::<0>(fmt),
+        EnvMode::Modulate => env_for::<1>(fmt),
+        EnvMode::Decal => env_for::<2>(fmt),
+        EnvMode::Blend => env_for::<3>(fmt),
+        EnvMode::Add => env_for::<4>(fmt),
+        EnvMode::Combine(_) => env_for::<5>(fmt),
+    }
+}
+
+fn env_for<const M: u8>(fmt: BaseFormat) -> EnvLanes {
     use BaseFormat::*;
-    let (cp, ap) = (inp.previous.xyz(), inp.previous.w);
-    let (cs, a_s) = (inp.texel.xyz(), inp.texel.w);
-    let (cc, ac) = (inp.constant.xyz(), inp.constant.w);
+    match fmt {
+        Alpha => env_fixed::<M, 0>,
+        Luminance => env_fixed::<M, 1>,
+        LuminanceAlpha => env_fixed::<M, 2>,
+        Intensity => env_fixed::<M, 3>,
+        Red => env_fixed::<M, 4>,
+        Rg => env_fixed::<M, 5>,
+        Rgb => env_fixed::<M, 6>,
+        Rgba => env_fixed::<M, 7>,
+    }
+}
+
+/// Mode `M` (in [`env_lanes`]'s order) on format `BaseFormat::ALL[F]`.
+fn env_fixed<const M: u8, const F: u8>(cb: &Combine, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+    let mode = match M {
+        0 => EnvMode::Replace,
+        1 => EnvMode::Modulate,
+        2 => EnvMode::Decal,
+        3 => EnvMode::Blend,
+        4 => EnvMode::Add,
+        _ => EnvMode::Combine(*cb),
+    };
+    apply_lanes(&mode, BaseFormat::ALL[F as usize], inp)
+}
+
+/// [`apply`] over any channel type.
+#[inline(always)]
+pub(crate) fn apply_lanes<C: Chan>(
+    mode: &EnvMode,
+    fmt: BaseFormat,
+    inp: &Inputs<'_, C>,
+) -> Rgba<C> {
+    use BaseFormat::*;
+    let (p, s, c) = (inp.previous, inp.texel, inp.constant);
+    let (ap, a_s, ac) = (p.a, s.a, c.a);
+    let one = C::splat(1.0);
     let alpha_only = fmt == Alpha;
     let has_alpha = matches!(fmt, Alpha | LuminanceAlpha | Intensity | Rgba);
     let out = match mode {
         EnvMode::Replace => {
-            let c = if alpha_only { cp } else { cs };
-            c.extend(if has_alpha { a_s } else { ap })
+            let a = if has_alpha { a_s } else { ap };
+            if alpha_only { p } else { s }.alpha(a)
         }
         EnvMode::Modulate => {
-            let c = if alpha_only { cp } else { cp * cs };
-            c.extend(if has_alpha { ap * a_s } else { ap })
+            let a = if has_alpha { ap * a_s } else { ap };
+            if alpha_only {
+                p.alpha(a)
+            } else {
+                p.rgb_with(s, a, |x, y| x * y)
+            }
         }
         EnvMode::Decal => match fmt {
-            Rgba => (cp * (1.0 - a_s) + cs * a_s).extend(ap),
-            Rgb | Rg | Red => cs.extend(ap),
-            _ => inp.previous,
+            Rgba => p.rgb_with(s, ap, |x, y| x * (one - a_s) + y * a_s),
+            Rgb | Rg | Red => s.alpha(ap),
+            _ => p,
         },
         EnvMode::Blend => {
-            let c = if alpha_only {
-                cp
-            } else {
-                cp * (Vec3::ONE - cs) + cc * cs
-            };
             let a = match fmt {
-                Intensity => ap * (1.0 - a_s) + ac * a_s,
+                Intensity => ap * (one - a_s) + ac * a_s,
                 Alpha | LuminanceAlpha | Rgba => ap * a_s,
                 _ => ap,
             };
-            c.extend(a)
+            if alpha_only {
+                p.alpha(a)
+            } else {
+                let pc = p.rgb_with(s, a, |x, y| x * (one - y));
+                let cc = c.rgb_with(s, a, |x, y| x * y);
+                pc.rgb_with(cc, a, |x, y| x + y)
+            }
         }
         EnvMode::Add => {
-            let c = if alpha_only { cp } else { cp + cs };
             let a = match fmt {
                 Intensity => ap + a_s,
                 Alpha | LuminanceAlpha | Rgba => ap * a_s,
                 _ => ap,
             };
-            c.extend(a)
+            if alpha_only {
+                p.alpha(a)
+            } else {
+                p.rgb_with(s, a, |x, y| x + y)
+            }
         }
         EnvMode::Combine(cb) => combine(cb, inp),
     };
-    out.clamp(Vec4::ZERO, Vec4::ONE)
+    out.clamp01()
 }
 
-fn source(s: Source, inp: &EnvInputs<'_>) -> Vec4 {
+fn source<C: Chan>(s: Source, inp: &Inputs<'_, C>) -> Rgba<C> {
     match s {
         Source::Texture => inp.texel,
         // Referencing a disabled unit is undefined in GL; textura reads it as the previous colour.
@@ -191,55 +416,69 @@ fn source(s: Source, inp: &EnvInputs<'_>) -> Vec4 {
     }
 }
 
-fn operand_rgb(op: Operand, c: Vec4) -> Vec3 {
+/// An RGB operand, clamped (its alpha is unused).
+fn operand_rgb<C: Chan>(op: Operand, c: Rgba<C>) -> Rgba<C> {
+    let one = C::splat(1.0);
     match op {
-        Operand::SrcColor => c.xyz(),
-        Operand::OneMinusSrcColor => Vec3::ONE - c.xyz(),
-        Operand::SrcAlpha => Vec3::splat(c.w),
-        Operand::OneMinusSrcAlpha => Vec3::splat(1.0 - c.w),
+        Operand::SrcColor => c,
+        Operand::OneMinusSrcColor => Rgba::splat(one).rgb_with(c, c.a, |x, y| x - y),
+        Operand::SrcAlpha => Rgba::splat(c.a),
+        Operand::OneMinusSrcAlpha => Rgba::splat(one - c.a),
     }
+    .clamp01()
 }
 
-fn operand_alpha(op: Operand, c: Vec4) -> f32 {
+fn operand_alpha<C: Chan>(op: Operand, c: Rgba<C>) -> C {
     match op {
-        Operand::SrcColor | Operand::SrcAlpha => c.w,
-        Operand::OneMinusSrcColor | Operand::OneMinusSrcAlpha => 1.0 - c.w,
+        Operand::SrcColor | Operand::SrcAlpha => c.a,
+        Operand::OneMinusSrcColor | Operand::OneMinusSrcAlpha => C::splat(1.0) - c.a,
     }
+    .clamp01()
 }
 
 /// Table 16.4 with the arguments of Tables 16.5 and 16.6.
-fn combine(cb: &Combine, inp: &EnvInputs<'_>) -> Vec4 {
-    let arg = |k: usize| {
-        operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp)).clamp(Vec3::ZERO, Vec3::ONE)
-    };
-    let arga =
-        |k: usize| operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp)).clamp(0.0, 1.0);
-    let half = Vec3::splat(0.5);
-    let dot3 = |a: Vec3, b: Vec3| 4.0 * (a - half).dot(b - half);
+fn combine<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>) -> Rgba<C> {
+    let arg = |k: usize| operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp));
+    let arga = |k: usize| operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp));
+    let (one, half) = (C::splat(1.0), C::splat(0.5));
+    let z = C::splat(0.0);
     let rgb = match cb.rgb {
         CombineFn::Replace => arg(0),
-        CombineFn::Modulate => arg(0) * arg(1),
-        CombineFn::Add => arg(0) + arg(1),
-        CombineFn::AddSigned => arg(0) + arg(1) - half,
-        CombineFn::Interpolate => arg(0) * arg(2) + arg(1) * (Vec3::ONE - arg(2)),
-        CombineFn::Subtract => arg(0) - arg(1),
-        CombineFn::Dot3Rgb | CombineFn::Dot3Rgba => Vec3::splat(dot3(arg(0), arg(1))),
+        CombineFn::Modulate => arg(0).rgb_with(arg(1), z, |x, y| x * y),
+        CombineFn::Add => arg(0).rgb_with(arg(1), z, |x, y| x + y),
+        CombineFn::AddSigned => arg(0).rgb_with(arg(1), z, |x, y| x + y - half),
+        CombineFn::Interpolate => {
+            let a2 = arg(2);
+            let lhs = arg(0).rgb_with(a2, z, |x, y| x * y);
+            let rhs = arg(1).rgb_with(a2, z, |x, y| x * (one - y));
+            lhs.rgb_with(rhs, z, |x, y| x + y)
+        }
+        CombineFn::Subtract => arg(0).rgb_with(arg(1), z, |x, y| x - y),
+        CombineFn::Dot3Rgb | CombineFn::Dot3Rgba => {
+            // 4 ((r0 - 1/2)(r1 - 1/2) + (g0 - 1/2)(g1 - 1/2) + (b0 - 1/2)(b1 - 1/2)).
+            let (a, b) = (arg(0), arg(1));
+            let d = (a.r - half) * (b.r - half)
+                + (a.g - half) * (b.g - half)
+                + (a.b - half) * (b.b - half);
+            Rgba::splat(C::splat(4.0) * d)
+        }
     };
+    let rgb_scale = C::splat(cb.rgb_scale);
     if cb.rgb == CombineFn::Dot3Rgba {
-        let v = (rgb.x * cb.rgb_scale).clamp(0.0, 1.0);
-        return Vec4::splat(v);
+        return Rgba::splat((rgb.r * rgb_scale).clamp01());
     }
     let a = match cb.alpha {
         CombineFn::Replace => arga(0),
         CombineFn::Modulate => arga(0) * arga(1),
         CombineFn::Add => arga(0) + arga(1),
-        CombineFn::AddSigned => arga(0) + arga(1) - 0.5,
-        CombineFn::Interpolate => arga(0) * arga(2) + arga(1) * (1.0 - arga(2)),
+        CombineFn::AddSigned => arga(0) + arga(1) - half,
+        CombineFn::Interpolate => arga(0) * arga(2) + arga(1) * (one - arga(2)),
         CombineFn::Subtract => arga(0) - arga(1),
         // DOT3 is not a valid alpha function; treated as MODULATE's default.
         CombineFn::Dot3Rgb | CombineFn::Dot3Rgba => arga(0) * arga(1),
     };
-    ((rgb * cb.rgb_scale).clamp(Vec3::ZERO, Vec3::ONE)).extend((a * cb.alpha_scale).clamp(0.0, 1.0))
+    let scaled = rgb.rgb_with(rgb, z, |x, _| (x * rgb_scale).clamp01());
+    scaled.alpha((a * C::splat(cb.alpha_scale)).clamp01())
 }
 
 #[cfg(test)]
@@ -344,6 +583,72 @@ mod tests {
         close(run(EnvMode::Add, Rgba), Vec4::new(0.7, 0.65, 1.0, 0.4));
         close(run(EnvMode::Add, Intensity), Vec4::new(0.7, 0.45, 1.0, 0.7));
         close(run(EnvMode::Add, Luminance), Vec4::new(0.7, 0.45, 1.0, 0.5));
+    }
+
+    #[test]
+    fn eight_lanes_equal_one_at_a_time() {
+        // Every mode (COMBINE with a non-default state too) on every format: the eight-lane
+        // function `env_lanes` picks gives, lane by lane, what `apply` gives.
+        let cb = Combine {
+            rgb: CombineFn::Interpolate,
+            alpha: CombineFn::AddSigned,
+            src_rgb: [Source::Texture, Source::PrimaryColor, Source::Constant],
+            op_rgb: [
+                Operand::OneMinusSrcColor,
+                Operand::SrcColor,
+                Operand::SrcAlpha,
+            ],
+            rgb_scale: 2.0,
+            ..Combine::default()
+        };
+        let modes = [
+            EnvMode::Replace,
+            EnvMode::Modulate,
+            EnvMode::Decal,
+            EnvMode::Blend,
+            EnvMode::Add,
+            EnvMode::Combine(Combine::default()),
+            EnvMode::Combine(cb),
+        ];
+        let v = |k: usize, i: usize| ((k * 37 + i * 11) % 17) as f32 / 16.0;
+        let col = |k: usize, i: usize| Vec4::new(v(k, i), v(k + 1, i), v(k + 2, i), v(k + 3, i));
+        let lanes = |k: usize| super::Rgba {
+            r: F8(std::array::from_fn(|i| v(k, i))),
+            g: F8(std::array::from_fn(|i| v(k + 1, i))),
+            b: F8(std::array::from_fn(|i| v(k + 2, i))),
+            a: F8(std::array::from_fn(|i| v(k + 3, i))),
+        };
+        for mode in modes {
+            for fmt in BaseFormat::ALL {
+                let cb = match mode {
+                    EnvMode::Combine(cb) => cb,
+                    _ => Combine::default(),
+                };
+                let inp = Inputs {
+                    previous: lanes(0),
+                    primary: lanes(4),
+                    texel: lanes(8),
+                    units: &[],
+                    constant: lanes(12),
+                };
+                let out = env_lanes(&mode, fmt)(&cb, &inp);
+                for i in 0..8 {
+                    let one = apply(
+                        &mode,
+                        fmt,
+                        &EnvInputs {
+                            previous: col(0, i),
+                            primary: col(4, i),
+                            texel: col(8, i),
+                            units: &[],
+                            constant: col(12, i),
+                        },
+                    );
+                    let lane = Vec4::new(out.r.0[i], out.g.0[i], out.b.0[i], out.a.0[i]);
+                    assert_eq!(lane, one, "{mode:?} on {fmt:?}, lane {i}");
+                }
+            }
+        }
     }
 
     #[test]

@@ -20,7 +20,8 @@ use super::wrap::WrapMode;
 use super::{Footprint, MagFilter};
 use crate::texture::Image;
 
-const LANES: usize = 8;
+/// Lookups per batch step.
+pub(crate) const LANES: usize = 8;
 
 /// Where a run of lookups writes its results.
 pub(crate) enum Out<'a> {
@@ -86,7 +87,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
     s: &[f32; LANES],
     t: &[f32; LANES],
     border: Vec4,
-    out: &mut [Vec4; LANES],
+    out: &mut Texels8,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -95,7 +96,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
         if let Some(level) = simd.then(|| simd::Level::<S, T>::new(img)).flatten() {
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
-                simd::store_rgba(level.filter8(f, sv, tv), out);
+                simd::store_lanes(level.filter8(f, sv, tv), out);
             }
             return;
         }
@@ -103,7 +104,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
     #[cfg(not(target_arch = "x86_64"))]
     let _ = simd;
     for k in 0..LANES {
-        out[k] = match f {
+        let c = match f {
             MagFilter::Nearest => {
                 filter::nearest::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
             }
@@ -111,18 +112,77 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
                 filter::linear::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
             }
         };
+        set_lane(out, k, c);
     }
 }
 
-/// Eight lookups at once, or `None` if the lanes do not share their levels (the caller then
+/// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.
+pub(crate) type Texels8 = [[f32; LANES]; 4];
+
+/// Stores `c` as lane `k` of `out`.
+#[inline(always)]
+pub(crate) fn set_lane(out: &mut Texels8, k: usize, c: Vec4) {
+    out[0][k] = c.x;
+    out[1][k] = c.y;
+    out[2][k] = c.z;
+    out[3][k] = c.w;
+}
+
+/// Lane `k` of `t`.
+#[inline(always)]
+pub(crate) fn lane(t: &Texels8, k: usize) -> Vec4 {
+    Vec4::new(t[0][k], t[1][k], t[2][k], t[3][k])
+}
+
+/// Eight footprints in structure-of-arrays form (lane `k` of each array is footprint `k`):
+/// what a rasteriser shading eight pixels at once has in its registers.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Lanes8 {
+    pub(crate) s: [f32; LANES],
+    pub(crate) t: [f32; LANES],
+    pub(crate) ds_dx: [f32; LANES],
+    pub(crate) dt_dx: [f32; LANES],
+    pub(crate) ds_dy: [f32; LANES],
+    pub(crate) dt_dy: [f32; LANES],
+}
+
+impl Lanes8 {
+    /// The lanes of eight footprints.
+    #[inline(always)]
+    pub(crate) fn from_footprints(fps: &[Footprint; LANES]) -> Self {
+        Lanes8 {
+            s: std::array::from_fn(|k| fps[k].st.x),
+            t: std::array::from_fn(|k| fps[k].st.y),
+            ds_dx: std::array::from_fn(|k| fps[k].d_dx.x),
+            dt_dx: std::array::from_fn(|k| fps[k].d_dx.y),
+            ds_dy: std::array::from_fn(|k| fps[k].d_dy.x),
+            dt_dy: std::array::from_fn(|k| fps[k].d_dy.y),
+        }
+    }
+
+    /// Footprint `k`.
+    #[inline(always)]
+    pub(crate) fn footprint(&self, k: usize) -> Footprint {
+        Footprint::new(
+            self.s[k],
+            self.t[k],
+            self.ds_dx[k],
+            self.dt_dx[k],
+            self.ds_dy[k],
+            self.dt_dy[k],
+        )
+    }
+}
+
+/// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
 /// takes the one-at-a-time path).
 #[inline(always)]
 pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
     simd: bool,
     b: &BoundTexture<'_>,
-    fps: &[Footprint],
+    fp: &Lanes8,
     unit_bias: f32,
-    out: &mut [Vec4; LANES],
+    out: &mut Texels8,
 ) -> bool {
     let st = b.state();
     let levels = b.texture().levels(0);
@@ -131,13 +191,14 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
     let (w, h) = (base_img.width() as f32, base_img.height() as f32);
     let bias = st.lod_bias + unit_bias;
     let mut lam = [0f32; LANES];
-    let mut s = [0f32; LANES];
-    let mut t = [0f32; LANES];
+    let (s, t) = (&fp.s, &fp.t);
     for k in 0..LANES {
-        let fp = &fps[k];
-        s[k] = fp.st.x;
-        t[k] = fp.st.y;
-        let r2 = lod::rho_sq(fp.d_dx.x * w, fp.d_dx.y * h, fp.d_dy.x * w, fp.d_dy.y * h);
+        let r2 = lod::rho_sq(
+            fp.ds_dx[k] * w,
+            fp.dt_dx[k] * h,
+            fp.ds_dy[k] * w,
+            fp.dt_dy[k] * h,
+        );
         lam[k] = lod::lambda_sq(r2, bias, st.min_lod, st.max_lod);
     }
     let first = lod::select(lam[0], st.min_filter, base, b.last_level());
@@ -157,7 +218,7 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
                 Levels::One(d) => (d, st.min_filter.texel_filter()),
                 _ => (base, st.mag_filter),
             };
-            level_lanes::<S, T>(simd, &levels[d as usize], f, &s, &t, b.border, out);
+            level_lanes::<S, T>(simd, &levels[d as usize], f, s, t, b.border, out);
             true
         }
         Levels::Two(d1, d2, _) => {
@@ -189,20 +250,22 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
                 });
                 if let Some((l1, l2)) = pair.flatten() {
                     unsafe {
-                        let (sv, tv) = simd::load_st(&s, &t);
+                        let (sv, tv) = simd::load_st(s, t);
                         let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
                         let fv = simd::load_st(&frac, &frac).0;
-                        simd::store_rgba(simd::blend_levels(lo, hi, fv), out);
+                        simd::store_lanes(simd::blend_levels(lo, hi, fv), out);
                     }
                     return true;
                 }
             }
-            let mut lo = [Vec4::ZERO; LANES];
-            let mut hi = [Vec4::ZERO; LANES];
-            level_lanes::<S, T>(simd, img1, f, &s, &t, b.border, &mut lo);
-            level_lanes::<S, T>(simd, img2, f, &s, &t, b.border, &mut hi);
-            for k in 0..LANES {
-                out[k] = lo[k] * (1.0 - frac[k]) + hi[k] * frac[k];
+            let mut lo = Texels8::default();
+            let mut hi = Texels8::default();
+            level_lanes::<S, T>(simd, img1, f, s, t, b.border, &mut lo);
+            level_lanes::<S, T>(simd, img2, f, s, t, b.border, &mut hi);
+            for c in 0..4 {
+                for k in 0..LANES {
+                    out[c][k] = lo[c][k] * (1.0 - frac[k]) + hi[c][k] * frac[k];
+                }
             }
             true
         }

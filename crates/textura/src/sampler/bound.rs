@@ -4,7 +4,7 @@ use std::marker::PhantomData;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::batch::{Out, RunLevels};
+use super::batch::{lane, set_lane, Lanes8, Out, RunLevels, Texels8};
 use super::explain::{Explanation, Recorder};
 use super::filter::{self, Kernel, NoTrace, Trace};
 use super::lod::{self, Levels};
@@ -484,15 +484,19 @@ fn batch<S: WrapMode, T: WrapMode>(
         let fp = b.planar(fp);
         *o = b.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut obs);
     };
-    // The eight-lane path needs isotropic 2D lookups (1D textures and anisotropy go one by one).
-    let lanes_ok = b.texture().target() == Target::Texture2D
-        && !(b.state().max_anisotropy > 1.0 && b.state().min_filter.uses_mipmaps());
+    let lanes_ok = b.lanes_ok();
     let n = fps.len().min(out.len());
     let (fps, out) = (&fps[..n], &mut out[..n]);
     let (f8s, f_rest) = fps.as_chunks::<8>();
     let (o8s, o_rest) = out.as_chunks_mut::<8>();
     for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
-        if !(lanes_ok && super::batch::lanes::<S, T>(simd, b, f8, unit_bias, o8)) {
+        let l8 = Lanes8::from_footprints(f8);
+        let mut t8 = Texels8::default();
+        if lanes_ok && super::batch::lanes::<S, T>(simd, b, &l8, unit_bias, &mut t8) {
+            for (k, o) in o8.iter_mut().enumerate() {
+                *o = lane(&t8, k);
+            }
+        } else {
             for (fp, o) in f8.iter().zip(o8.iter_mut()) {
                 one(fp, o);
             }
@@ -501,6 +505,86 @@ fn batch<S: WrapMode, T: WrapMode>(
     for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
         one(fp, o);
     }
+}
+
+/// Eight 2D lookups given as lanes, each with the result of [`BoundTexture::sample`] bit for
+/// bit: what [`BoundTexture::sample8`] hands out.
+pub(crate) type Sample8 = fn(&BoundTexture<'_>, &Lanes8, f32, &mut Texels8);
+
+impl BoundTexture<'_> {
+    /// Whether the eight-lane path applies: isotropic 2D lookups (1D textures and anisotropy
+    /// go one by one).
+    fn lanes_ok(&self) -> bool {
+        self.texture.target() == Target::Texture2D
+            && !(self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps())
+    }
+
+    /// The eight-lane lookup of this binding, with its wrap modes resolved and compiled for
+    /// AVX2 and FMA where the CPU has them: a rasteriser calls it once per eight fragments.
+    pub(crate) fn sample8(&self) -> Sample8 {
+        with_wrap!(self.wrap.0, S => with_wrap!(self.wrap.1, T => {
+            #[cfg(target_arch = "x86_64")]
+            {
+                if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+                    return eight_avx2_entry::<S, T>;
+                }
+            }
+            eight_plain::<S, T>
+        }))
+    }
+}
+
+#[inline(always)]
+fn eight<S: WrapMode, T: WrapMode>(
+    simd: bool,
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut Texels8,
+) {
+    if b.incomplete.is_some() || b.texture.target() == Target::CubeMap {
+        (0..8).for_each(|k| set_lane(out, k, INCOMPLETE_COLOR));
+        return;
+    }
+    if !(b.lanes_ok() && super::batch::lanes::<S, T>(simd, b, fp, unit_bias, out)) {
+        let mut obs = Direct::<S, T>(PhantomData);
+        for k in 0..8 {
+            let f = b.planar(&fp.footprint(k));
+            let c = b.lookup(0, f.st, f.d_dx, f.d_dy, unit_bias, &mut obs);
+            set_lane(out, k, c);
+        }
+    }
+}
+
+fn eight_plain<S: WrapMode, T: WrapMode>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut Texels8,
+) {
+    eight::<S, T>(false, b, fp, unit_bias, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+fn eight_avx2_entry<S: WrapMode, T: WrapMode>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut Texels8,
+) {
+    // SAFETY: `sample8` hands this function out only after detecting AVX2 and FMA.
+    unsafe { eight_avx2::<S, T>(b, fp, unit_bias, out) }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn eight_avx2<S: WrapMode, T: WrapMode>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut Texels8,
+) {
+    eight::<S, T>(true, b, fp, unit_bias, out);
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -41,7 +41,9 @@ pub mod lod;
 mod simd;
 pub mod wrap;
 
+pub(crate) use batch::{Lanes8, Texels8};
 pub use bound::BoundTexture;
+pub(crate) use bound::Sample8;
 pub use explain::Explanation;
 pub use wrap::{clamps_coordinate, wrap};
 

@@ -316,6 +316,26 @@ pub(crate) unsafe fn store_rgba(c: Pairs, out: &mut [Vec4; 8]) {
     }
 }
 
+/// Stores eight results channel by channel: a 4x4 transpose in each 128-bit half, since
+/// pair `k` holds lanes `k` and `k + 4`.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+pub(crate) unsafe fn store_lanes(c: Pairs, out: &mut [[f32; 8]; 4]) {
+    let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(c[0], c[1])); // r0 r1 g0 g1 | r4 r5 g4 g5
+    let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(c[0], c[1])); // b0 b1 a0 a1 | b4 b5 a4 a5
+    let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(c[2], c[3])); // r2 r3 g2 g3 | r6 r7 g6 g7
+    let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(c[2], c[3])); // b2 b3 a2 a3 | b6 b7 a6 a7
+    let rows = [
+        _mm256_unpacklo_pd(t0, t2),
+        _mm256_unpackhi_pd(t0, t2),
+        _mm256_unpacklo_pd(t1, t3),
+        _mm256_unpackhi_pd(t1, t3),
+    ];
+    for (o, r) in out.iter_mut().zip(rows) {
+        _mm256_storeu_ps(o.as_mut_ptr(), _mm256_castpd_ps(r));
+    }
+}
+
 /// Stores eight filtered RGBA8 results as RGBA8 texels, exactly as
 /// [`crate::texture::image::to_unorm8x4`] converts them: `trunc(c * 255 + 1/2)`. Filtering
 /// RGBA8 texels gives values in `[0, 1]`, at most a few ulps above one, where the clamp

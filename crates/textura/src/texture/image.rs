@@ -61,6 +61,45 @@ pub fn to_unorm8x4(c: Vec4) -> [u8; 4] {
     }
 }
 
+/// [`to_unorm8x4`] of eight colours given channel by channel (`c[0]` the reds of the eight,
+/// then greens, blues, alphas): the same numbers, eight texels at a time.
+#[inline(always)]
+#[must_use]
+pub fn to_unorm8x4_lanes(c: &[[f32; 8]; 4]) -> [[u8; 4]; 8] {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: SSE2 is part of x86-64; the loads read 8 floats of each array, the stores
+        // write the 32 bytes of `out`.
+        unsafe {
+            let (zero, one) = (_mm_setzero_ps(), _mm_set1_ps(1.0));
+            let (s, half) = (_mm_set1_ps(255.0), _mm_set1_ps(0.5));
+            // The operations of `to_unorm8x4` (glam's clamp is maxps then minps) on 4 lanes.
+            let q = |p: *const f32| {
+                let v = _mm_min_ps(_mm_max_ps(_mm_loadu_ps(p), zero), one);
+                _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(v, s), half))
+            };
+            let ch = |k: usize| _mm_packs_epi32(q(c[k].as_ptr()), q(c[k].as_ptr().add(4)));
+            // Bytes r0..r7 g0..g7 and b0..b7 a0..a7, then interleaved to r0 g0 b0 a0 ...
+            let (rg, ba) = (
+                _mm_packus_epi16(ch(0), ch(1)),
+                _mm_packus_epi16(ch(2), ch(3)),
+            );
+            let rg = _mm_unpacklo_epi8(rg, _mm_srli_si128::<8>(rg));
+            let ba = _mm_unpacklo_epi8(ba, _mm_srli_si128::<8>(ba));
+            let mut out = [[0u8; 4]; 8];
+            let o = out.as_mut_ptr() as *mut __m128i;
+            _mm_storeu_si128(o, _mm_unpacklo_epi16(rg, ba));
+            _mm_storeu_si128(o.add(1), _mm_unpackhi_epi16(rg, ba));
+            out
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        std::array::from_fn(|i| to_unorm8x4(Vec4::new(c[0][i], c[1][i], c[2][i], c[3][i])))
+    }
+}
+
 static SRGB_LUT: LazyLock<[f32; 256]> = LazyLock::new(srgb::decode_table);
 
 #[inline(always)]
@@ -309,6 +348,33 @@ impl Image {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn unorm8_lanes_equal_four_at_a_time() {
+        // Edge values, out of range, NaN and infinities, and a sweep of [0, 1] through the
+        // rounding points k/255 +- 1/510.
+        let mut vals = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            f32::NAN,
+            f32::INFINITY,
+            -f32::INFINITY,
+        ];
+        vals.extend((0..=2040).map(|k| k as f32 / 2040.0));
+        vals.extend((0..255).map(|k| (k as f32 + 0.5) / 255.0));
+        for chunk in vals.chunks(32) {
+            let v = |k: usize| chunk.get(k % chunk.len()).copied().unwrap_or(0.0);
+            let c: [[f32; 8]; 4] = std::array::from_fn(|ch| std::array::from_fn(|i| v(ch * 8 + i)));
+            let lanes = to_unorm8x4_lanes(&c);
+            for i in 0..8 {
+                let one = to_unorm8x4(Vec4::new(c[0][i], c[1][i], c[2][i], c[3][i]));
+                assert_eq!(lanes[i], one, "lane {i} of {c:?}");
+            }
+        }
+    }
 
     #[test]
     fn packing_8bit_images_is_lossless_for_8bit_values() {
