@@ -236,6 +236,64 @@ fn depth_test_keeps_the_nearer_surface_in_any_order() {
 }
 
 #[test]
+fn a_clear_fused_into_a_draw_equals_clearing_first() {
+    // A 40-row framebuffer (three bands, the last one short) full of leftovers from an
+    // earlier draw; a triangle drawn with `clear` must leave exactly what glClear then the
+    // draw leaves, in pixels and depths, inside and outside the triangle.
+    let (w, h) = (37u32, 40u32);
+    let tri = Mesh {
+        vertices: vec![
+            vtx(3.0, 2.0, 0.5, 0.0, 0.0),
+            vtx(30.0, 9.0, -0.5, 0.0, 0.0),
+            vtx(12.0, 36.0, 0.0, 0.0, 0.0),
+        ],
+        triangles: vec![[0, 1, 2]],
+    };
+    let full = Mesh::quad([
+        vtx(0.0, 0.0, 0.9, 0.0, 0.0),
+        vtx(w as f32, 0.0, 0.9, 0.0, 0.0),
+        vtx(w as f32, h as f32, 0.9, 0.0, 0.0),
+        vtx(0.0, h as f32, 0.9, 0.0, 0.0),
+    ]);
+    let clear = pipeline::Clear {
+        color: Vec4::new(0.2, 0.4, 0.6, 1.0),
+        depth: 0.75,
+    };
+    let mut stale = Framebuffer::new(w, h).unwrap();
+    let mut st = pixel_state(w, h);
+    st.color = Some(Vec4::new(1.0, 1.0, 0.0, 1.0));
+    pipeline::draw(&mut stale, &full, &st).unwrap();
+    st.color = Some(Vec4::new(0.0, 1.0, 0.0, 1.0));
+    let mut first = stale.clone();
+    first.clear_color(clear.color);
+    first.clear_depth(clear.depth);
+    pipeline::draw(&mut first, &tri, &st).unwrap();
+    let mut fused = stale.clone();
+    st.clear = Some(clear);
+    pipeline::draw(&mut fused, &tri, &st).unwrap();
+    assert_eq!(fused.read_pixels(), first.read_pixels());
+    for y in 0..h {
+        for x in 0..w {
+            assert_eq!(
+                fused.depth_at(x, y),
+                first.depth_at(x, y),
+                "depth at ({x}, {y})"
+            );
+        }
+    }
+    assert_eq!(
+        fused.pixel(0, h - 1),
+        [51, 102, 153, 255],
+        "outside: the clear colour"
+    );
+    assert_eq!(
+        fused.pixel(12, 12),
+        [0, 255, 0, 255],
+        "inside: the triangle"
+    );
+}
+
+#[test]
 fn alpha_blending_and_alpha_test() {
     let full = Mesh::quad([
         vtx(0.0, 0.0, 0.0, 0.0, 0.0),

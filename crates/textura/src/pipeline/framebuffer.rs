@@ -26,6 +26,18 @@ pub struct Framebuffer {
 /// encoder of the texture side, [`crate::texture::image::to_unorm8x4`].
 pub use crate::texture::image::to_unorm8x4 as to_rgba8;
 
+/// What a clear of the colour buffer to `c` stores (also for [`super::Clear`]).
+#[inline]
+pub(crate) fn clear_value_color(c: Vec4) -> [u8; 4] {
+    to_rgba8(c)
+}
+
+/// What a clear of the depth buffer to `d` stores (also for [`super::Clear`]).
+#[inline]
+pub(crate) fn clear_value_depth(d: f32) -> f32 {
+    d.clamp(0.0, 1.0)
+}
+
 /// Converts RGBA8 back to [0,1].
 #[inline(always)]
 #[must_use]
@@ -65,7 +77,7 @@ impl Framebuffer {
 
     /// glClear of the colour buffer with glClearColor `c`.
     pub fn clear_color(&mut self, c: Vec4) {
-        let v = to_rgba8(c);
+        let v = clear_value_color(c);
         self.color
             .par_chunks_mut(CLEAR_CHUNK)
             .for_each(|ch| ch.fill(v));
@@ -73,7 +85,7 @@ impl Framebuffer {
 
     /// glClear of the depth buffer with glClearDepth `d`.
     pub fn clear_depth(&mut self, d: f32) {
-        let d = d.clamp(0.0, 1.0);
+        let d = clear_value_depth(d);
         self.depth
             .par_chunks_mut(CLEAR_CHUNK)
             .for_each(|ch| ch.fill(d));

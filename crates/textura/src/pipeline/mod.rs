@@ -29,7 +29,9 @@ pub mod vertex;
 pub use framebuffer::Framebuffer;
 pub use geometry::{Mesh, Vertex};
 pub use lighting::{Light, Lighting, Material};
-pub use state::{BlendFactor, CompareFunc, Cull, DrawState, Shading, TextureUnit, MAX_UNITS};
+pub use state::{
+    BlendFactor, Clear, CompareFunc, Cull, DrawState, Shading, TextureUnit, MAX_UNITS,
+};
 pub use texenv::{Combine, CombineFn, EnvMode, Operand, Source};
 pub use texgen::TexGen;
 pub use transform::Viewport;
@@ -127,6 +129,10 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
         .for_each_init(Block::default, |block, (b, (color, depth))| {
             let y0 = (b * BAND_ROWS) as i64;
             let y1 = y0 + (color.len() / wu) as i64;
+            if let Some(c) = state.clear {
+                color.fill(framebuffer::clear_value_color(c.color));
+                depth.fill(framebuffer::clear_value_depth(c.depth));
+            }
             for t in &tris {
                 if t.bounds[3] < y0 || t.bounds[1] >= y1 {
                     continue;

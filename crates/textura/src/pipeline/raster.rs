@@ -229,3 +229,71 @@ pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; L
 pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
     (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec4;
+
+    /// A triangle from window-space corners (NDC through the full viewport of `w x h`).
+    fn setup(p: [(f32, f32); 3], w: u32, h: u32) -> Option<Setup> {
+        let v = p.map(|(x, y)| Processed {
+            clip: Vec4::new(x / w as f32 * 2.0 - 1.0, y / h as f32 * 2.0 - 1.0, 0.0, 1.0),
+            attrs: [0.0; NV],
+        });
+        Setup::new([&v[0], &v[1], &v[2]], &v[2], &Viewport::full(w, h), w, h)
+    }
+
+    #[test]
+    fn quad_spans_hold_every_covered_quad_and_blocks_match_pixels() {
+        // Triangles of every orientation and slope, thin slivers and ones with horizontal and
+        // vertical edges: each covered pixel's quad lies in its row's span, and the lane
+        // offsets give each lane the edge values of its own pixel.
+        let (w, h) = (64u32, 48u32);
+        let mut seed = 12345u32;
+        let mut rnd = |m: f32| {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 * m
+        };
+        let mut tris: Vec<[(f32, f32); 3]> = (0..300)
+            .map(|_| std::array::from_fn(|_| (rnd(70.0) - 3.0, rnd(54.0) - 3.0)))
+            .collect();
+        tris.push([(2.0, 2.0), (60.0, 2.0), (2.0, 40.0)]);
+        tris.push([(10.5, 3.0), (10.5, 45.0), (11.0, 20.0)]);
+        tris.push([(0.0, 10.0), (64.0, 10.3), (32.0, 10.6)]);
+        for p in tris {
+            let Some(t) = setup(p, w, h) else { continue };
+            let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
+            let off = lane_offsets(&t);
+            let (xa, xb) = (t.bounds[0], t.bounds[2]);
+            let qx0 = xa & !1;
+            for qy in (t.bounds[1] & !1..=t.bounds[3]).step_by(2) {
+                let e_row = edges_at(&t, qx0, qy);
+                let span = quad_span(&t, &e_row, qx0, xb);
+                for py in qy..qy + 2 {
+                    for px in xa..=xb {
+                        let e = edges_at(&t, px, py);
+                        if !covered(&e, &tl) {
+                            continue;
+                        }
+                        let n = (px - qx0) / 2;
+                        let (lo, hi) = span.unwrap_or_else(|| panic!("{p:?}: row {qy} empty"));
+                        assert!(
+                            lo <= n && n <= hi,
+                            "{p:?}: quad {n} of row {qy} not in {lo}..={hi}"
+                        );
+                        // The block holding this pixel: its corner and the pixel's lane.
+                        let bx = qx0 + 2 * (lo + (n - lo) / 2 * 2);
+                        let corner = edges_at(&t, bx, qy);
+                        let lane = (0..LANES)
+                            .find(|&i| bx + LANE_DX[i] == px && qy + LANE_DY[i] == py)
+                            .unwrap();
+                        for k in 0..3 {
+                            assert_eq!(corner[k] + off[k][lane], e[k]);
+                        }
+                    }
+                }
+            }
+        }
+    }
+}

@@ -187,6 +187,11 @@ pub struct DrawState<'a> {
     pub alpha_test: Option<(CompareFunc, f32)>,
     /// glScissor(x, y, width, height) with GL_SCISSOR_TEST enabled, or None.
     pub scissor: Option<[u32; 4]>,
+    /// A glClear of both whole buffers to do first (what [`crate::pipeline::Framebuffer::clear_color`]
+    /// and [`crate::pipeline::Framebuffer::clear_depth`] do), fused into this draw: each band of
+    /// rows is cleared by the thread that then draws it, while the rows are in its cache,
+    /// instead of in a pass of its own over the whole framebuffer. None (the default): no clear.
+    pub clear: Option<Clear>,
 }
 
 impl<'a> DrawState<'a> {
@@ -209,6 +214,16 @@ impl<'a> DrawState<'a> {
             blend: None,
             alpha_test: None,
             scissor: None,
+            clear: None,
         }
     }
+}
+
+/// glClear of the colour and depth buffers, fused into a draw ([`DrawState::clear`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clear {
+    /// glClearColor.
+    pub color: Vec4,
+    /// glClearDepth (clamped to [0, 1]).
+    pub depth: f32,
 }

@@ -80,14 +80,14 @@ pub(crate) struct RunLevels<'a> {
 /// Filters the same level for eight lanes: with the AVX2 kernel where it applies, else lane
 /// by lane with the scalar kernels.
 #[inline(always)]
-fn level_lanes<S: WrapMode, T: WrapMode>(
+fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
     simd: bool,
     img: &Image,
     f: MagFilter,
     s: &[f32; LANES],
     t: &[f32; LANES],
     border: Vec4,
-    out: &mut Texels8,
+    out: &mut O,
 ) {
     #[cfg(target_arch = "x86_64")]
     {
@@ -96,7 +96,7 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
         if let Some(level) = simd.then(|| simd::Level::<S, T>::new(img)).flatten() {
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
-                simd::store_lanes(level.filter8(f, sv, tv), out);
+                out.store_pairs(level.filter8(f, sv, tv));
             }
             return;
         }
@@ -112,25 +112,56 @@ fn level_lanes<S: WrapMode, T: WrapMode>(
                 filter::linear::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
             }
         };
-        set_lane(out, k, c);
+        out.set_lane(k, c);
     }
 }
 
 /// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.
 pub(crate) type Texels8 = [[f32; LANES]; 4];
 
-/// Stores `c` as lane `k` of `out`.
-#[inline(always)]
-pub(crate) fn set_lane(out: &mut Texels8, k: usize, c: Vec4) {
-    out[0][k] = c.x;
-    out[1][k] = c.y;
-    out[2][k] = c.z;
-    out[3][k] = c.w;
+/// Where eight results go: channel by channel ([`Texels8`], what a rasteriser shading eight
+/// lanes wants) or as eight `Vec4` (`sample_many`); each stores the kernels' pairs directly.
+pub(crate) trait Sink8 {
+    /// Stores `c` as lane `k`.
+    fn set_lane(&mut self, k: usize, c: Vec4);
+    /// Stores the eight results of an AVX2 kernel.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    unsafe fn store_pairs(&mut self, c: super::simd::Pairs);
+}
+
+impl Sink8 for Texels8 {
+    #[inline(always)]
+    fn set_lane(&mut self, k: usize, c: Vec4) {
+        self[0][k] = c.x;
+        self[1][k] = c.y;
+        self[2][k] = c.z;
+        self[3][k] = c.w;
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn store_pairs(&mut self, c: super::simd::Pairs) {
+        super::simd::store_lanes(c, self);
+    }
+}
+
+impl Sink8 for [Vec4; LANES] {
+    #[inline(always)]
+    fn set_lane(&mut self, k: usize, c: Vec4) {
+        self[k] = c;
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn store_pairs(&mut self, c: super::simd::Pairs) {
+        super::simd::store_rgba(c, self);
+    }
 }
 
 /// Lane `k` of `t`.
 #[inline(always)]
-pub(crate) fn lane(t: &Texels8, k: usize) -> Vec4 {
+fn lane(t: &Texels8, k: usize) -> Vec4 {
     Vec4::new(t[0][k], t[1][k], t[2][k], t[3][k])
 }
 
@@ -177,12 +208,12 @@ impl Lanes8 {
 /// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
 /// takes the one-at-a-time path).
 #[inline(always)]
-pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
+pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8>(
     simd: bool,
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
-    out: &mut Texels8,
+    out: &mut O,
 ) -> bool {
     let st = b.state();
     let levels = b.texture().levels(0);
@@ -218,7 +249,7 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
                 Levels::One(d) => (d, st.min_filter.texel_filter()),
                 _ => (base, st.mag_filter),
             };
-            level_lanes::<S, T>(simd, &levels[d as usize], f, s, t, b.border, out);
+            level_lanes::<S, T, _>(simd, &levels[d as usize], f, s, t, b.border, out);
             true
         }
         Levels::Two(d1, d2, _) => {
@@ -253,19 +284,17 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode>(
                         let (sv, tv) = simd::load_st(s, t);
                         let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
                         let fv = simd::load_st(&frac, &frac).0;
-                        simd::store_lanes(simd::blend_levels(lo, hi, fv), out);
+                        out.store_pairs(simd::blend_levels(lo, hi, fv));
                     }
                     return true;
                 }
             }
             let mut lo = Texels8::default();
             let mut hi = Texels8::default();
-            level_lanes::<S, T>(simd, img1, f, s, t, b.border, &mut lo);
-            level_lanes::<S, T>(simd, img2, f, s, t, b.border, &mut hi);
-            for c in 0..4 {
-                for k in 0..LANES {
-                    out[c][k] = lo[c][k] * (1.0 - frac[k]) + hi[c][k] * frac[k];
-                }
+            level_lanes::<S, T, _>(simd, img1, f, s, t, b.border, &mut lo);
+            level_lanes::<S, T, _>(simd, img2, f, s, t, b.border, &mut hi);
+            for k in 0..LANES {
+                out.set_lane(k, lane(&lo, k) * (1.0 - frac[k]) + lane(&hi, k) * frac[k]);
             }
             true
         }

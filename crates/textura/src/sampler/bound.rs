@@ -4,7 +4,7 @@ use std::marker::PhantomData;
 
 use glam::{Vec2, Vec3, Vec4};
 
-use super::batch::{lane, set_lane, Lanes8, Out, RunLevels, Texels8};
+use super::batch::{Lanes8, Out, RunLevels, Sink8, Texels8};
 use super::explain::{Explanation, Recorder};
 use super::filter::{self, Kernel, NoTrace, Trace};
 use super::lod::{self, Levels};
@@ -491,12 +491,7 @@ fn batch<S: WrapMode, T: WrapMode>(
     let (o8s, o_rest) = out.as_chunks_mut::<8>();
     for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
         let l8 = Lanes8::from_footprints(f8);
-        let mut t8 = Texels8::default();
-        if lanes_ok && super::batch::lanes::<S, T>(simd, b, &l8, unit_bias, &mut t8) {
-            for (k, o) in o8.iter_mut().enumerate() {
-                *o = lane(&t8, k);
-            }
-        } else {
+        if !(lanes_ok && super::batch::lanes::<S, T, _>(simd, b, &l8, unit_bias, o8)) {
             for (fp, o) in f8.iter().zip(o8.iter_mut()) {
                 one(fp, o);
             }
@@ -543,15 +538,15 @@ fn eight<S: WrapMode, T: WrapMode>(
     out: &mut Texels8,
 ) {
     if b.incomplete.is_some() || b.texture.target() == Target::CubeMap {
-        (0..8).for_each(|k| set_lane(out, k, INCOMPLETE_COLOR));
+        (0..8).for_each(|k| out.set_lane(k, INCOMPLETE_COLOR));
         return;
     }
-    if !(b.lanes_ok() && super::batch::lanes::<S, T>(simd, b, fp, unit_bias, out)) {
+    if !(b.lanes_ok() && super::batch::lanes::<S, T, _>(simd, b, fp, unit_bias, out)) {
         let mut obs = Direct::<S, T>(PhantomData);
         for k in 0..8 {
             let f = b.planar(&fp.footprint(k));
             let c = b.lookup(0, f.st, f.d_dx, f.d_dy, unit_bias, &mut obs);
-            set_lane(out, k, c);
+            out.set_lane(k, c);
         }
     }
 }
@@ -620,4 +615,59 @@ fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footprint) {
             d_dy: d(dr_dy),
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::MinFilter;
+    use crate::texture::{procedural::Procedural, BaseFormat, Encoding};
+
+    #[test]
+    fn eight_lanes_equal_one_at_a_time() {
+        // What the rasteriser's blocks call (`sample8`, results channel by channel) against
+        // `sample` at each footprint: lanes sharing a level pair (the AVX2 path), lanes on
+        // different levels and magnified lanes (the one-at-a-time fallback), for modes with
+        // and without an eight-lane kernel, sizes a power of two or not.
+        for (w, h) in [(64u32, 32u32), (24, 20)] {
+            let img = Procedural::Random { seed: 7 }.generate(w, h).unwrap();
+            let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+            for wrap in [Wrap::Repeat, Wrap::ClampToEdge, Wrap::ClampToBorder] {
+                for min in [
+                    MinFilter::LinearMipmapLinear,
+                    MinFilter::NearestMipmapNearest,
+                ] {
+                    let state = SamplerState {
+                        wrap_s: wrap,
+                        wrap_t: wrap,
+                        min_filter: min,
+                        border_color: Vec4::new(0.25, 0.5, 0.75, 1.0),
+                        ..SamplerState::default()
+                    };
+                    let b = state.bind(&tex).unwrap();
+                    let sample8 = b.sample8();
+                    for spread in [0.0f32, 0.3, 4.0] {
+                        let fp = Lanes8 {
+                            s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
+                            t: std::array::from_fn(|k| 0.9 - 0.21 * k as f32),
+                            ds_dx: std::array::from_fn(|k| 0.03 * (1.0 + spread * k as f32)),
+                            dt_dx: [0.01; 8],
+                            ds_dy: [-0.004; 8],
+                            dt_dy: std::array::from_fn(|k| 0.02 + spread * 0.001 * k as f32),
+                        };
+                        let mut out = Texels8::default();
+                        sample8(&b, &fp, 0.5, &mut out);
+                        for k in 0..8 {
+                            let one = b.sample(&fp.footprint(k), 0.5);
+                            let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
+                            assert_eq!(
+                                lane, one,
+                                "{w}x{h} {wrap:?} {min:?} spread {spread} lane {k}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 }

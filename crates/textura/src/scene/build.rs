@@ -12,7 +12,7 @@ use super::parse::{parse_file, Parsed};
 use super::primitives;
 use crate::error::{Error, Result};
 use crate::pipeline::{
-    self, transform, BlendFactor, Combine, CombineFn, CompareFunc, Cull, DrawState, EnvMode,
+    self, transform, BlendFactor, Clear, Combine, CombineFn, CompareFunc, Cull, DrawState, EnvMode,
     Framebuffer, Light, Lighting, Material, Mesh, Operand, Shading, Source, TexGen, TextureUnit,
 };
 use crate::sampler::{MagFilter, MinFilter, SamplerState, Wrap};
@@ -856,8 +856,11 @@ impl Prepared {
                 ),
             ));
         }
-        fb.clear_color(self.background);
-        fb.clear_depth(1.0);
+        // The clear goes with the first draw, band by band (DrawState::clear).
+        let mut clear = Some(Clear {
+            color: self.background,
+            depth: 1.0,
+        });
         let mut warnings = self.warnings.clone();
         for (o, obj) in self.objects.iter().enumerate() {
             for part in &obj.parts {
@@ -873,6 +876,7 @@ impl Prepared {
                 st.depth_test = obj.depth_test;
                 st.depth_write = obj.depth_write;
                 st.alpha_test = obj.alpha_test;
+                st.clear = clear.take();
                 for u in &part.units {
                     let mut unit = TextureUnit::new(u.sampler.bind(&u.texture)?);
                     unit.env = u.env;
@@ -891,6 +895,11 @@ impl Prepared {
                         .map(|w| format!("object[{o}]: {w}")),
                 );
             }
+        }
+        if let Some(c) = clear {
+            // Nothing was drawn: clear on its own.
+            fb.clear_color(c.color);
+            fb.clear_depth(c.depth);
         }
         warnings.dedup();
         Ok(warnings)
