@@ -25,8 +25,9 @@ pub(crate) struct Block {
     pub k: [usize; LANES],
     /// Window depth.
     pub z: [f32; LANES],
-    /// Attribute slots (see [`super::vertex`]), lane by lane; only the slots the draw reads
-    /// are filled.
+    /// Attribute slots (see [`super::vertex`]), lane by lane. Only [`Plan::slots`] are
+    /// interpolated; the others stay zero, which is what they hold at every vertex of such a
+    /// draw (the secondary colour without a separate specular colour, say).
     pub a: [[f32; LANES]; NV],
 }
 
