@@ -3,7 +3,8 @@
 use std::fmt::Write;
 use std::path::Path;
 
-fn main() {
+/// A failure stops the build with its message (cargo prints a build script's error).
+fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
     println!("cargo:rerun-if-changed={}", dir.display());
     let mut names: Vec<String> = std::fs::read_dir(&dir)
@@ -19,16 +20,16 @@ fn main() {
         "/// Every file of `scenes/`: (name, text).\npub const SCENES: &[(&str, &str)] = &[\n",
     );
     for n in &names {
-        let p = dir.join(n).canonicalize().expect("scene file exists");
+        let p = dir.join(n).canonicalize()?;
         println!("cargo:rerun-if-changed={}", p.display());
         writeln!(
             out,
             "    ({n:?}, include_str!({:?})),",
             p.display().to_string()
-        )
-        .expect("writing to a String cannot fail");
+        )?;
     }
     out.push_str("];\n");
-    let dest = Path::new(&std::env::var("OUT_DIR").expect("OUT_DIR")).join("scenes.rs");
-    std::fs::write(dest, out).expect("write scenes.rs");
+    let dest = Path::new(&std::env::var("OUT_DIR")?).join("scenes.rs");
+    std::fs::write(dest, out)?;
+    Ok(())
 }
