@@ -4,12 +4,13 @@
 //! 1. per texture unit, the coordinates `(s/q, t/q)` of every lane and their derivatives from
 //!    the lane's quad (fine derivatives, helper pixels included), sampled in one eight-lane
 //!    lookup ([`crate::sampler`]'s batch path);
-//! 2. then per covered lane: Phong lighting, the texture environments in unit order, the
-//!    colour sum, and the per-fragment operations (alpha test, depth test, blending, writes).
+//! 2. then, over the eight lanes: Phong lighting, the texture environments in unit order, the
+//!    colour sum, and the per-fragment operations (alpha test, depth test, blending, writes)
+//!    of the covered lanes.
 
 use glam::{Vec3, Vec4};
 
-use super::framebuffer::{from_rgba8, to_rgba8};
+use super::framebuffer::from_rgba8;
 use super::raster::LANES;
 use super::state::{CompareFunc, DrawState, Shading, MAX_UNITS};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
@@ -268,35 +269,56 @@ pub(crate) fn shade_block(
         a: c.a + F8::splat(0.0),
     }
     .clamp01();
-    if state.alpha_test.is_none() && state.blend.is_none() {
-        // The common case, eight lanes at a time: GL's unorm conversion (as `to_rgba8`).
-        let px = to_unorm8x4_lanes(&[c.r.0, c.g.0, c.b.0, c.a.0]);
-        let write_depth = state.depth_test.is_some() && state.depth_write;
-        let late_depth = if depth_tested { None } else { state.depth_test };
-        let mut bits = bits;
-        if let Some(f) = late_depth {
+    write_block(state, b, bits, c, color, depth, depth_tested);
+}
+
+/// The per-fragment operations of chapter 17 on a block's covered lanes, in GL's order: alpha
+/// test, depth test (unless already made before shading), blending with the destination, then
+/// the colour writes (GL's unorm conversion) and the depth writes.
+#[inline(always)]
+fn write_block(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    c: Rgba<F8>,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    depth_tested: bool,
+) {
+    let mut bits = bits;
+    if let Some((func, reference)) = state.alpha_test {
+        let r = reference.clamp(0.0, 1.0);
+        for i in 0..LANES {
+            bits &= !((!func.passes(c.a.0[i], r) as u8) << i);
+        }
+    }
+    if !depth_tested {
+        if let Some(f) = state.depth_test {
             bits &= depth_mask(f, b, depth);
         }
-        if bits == 0xff {
-            // A whole block: two rows of four pixels (lanes 0, 1, 4, 5 and 2, 3, 6, 7).
-            let (k0, k1) = (b.k[0], b.k[2]);
-            color[k0..k0 + 4].copy_from_slice(&[px[0], px[1], px[4], px[5]]);
-            color[k1..k1 + 4].copy_from_slice(&[px[2], px[3], px[6], px[7]]);
-            if write_depth {
-                depth[k0..k0 + 4].copy_from_slice(&[b.z[0], b.z[1], b.z[4], b.z[5]]);
-                depth[k1..k1 + 4].copy_from_slice(&[b.z[2], b.z[3], b.z[6], b.z[7]]);
-            }
-            return;
-        }
+    }
+    let mut ch = [c.r.0, c.g.0, c.b.0, c.a.0];
+    if let Some((sf, df)) = state.blend {
         let mut m = bits;
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            let k = b.k[i];
-            color[k] = px[i];
-            if write_depth {
-                depth[k] = b.z[i];
-            }
+            let s = Vec4::new(ch[0][i], ch[1][i], ch[2][i], ch[3][i]);
+            let d = from_rgba8(color[b.k[i]]);
+            let o = (s * sf.of(s, d) + d * df.of(s, d)).clamp(Vec4::ZERO, Vec4::ONE);
+            (0..4).for_each(|k| ch[k][i] = o[k]);
+        }
+    }
+    let px = to_unorm8x4_lanes(&ch);
+    let write_depth = state.depth_test.is_some() && state.depth_write;
+    if bits == 0xff {
+        // A whole block: two rows of four pixels (lanes 0, 1, 4, 5 and 2, 3, 6, 7).
+        let (k0, k1) = (b.k[0], b.k[2]);
+        color[k0..k0 + 4].copy_from_slice(&[px[0], px[1], px[4], px[5]]);
+        color[k1..k1 + 4].copy_from_slice(&[px[2], px[3], px[6], px[7]]);
+        if write_depth {
+            depth[k0..k0 + 4].copy_from_slice(&[b.z[0], b.z[1], b.z[4], b.z[5]]);
+            depth[k1..k1 + 4].copy_from_slice(&[b.z[2], b.z[3], b.z[6], b.z[7]]);
         }
         return;
     }
@@ -304,50 +326,10 @@ pub(crate) fn shade_block(
     while m != 0 {
         let i = m.trailing_zeros() as usize;
         m &= m - 1;
-        let ci = Vec4::new(c.r.0[i], c.g.0[i], c.b.0[i], c.a.0[i]);
         let k = b.k[i];
-        output(
-            state,
-            ci,
-            b.z[i],
-            depth_tested,
-            &mut color[k],
-            &mut depth[k],
-        );
-    }
-}
-
-/// Alpha test, depth test, blending and the writes for one fragment (chapter 17).
-#[inline(always)]
-pub(crate) fn output(
-    state: &DrawState<'_>,
-    color: Vec4,
-    z: f32,
-    depth_tested: bool,
-    dst: &mut [u8; 4],
-    depth: &mut f32,
-) {
-    if let Some((func, reference)) = state.alpha_test {
-        if !func.passes(color.w, reference.clamp(0.0, 1.0)) {
-            return;
+        color[k] = px[i];
+        if write_depth {
+            depth[k] = b.z[i];
         }
-    }
-    if !depth_tested {
-        if let Some(f) = state.depth_test {
-            if !f.passes(z, *depth) {
-                return;
-            }
-        }
-    }
-    let c = match state.blend {
-        Some((sf, df)) => {
-            let d = from_rgba8(*dst);
-            (color * sf.of(color, d) + d * df.of(color, d)).clamp(Vec4::ZERO, Vec4::ONE)
-        }
-        None => color,
-    };
-    *dst = to_rgba8(c);
-    if state.depth_test.is_some() && state.depth_write {
-        *depth = z;
     }
 }
