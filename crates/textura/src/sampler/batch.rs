@@ -96,7 +96,7 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
         if let Some(level) = simd.then(|| simd::Level::<S, T>::new(img)).flatten() {
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
-                out.store_pairs(level.filter8(f, sv, tv));
+                out.store_pairs(level.filter8::<simd::At<2, false, O>>(f, sv, tv));
             }
             return;
         }
@@ -282,7 +282,10 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8>(
                 if let Some((l1, l2)) = pair.flatten() {
                     unsafe {
                         let (sv, tv) = simd::load_st(s, t);
-                        let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
+                        let (lo, hi) = (
+                            l1.filter8::<simd::At<3, false, O>>(f, sv, tv),
+                            l2.filter8::<simd::At<4, false, O>>(f, sv, tv),
+                        );
                         let fv = simd::load_st(&frac, &frac).0;
                         out.store_pairs(simd::blend_levels(lo, hi, fv));
                     }

@@ -230,24 +230,35 @@ impl<S: WrapMode, T: WrapMode> Level<S, T> {
     }
 
     /// Filters the level at eight `(s, t)` with `f`, in pairs (see [`Pairs`]): the numbers
-    /// `filter::nearest` and `filter::linear` give.
+    /// `filter::nearest` and `filter::linear` give. `Site` names the call site (see [`At`]).
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    pub(crate) unsafe fn filter8(&self, f: MagFilter, s: __m256, t: __m256) -> Pairs {
+    pub(crate) unsafe fn filter8<Site>(&self, f: MagFilter, s: __m256, t: __m256) -> Pairs {
         match f {
-            MagFilter::Nearest => nearest8(self, s, t),
-            MagFilter::Linear => linear8(self, s, t),
+            MagFilter::Nearest => nearest8::<S, T, Site>(self, s, t),
+            MagFilter::Linear => linear8::<S, T, Site>(self, s, t),
         }
     }
 }
 
+/// A kernel's call site, as a type: `Site` in `filter8::<Site>`, `nearest8` and `linear8`.
+///
+/// A `#[target_feature]` function cannot be `#[inline(always)]`, and LLVM leaves these
+/// kernels out of line when they have several callers; a function with a single caller it
+/// always inlines. Each site therefore instantiates its own copy. Inlined, the arguments
+/// stay in registers instead of going through memory with a `vzeroupper` around each call:
+/// measured, a tenth of a magnifying run's time.
+/// `K` numbers the calls within one caller, `TWO` and `X` (a type) tell apart the callers
+/// that are instances of one generic function.
+pub(crate) struct At<const K: u8, const TWO: bool = false, X = ()>(PhantomData<X>);
+
 /// NEAREST at eight `(s, t)`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
+unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let (i, _) = texel_split(s, l.w, 0.0);
     let (j, _) = texel_split(t, l.h, 0.0);
@@ -258,7 +269,7 @@ unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m2
 /// LINEAR at eight `(s, t)`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn linear8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
+unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let wv = _mm256_set1_epi32(wi);
     let (i0, a) = texel_split(s, l.w, 0.5);
@@ -385,71 +396,111 @@ unsafe fn load_pairs(st: &[Vec2; 8]) -> (__m256, __m256) {
 pub(crate) unsafe fn run<S: WrapMode, T: WrapMode>(
     levels: &RunLevels<'_>,
     st: &[Vec2],
-    mut out: Out<'_>,
+    out: Out<'_>,
 ) -> bool {
     let Some(lo) = Level::<S, T>::new(levels.lo) else {
         return false;
     };
-    let hi = match levels.hi {
-        None => None,
-        Some((h, f)) => match Level::<S, T>::new(h) {
-            Some(l) => Some((l, f)),
-            None => return false,
+    let linear = levels.filter == MagFilter::Linear;
+    // Each combination of filter, level count and output is its own loop, so that every
+    // kernel call has one caller (see `At`).
+    match levels.hi {
+        None => match (linear, out) {
+            (false, Out::Rgba(o)) => run_loop::<S, T, false, false, _>(&lo, None, st, o),
+            (false, Out::Rgba8(o)) => run_loop::<S, T, false, false, _>(&lo, None, st, o),
+            (true, Out::Rgba(o)) => run_loop::<S, T, true, false, _>(&lo, None, st, o),
+            (true, Out::Rgba8(o)) => run_loop::<S, T, true, false, _>(&lo, None, st, o),
         },
-    };
-    let f = levels.filter;
-    let eight = |st8: &[Vec2; 8]| -> Pairs {
-        let (s, t) = load_pairs(st8);
-        match &hi {
-            None => lo.filter8(f, s, t),
-            Some((h, w)) => {
-                blend_levels(lo.filter8(f, s, t), h.filter8(f, s, t), _mm256_set1_ps(*w))
-            }
-        }
-    };
-    let (st8s, rest) = st.as_chunks::<8>();
-    // The coordinates stream from memory once; asking for them 4 KiB ahead hides the
-    // latency the hardware prefetcher leaves (measured: a fifth of the time otherwise).
-    const AHEAD: usize = 64;
-    let prefetch = |k: usize| {
-        if let Some(p) = st8s.get(k + AHEAD) {
-            _mm_prefetch::<_MM_HINT_T0>(p.as_ptr() as *const i8);
-        }
-    };
-    match &mut out {
-        Out::Rgba(o) => {
-            let (o8s, _) = o.as_chunks_mut::<8>();
-            for (k, (st8, o8)) in st8s.iter().zip(o8s.iter_mut()).enumerate() {
-                prefetch(k);
-                store_rgba(eight(st8), o8);
-            }
-        }
-        Out::Rgba8(o) => {
-            let (o8s, _) = o.as_chunks_mut::<8>();
-            for (k, (st8, o8)) in st8s.iter().zip(o8s.iter_mut()).enumerate() {
-                prefetch(k);
-                store_rgba8(eight(st8), o8);
-            }
-        }
-    }
-    if !rest.is_empty() {
-        // The tail: pad to eight lanes with the last coordinate and keep what is needed.
-        let done = st8s.len() * 8;
-        let mut st8 = [rest[rest.len() - 1]; 8];
-        st8[..rest.len()].copy_from_slice(rest);
-        let c = eight(&st8);
-        match &mut out {
-            Out::Rgba(o) => {
-                let mut tmp = [Vec4::ZERO; 8];
-                store_rgba(c, &mut tmp);
-                o[done..].copy_from_slice(&tmp[..rest.len()]);
-            }
-            Out::Rgba8(o) => {
-                let mut tmp = [[0u8; 4]; 8];
-                store_rgba8(c, &mut tmp);
-                o[done..].copy_from_slice(&tmp[..rest.len()]);
+        Some((h, f)) => {
+            let Some(hi) = Level::<S, T>::new(h) else {
+                return false;
+            };
+            let hi = Some((&hi, f));
+            match (linear, out) {
+                (false, Out::Rgba(o)) => run_loop::<S, T, false, true, _>(&lo, hi, st, o),
+                (false, Out::Rgba8(o)) => run_loop::<S, T, false, true, _>(&lo, hi, st, o),
+                (true, Out::Rgba(o)) => run_loop::<S, T, true, true, _>(&lo, hi, st, o),
+                (true, Out::Rgba8(o)) => run_loop::<S, T, true, true, _>(&lo, hi, st, o),
             }
         }
     }
     true
+}
+
+/// Where [`run_loop`] stores eight results.
+trait Store8: Copy + Default {
+    /// Stores eight results.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn store(c: Pairs, out: &mut [Self; 8]);
+}
+
+impl Store8 for Vec4 {
+    #[inline(always)]
+    unsafe fn store(c: Pairs, out: &mut [Self; 8]) {
+        store_rgba(c, out)
+    }
+}
+
+impl Store8 for [u8; 4] {
+    #[inline(always)]
+    unsafe fn store(c: Pairs, out: &mut [Self; 8]) {
+        store_rgba8(c, out)
+    }
+}
+
+/// The loop of [`run`] for one filter (`LINEAR` or NEAREST), one or two levels (`hi` is
+/// `Some` exactly when `TWO`) and one output type.
+#[target_feature(enable = "avx2,fma")]
+unsafe fn run_loop<S: WrapMode, T: WrapMode, const LINEAR: bool, const TWO: bool, O: Store8>(
+    lo: &Level<S, T>,
+    hi: Option<(&Level<S, T>, f32)>,
+    st: &[Vec2],
+    out: &mut [O],
+) {
+    let (st8s, rest) = st.as_chunks::<8>();
+    let (o8s, _) = out.as_chunks_mut::<8>();
+    // The tail is padded to eight lanes with its last coordinate and goes through the same
+    // loop body (one kernel call site), into `tail_out`.
+    let mut tail = [Vec2::ZERO; 8];
+    if let Some(last) = rest.last() {
+        tail = [*last; 8];
+        tail[..rest.len()].copy_from_slice(rest);
+    }
+    let mut tail_out = [O::default(); 8];
+    let steps = st8s.len() + usize::from(!rest.is_empty());
+    // The coordinates stream from memory once; asking for them 4 KiB ahead hides the
+    // latency the hardware prefetcher leaves (measured: a fifth of the time otherwise).
+    const AHEAD: usize = 64;
+    let w = _mm256_set1_ps(hi.map_or(0.0, |h| h.1));
+    for k in 0..steps {
+        if let Some(p) = st8s.get(k + AHEAD) {
+            _mm_prefetch::<_MM_HINT_T0>(p.as_ptr() as *const i8);
+        }
+        let (st8, o8) = match (st8s.get(k), o8s.get_mut(k)) {
+            (Some(st8), Some(o8)) => (st8, o8),
+            _ => (&tail, &mut tail_out),
+        };
+        let (s, t) = load_pairs(st8);
+        let c = if LINEAR {
+            linear8::<S, T, At<0, TWO, O>>(lo, s, t)
+        } else {
+            nearest8::<S, T, At<0, TWO, O>>(lo, s, t)
+        };
+        let c = match hi {
+            Some((h, _)) if TWO => {
+                let c1 = if LINEAR {
+                    linear8::<S, T, At<1, TWO, O>>(h, s, t)
+                } else {
+                    nearest8::<S, T, At<1, TWO, O>>(h, s, t)
+                };
+                blend_levels(c, c1, w)
+            }
+            _ => c,
+        };
+        O::store(c, o8);
+    }
+    let done = st8s.len() * 8;
+    out[done..].copy_from_slice(&tail_out[..rest.len()]);
 }
