@@ -189,9 +189,16 @@ pub(crate) fn shade_block(
         match plan.lookups[u] {
             Lookup::Off => continue,
             Lookup::Planar(sample) => {
-                // Projective texturing: (s/q, t/q) (chapter 8 introduction).
-                let s: [f32; LANES] = std::array::from_fn(|i| b.a[tc][i] / b.a[tc + 3][i]);
-                let t: [f32; LANES] = std::array::from_fn(|i| b.a[tc + 1][i] / b.a[tc + 3][i]);
+                // Projective texturing: (s/q, t/q) (chapter 8 introduction). With q = 1, the
+                // usual case, the quotients are s and t exactly: the divisions are skipped.
+                let (s, t) = if b.a[tc + 3] == [1.0; LANES] {
+                    (b.a[tc], b.a[tc + 1])
+                } else {
+                    (
+                        std::array::from_fn(|i| b.a[tc][i] / b.a[tc + 3][i]),
+                        std::array::from_fn(|i| b.a[tc + 1][i] / b.a[tc + 3][i]),
+                    )
+                };
                 let ((ds_dx, ds_dy), (dt_dx, dt_dy)) = (derivs8(&s), derivs8(&t));
                 let fp = Lanes8 {
                     s,

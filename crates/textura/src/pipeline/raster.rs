@@ -30,6 +30,10 @@ pub struct Setup {
     pub(crate) attrs: [[f32; NV]; 3],
     /// The provoking vertex's attributes (flat shading).
     pub(crate) flat: [f32; NV],
+    /// Bit `c` set: slot `c` has the same value at the three vertices (a constant colour,
+    /// `q = 1`, an unused coordinate). Such a slot is that value at every fragment, exactly,
+    /// so it is not interpolated.
+    pub(crate) constant: u64,
     /// Whether the triangle is front-facing (counter-clockwise as submitted).
     pub front: bool,
     /// Inclusive pixel bounds.
@@ -74,6 +78,12 @@ impl Setup {
             return None;
         }
         let front = area > 0;
+        // Compared bit for bit, on the attributes before the division by w.
+        let same = |c: usize| {
+            let a = v[0].attrs[c].to_bits();
+            a == v[1].attrs[c].to_bits() && a == v[2].attrs[c].to_bits()
+        };
+        let constant = (0..NV).fold(0u64, |m, c| m | (u64::from(same(c)) << c));
         if !front {
             // Make it counter-clockwise so inside is E >= 0 for all edges.
             x.swap(1, 2);
@@ -101,6 +111,7 @@ impl Setup {
             inv_w,
             attrs,
             flat: provoking.attrs,
+            constant,
             front,
             bounds: [minx, miny, maxx, maxy],
             inv_area: 1.0 / area as f64,
@@ -213,10 +224,14 @@ pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
 }
 
 /// Perspective-correct attribute slots `0..slots` of a block (eq. 14.9), lane by lane: one
-/// vector operation chain per slot.
+/// vector operation chain per slot. A slot constant over the triangle is its value.
 #[inline(always)]
 pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; LANES]; NV]) {
     for (c, o) in out.iter_mut().enumerate().take(slots) {
+        if t.constant >> c & 1 == 1 {
+            *o = [t.flat[c]; LANES];
+            continue;
+        }
         let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
         for i in 0..LANES {
             o[i] = (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i];
@@ -242,6 +257,48 @@ mod tests {
             attrs: [0.0; NV],
         });
         Setup::new([&v[0], &v[1], &v[2]], &v[2], &Viewport::full(w, h), w, h)
+    }
+
+    #[test]
+    fn constant_slots_are_exact_and_varying_slots_perspective_correct() {
+        // Vertices at w = 1, 2, 4 (the same window positions as w = 1 would give): slot 0 is
+        // 0.3 and slot 2 is 1 at all three, slot 1 varies. Interpolating a constant through
+        // the perspective division would round it; a constant slot must come out exact.
+        let (w, h) = (64u32, 64u32);
+        let win = [(4.0f32, 4.0f32), (60.0, 8.0), (20.0, 58.0)];
+        let ws = [1.0f32, 2.0, 4.0];
+        let varying = [0.1f32, 0.7, 0.45];
+        let v: [Processed; 3] = std::array::from_fn(|k| {
+            let (x, y) = win[k];
+            let ndc = Vec4::new(x / w as f32 * 2.0 - 1.0, y / h as f32 * 2.0 - 1.0, 0.0, 1.0);
+            let mut attrs = [0.0; NV];
+            (attrs[0], attrs[1], attrs[2]) = (0.3, varying[k], 1.0);
+            Processed {
+                clip: ndc * ws[k],
+                attrs,
+            }
+        });
+        let t = Setup::new([&v[0], &v[1], &v[2]], &v[2], &Viewport::full(w, h), w, h).unwrap();
+        assert_eq!(t.constant & 0b111, 0b101);
+        // One block of eight pixel centres inside the triangle.
+        let px: [(i64, i64); LANES] = std::array::from_fn(|i| (20 + LANE_DX[i], 20 + LANE_DY[i]));
+        let e: [[f64; LANES]; 3] = std::array::from_fn(|k| {
+            std::array::from_fn(|i| {
+                let (x, y) = px[i];
+                t.edge(k, x * SUBPIXEL + SUBPIXEL / 2, y * SUBPIXEL + SUBPIXEL / 2) as f64
+            })
+        });
+        let mut out = [[0.0; LANES]; NV];
+        interpolate8(&t, &bary8(&t, &e), 3, &mut out);
+        assert_eq!(out[0], [0.3; LANES]);
+        assert_eq!(out[2], [1.0; LANES]);
+        for i in 0..LANES {
+            // Eq. 14.9 in f64, with the setup's (possibly reordered) vertices.
+            let l: [f64; 3] = std::array::from_fn(|k| e[k][i] * t.inv_area);
+            let num: f64 = (0..3).map(|k| l[k] * t.attrs[k][1] as f64).sum();
+            let den: f64 = (0..3).map(|k| l[k] * t.inv_w[k] as f64).sum();
+            assert!((out[1][i] as f64 - num / den).abs() < 1e-6, "lane {i}");
+        }
     }
 
     #[test]

@@ -77,11 +77,10 @@ pub(crate) struct RunLevels<'a> {
     pub(crate) filter: MagFilter,
 }
 
-/// Filters the same level for eight lanes: with the AVX2 kernel where it applies, else lane
-/// by lane with the scalar kernels.
+/// Filters the same level for eight lanes: with the AVX2 kernel where it applies (`SIMD`),
+/// else with [`scalar_lanes`].
 #[inline(always)]
-fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
-    simd: bool,
+fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
     img: &Image,
     f: MagFilter,
     s: &[f32; LANES],
@@ -90,10 +89,10 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
     out: &mut O,
 ) {
     #[cfg(target_arch = "x86_64")]
-    {
+    if SIMD {
         use super::simd;
-        // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-        if let Some(level) = simd.then(|| simd::Level::<S, T>::new(img)).flatten() {
+        if let Some(level) = simd::Level::<S, T>::new(img) {
+            // SAFETY: `SIMD` is only set on the path compiled for (and chosen on) AVX2 and FMA.
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
                 out.store_pairs(level.filter8::<simd::At<2, false, O>>(f, sv, tv));
@@ -101,8 +100,19 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
             return;
         }
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    let _ = simd;
+    scalar_lanes::<S, T, O>(img, f, s, t, border, out);
+}
+
+/// Filters the same level for eight lanes with the scalar kernels, lane by lane.
+#[inline(always)]
+fn scalar_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
+    img: &Image,
+    f: MagFilter,
+    s: &[f32; LANES],
+    t: &[f32; LANES],
+    border: Vec4,
+    out: &mut O,
+) {
     for k in 0..LANES {
         let c = match f {
             MagFilter::Nearest => {
@@ -208,8 +218,7 @@ impl Lanes8 {
 /// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
 /// takes the one-at-a-time path).
 #[inline(always)]
-pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8>(
-    simd: bool,
+pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
@@ -249,7 +258,7 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8>(
                 Levels::One(d) => (d, st.min_filter.texel_filter()),
                 _ => (base, st.mag_filter),
             };
-            level_lanes::<S, T, _>(simd, &levels[d as usize], f, s, t, b.border, out);
+            level_lanes::<S, T, _, SIMD>(&levels[d as usize], f, s, t, b.border, out);
             true
         }
         Levels::Two(d1, d2, _) => {
@@ -273,7 +282,7 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8>(
             {
                 use super::simd;
                 // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-                let pair = simd.then(|| {
+                let pair = SIMD.then(|| {
                     Some((
                         simd::Level::<S, T>::new(img1)?,
                         simd::Level::<S, T>::new(img2)?,
@@ -287,15 +296,17 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8>(
                             l2.filter8::<simd::At<4, false, O>>(f, sv, tv),
                         );
                         let fv = simd::load_st(&frac, &frac).0;
-                        out.store_pairs(simd::blend_levels(lo, hi, fv));
+                        out.store_pairs(simd::blend_levels::<simd::At<5, false, O>>(lo, hi, fv));
                     }
                     return true;
                 }
             }
             let mut lo = Texels8::default();
             let mut hi = Texels8::default();
-            level_lanes::<S, T, _>(simd, img1, f, s, t, b.border, &mut lo);
-            level_lanes::<S, T, _>(simd, img2, f, s, t, b.border, &mut hi);
+            // One call site per kernel (see `simd::At`): levels without an eight-lane form
+            // take the scalar kernels.
+            scalar_lanes::<S, T, _>(img1, f, s, t, b.border, &mut lo);
+            scalar_lanes::<S, T, _>(img2, f, s, t, b.border, &mut hi);
             for k in 0..LANES {
                 out.set_lane(k, lane(&lo, k) * (1.0 - frac[k]) + lane(&hi, k) * frac[k]);
             }

@@ -160,7 +160,7 @@ impl<'a> BoundTexture<'a> {
                     return;
                 }
             }
-            batch::<S, T>(false, self, fps, unit_bias, out)
+            batch::<S, T, false>(self, fps, unit_bias, out)
         }))
     }
 
@@ -472,8 +472,7 @@ impl<S: WrapMode, T: WrapMode> Observer for Direct<S, T> {
 }
 
 #[inline(always)]
-fn batch<S: WrapMode, T: WrapMode>(
-    simd: bool,
+fn batch<S: WrapMode, T: WrapMode, const SIMD: bool>(
     b: &BoundTexture<'_>,
     fps: &[Footprint],
     unit_bias: f32,
@@ -491,7 +490,7 @@ fn batch<S: WrapMode, T: WrapMode>(
     let (o8s, o_rest) = out.as_chunks_mut::<8>();
     for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
         let l8 = Lanes8::from_footprints(f8);
-        if !(lanes_ok && super::batch::lanes::<S, T, _>(simd, b, &l8, unit_bias, o8)) {
+        if !(lanes_ok && super::batch::lanes::<S, T, _, SIMD>(b, &l8, unit_bias, o8)) {
             for (fp, o) in f8.iter().zip(o8.iter_mut()) {
                 one(fp, o);
             }
@@ -530,8 +529,7 @@ impl BoundTexture<'_> {
 }
 
 #[inline(always)]
-fn eight<S: WrapMode, T: WrapMode>(
-    simd: bool,
+fn eight<S: WrapMode, T: WrapMode, const SIMD: bool>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
@@ -541,7 +539,7 @@ fn eight<S: WrapMode, T: WrapMode>(
         (0..8).for_each(|k| out.set_lane(k, INCOMPLETE_COLOR));
         return;
     }
-    if !(b.lanes_ok() && super::batch::lanes::<S, T, _>(simd, b, fp, unit_bias, out)) {
+    if !(b.lanes_ok() && super::batch::lanes::<S, T, _, SIMD>(b, fp, unit_bias, out)) {
         let mut obs = Direct::<S, T>(PhantomData);
         for k in 0..8 {
             let f = b.planar(&fp.footprint(k));
@@ -557,7 +555,7 @@ fn eight_plain<S: WrapMode, T: WrapMode>(
     unit_bias: f32,
     out: &mut Texels8,
 ) {
-    eight::<S, T>(false, b, fp, unit_bias, out);
+    eight::<S, T, false>(b, fp, unit_bias, out);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -579,7 +577,7 @@ unsafe fn eight_avx2<S: WrapMode, T: WrapMode>(
     unit_bias: f32,
     out: &mut Texels8,
 ) {
-    eight::<S, T>(true, b, fp, unit_bias, out);
+    eight::<S, T, true>(b, fp, unit_bias, out);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -590,7 +588,7 @@ unsafe fn batch_avx2<S: WrapMode, T: WrapMode>(
     unit_bias: f32,
     out: &mut [Vec4],
 ) {
-    batch::<S, T>(true, b, fps, unit_bias, out)
+    batch::<S, T, true>(b, fps, unit_bias, out)
 }
 
 /// The face and its `(s, t)` footprint for direction `r` with derivatives: `s = (s_c/|m_a| + 1)/2`

@@ -234,6 +234,7 @@ impl<S: WrapMode, T: WrapMode> Level<S, T> {
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
+    #[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
     #[inline]
     #[target_feature(enable = "avx2,fma")]
     pub(crate) unsafe fn filter8<Site>(&self, f: MagFilter, s: __m256, t: __m256) -> Pairs {
@@ -244,18 +245,21 @@ impl<S: WrapMode, T: WrapMode> Level<S, T> {
     }
 }
 
-/// A kernel's call site, as a type: `Site` in `filter8::<Site>`, `nearest8` and `linear8`.
+/// A kernel's call site, as a type: `Site` in `filter8::<Site>`, `nearest8`, `linear8` and
+/// `blend_levels`.
 ///
 /// A `#[target_feature]` function cannot be `#[inline(always)]`, and LLVM leaves these
 /// kernels out of line when they have several callers; a function with a single caller it
-/// always inlines. Each site therefore instantiates its own copy. Inlined, the arguments
+/// inlines as a rule. Each site therefore instantiates its own copy. Inlined, the arguments
 /// stay in registers instead of going through memory with a `vzeroupper` around each call:
-/// measured, a tenth of a magnifying run's time.
+/// in [`run`]'s loops that was a tenth of a magnifying run's time. (In the rasteriser's
+/// `batch::lanes` LLVM still keeps `filter8` out of line, site tags or not.)
 /// `K` numbers the calls within one caller, `TWO` and `X` (a type) tell apart the callers
 /// that are instances of one generic function.
 pub(crate) struct At<const K: u8, const TWO: bool = false, X = ()>(PhantomData<X>);
 
 /// NEAREST at eight `(s, t)`.
+#[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
@@ -267,6 +271,7 @@ unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t
 }
 
 /// LINEAR at eight `(s, t)`.
+#[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
@@ -307,10 +312,11 @@ unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t:
 }
 
 /// `lo * (1 - f) + hi * f`: the blend of two levels (eq. 8.17), as the scalar path, with
-/// `f` given per lane.
+/// `f` given per lane. `Site` names the call site (see [`At`]).
+#[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn blend_levels(lo: Pairs, hi: Pairs, f: __m256) -> Pairs {
+pub(crate) unsafe fn blend_levels<Site>(lo: Pairs, hi: Pairs, f: __m256) -> Pairs {
     let g = _mm256_sub_ps(_mm256_set1_ps(1.0), f);
     let (fs, gs) = (pairs_of(f), pairs_of(g));
     std::array::from_fn(|c| _mm256_add_ps(_mm256_mul_ps(lo[c], gs[c]), _mm256_mul_ps(hi[c], fs[c])))
@@ -495,7 +501,7 @@ unsafe fn run_loop<S: WrapMode, T: WrapMode, const LINEAR: bool, const TWO: bool
                 } else {
                     nearest8::<S, T, At<1, TWO, O>>(h, s, t)
                 };
-                blend_levels(c, c1, w)
+                blend_levels::<At<2, TWO, O>>(c, c1, w)
             }
             _ => c,
         };
