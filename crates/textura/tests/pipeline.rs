@@ -456,3 +456,55 @@ fn polygons_fan_and_the_scissor_clips() {
         }
     }
 }
+
+#[test]
+fn two_sided_lighting_lights_back_faces_with_the_reversed_normal() {
+    use textura::pipeline::{Light, Lighting, Material, Shading};
+    // A directional white light along +z and normals +z. A front face gets ambient
+    // 0.2 * 0.2 plus diffuse 0.8 * (n.l = 1): 0.84 -> 214. A back face (clockwise) gets the
+    // same without two-sided lighting (GL's default), and with it the reversed normal (n.l =
+    // -1: ambient only, 0.04 -> 10) or, with a red-ambient back material, (0.2, 0, 0) -> 51.
+    let ccw = Mesh {
+        vertices: vec![
+            vtx(0.0, 0.0, 0.0, 0.0, 0.0),
+            vtx(8.0, 0.0, 0.0, 0.0, 0.0),
+            vtx(8.0, 8.0, 0.0, 0.0, 0.0),
+        ],
+        triangles: vec![[0, 1, 2]],
+    };
+    let cw = Mesh {
+        triangles: vec![[0, 2, 1]],
+        ..ccw.clone()
+    };
+    let red_back = Material {
+        ambient: Vec4::new(1.0, 0.0, 0.0, 1.0),
+        ..Material::default()
+    };
+    for shading in [Shading::Gouraud, Shading::Flat, Shading::Phong] {
+        let cases: [(&Mesh, bool, Option<Material>, [u8; 4]); 5] = [
+            (&ccw, false, None, [214, 214, 214, 255]),
+            (&ccw, true, Some(red_back), [214, 214, 214, 255]),
+            (&cw, false, None, [214, 214, 214, 255]),
+            (&cw, true, None, [10, 10, 10, 255]),
+            (&cw, true, Some(red_back), [51, 0, 0, 255]),
+        ];
+        for (mesh, two_side, back, want) in cases {
+            let mut st = pixel_state(8, 8);
+            st.shading = shading;
+            st.back_material = back;
+            st.lighting = Some(Lighting {
+                two_side,
+                lights: vec![Light::white()],
+                ..Lighting::default()
+            });
+            let mut fb = Framebuffer::new(8, 8).unwrap();
+            pipeline::draw(&mut fb, mesh, &st).unwrap();
+            assert_eq!(
+                fb.pixel(6, 2),
+                want,
+                "{shading:?} two_side {two_side} back {back:?} front {}",
+                std::ptr::eq(mesh, &ccw)
+            );
+        }
+    }
+}

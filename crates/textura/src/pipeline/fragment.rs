@@ -176,6 +176,7 @@ pub(crate) fn shade_block(
     state: &DrawState<'_>,
     plan: &Plan,
     flat: Option<&[f32; NV]>,
+    front: bool,
     b: &Block,
     bits: u8,
     color: &mut [[u8; 4]],
@@ -234,16 +235,25 @@ pub(crate) fn shade_block(
         units[u] = Some(Rgba { r, g, b, a });
     }
     let (primary, secondary) = match (state.lighting.as_ref().filter(|_| plan.phong), flat) {
-        // Two-sided lighting is off (GL's default): back faces are lit with the front normal.
+        // Without two-sided lighting (GL's default) back faces are lit like front faces;
+        // with it, with the back material and the normal reversed (12.2.1).
         (Some(l), _) => {
+            let (material, sign) = if l.two_side && !front {
+                (
+                    state.back_material.as_ref().unwrap_or(&state.material),
+                    -1.0,
+                )
+            } else {
+                (&state.material, 1.0)
+            };
             let mut pc = [Vec4::ZERO; LANES];
             let mut sc = [Vec4::ZERO; LANES];
             let mut m = bits;
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let n = b.vec3(NORMAL, i).normalize_or_zero();
-                let c = l.shade(&state.material, b.vec3(EYE, i), n);
+                let n = sign * b.vec3(NORMAL, i).normalize_or_zero();
+                let c = l.shade(material, b.vec3(EYE, i), n);
                 (pc[i], sc[i]) = (c.primary, c.secondary);
             }
             (lanes_of(&pc), lanes_of(&sc))

@@ -97,6 +97,10 @@ pub struct Lighting {
     pub local_viewer: bool,
     /// LIGHT_MODEL_COLOR_CONTROL = SEPARATE_SPECULAR_COLOR (default false).
     pub separate_specular: bool,
+    /// LIGHT_MODEL_TWO_SIDE (default false). When set, back-facing polygons are lit with the
+    /// back material and the normal reversed (section 12.2.1: the back colour uses `-n`);
+    /// when clear, every polygon takes the front colour, as GL does.
+    pub two_side: bool,
     /// The enabled lights, positions in eye space.
     pub lights: Vec<Light>,
 }
@@ -107,6 +111,7 @@ impl Default for Lighting {
             global_ambient: Vec4::new(0.2, 0.2, 0.2, 1.0),
             local_viewer: false,
             separate_specular: false,
+            two_side: false,
             lights: Vec::new(),
         }
     }

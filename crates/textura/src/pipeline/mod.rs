@@ -89,6 +89,10 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
         .map(|v| vertex::process(state, &nm, v))
         .collect();
 
+    // Two-sided per-vertex lighting: back faces take the back colours (Phong lights each
+    // fragment with the facing it has, in `fragment::shade_block`).
+    let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
+        && matches!(state.shading, Shading::Flat | Shading::Gouraud);
     // 2-3. Clip, set up and cull, in submission order.
     let mut tris = Vec::with_capacity(mesh.triangles.len());
     let mut poly = Vec::with_capacity(9);
@@ -104,12 +108,16 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
                 w,
                 h,
             ) {
+                let mut s = s;
                 let culled = match state.cull {
                     Cull::None => false,
                     Cull::Back => !s.front,
                     Cull::Front => s.front,
                 };
                 if !culled {
+                    if back_colors && !s.front {
+                        s.use_back_colors();
+                    }
                     tris.push(s);
                 }
             }
@@ -282,7 +290,17 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 }
             }
             raster::interpolate8(t, &bary, plan.slots, &mut blk.a);
-            fragment::shade_block(state, plan, flat, blk, bits, color, depth, early_depth);
+            fragment::shade_block(
+                state,
+                plan,
+                flat,
+                t.front,
+                blk,
+                bits,
+                color,
+                depth,
+                early_depth,
+            );
         }
         qy += 2;
     }

@@ -14,7 +14,7 @@
 //!    barycentrics; depth linearly in window space (eq. 14.10).
 
 use super::transform::Viewport;
-use super::vertex::{Processed, NV};
+use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECONDARY};
 
 /// Sub-pixel resolution: 8 bits.
 pub const SUBPIXEL: i64 = 256;
@@ -116,6 +116,19 @@ impl Setup {
             bounds: [minx, miny, maxx, maxy],
             inv_area: 1.0 / area as f64,
         })
+    }
+
+    /// Makes a back-facing triangle's colours its back colours (two-sided per-vertex
+    /// lighting): slots [`BACK_PRIMARY`] and [`BACK_SECONDARY`] replace [`PRIMARY`] and
+    /// [`SECONDARY`] at every vertex, the provoking one included.
+    pub(crate) fn use_back_colors(&mut self) {
+        for (to, from) in [(PRIMARY, BACK_PRIMARY), (SECONDARY, BACK_SECONDARY)] {
+            for a in self.attrs.iter_mut().chain(std::iter::once(&mut self.flat)) {
+                a.copy_within(from..from + 4, to);
+            }
+            let bits = (self.constant >> from) & 0xf;
+            self.constant = (self.constant & !(0xf << to)) | (bits << to);
+        }
     }
 
     /// Edge function `k` (opposite vertex `k`) at sub-pixel point `(px, py)`: twice the signed

@@ -167,8 +167,12 @@ pub struct DrawState<'a> {
     pub viewport: Viewport,
     /// Lighting, or None for GL_LIGHTING disabled (light positions are in eye space).
     pub lighting: Option<Lighting>,
-    /// The material (front and back alike).
+    /// The front material (glMaterial with GL_FRONT; back faces too unless two-sided
+    /// lighting is on and [`DrawState::back_material`] is set).
     pub material: Material,
+    /// The back material (glMaterial with GL_BACK), read only with
+    /// [`Lighting::two_side`](super::Lighting::two_side); `None`: the front material.
+    pub back_material: Option<Material>,
     /// Shading model.
     pub shading: Shading,
     /// The primary colour when lighting is off; None takes each vertex's colour.
@@ -205,6 +209,7 @@ impl<'a> DrawState<'a> {
             viewport: Viewport::full(width, height),
             lighting: None,
             material: Material::default(),
+            back_material: None,
             shading: Shading::Gouraud,
             color: None,
             units: Vec::new(),

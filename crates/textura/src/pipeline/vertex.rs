@@ -9,10 +9,11 @@ use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texgen::{self, TexGenInput};
 
 /// Attribute slots: primary colour 0..4, then `(s, t, r, q)` of each texture unit, then the
-/// secondary colour, the eye-space position and normal, padded to a multiple of eight. The
+/// secondary colour, the eye-space position and normal, the back-face colours (two-sided
+/// lighting), padded to a multiple of eight. The
 /// order puts what nearly every draw needs first, so interpolation reads one contiguous run
 /// of whole eight-float chunks (one AVX register each).
-pub const NV: usize = 48;
+pub const NV: usize = 56;
 /// First slot of the primary colour.
 pub const PRIMARY: usize = 0;
 /// First slot of texture unit 0's coordinates.
@@ -23,8 +24,13 @@ pub const SECONDARY: usize = TEX + 4 * MAX_UNITS;
 pub const EYE: usize = SECONDARY + 4;
 /// First slot of the eye-space normal.
 pub const NORMAL: usize = EYE + 3;
+/// First slot of the back-face primary colour (two-sided per-vertex lighting), then the
+/// back-face secondary colour: a back-facing triangle takes them as its colours.
+pub const BACK_PRIMARY: usize = NORMAL + 3;
+/// First slot of the back-face secondary colour.
+pub const BACK_SECONDARY: usize = BACK_PRIMARY + 4;
 
-const _: () = assert!(NORMAL + 3 <= NV && NV.is_multiple_of(8));
+const _: () = assert!(BACK_SECONDARY + 4 <= NV && NV.is_multiple_of(8));
 
 /// A clip-space vertex with its attributes.
 pub type Processed = ClipVertex<NV>;
@@ -45,6 +51,13 @@ pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
     let (primary, secondary) = match (&state.lighting, state.shading) {
         (Some(l), Shading::Flat | Shading::Gouraud) => {
             let c = l.shade(&state.material, eye.xyz() / eye.w, n);
+            if l.two_side {
+                // The back colour: the back material with the normal reversed (12.2.1).
+                let m = state.back_material.as_ref().unwrap_or(&state.material);
+                let b = l.shade(m, eye.xyz() / eye.w, -n);
+                attrs[BACK_PRIMARY..BACK_PRIMARY + 4].copy_from_slice(&b.primary.to_array());
+                attrs[BACK_SECONDARY..BACK_SECONDARY + 4].copy_from_slice(&b.secondary.to_array());
+            }
             (c.primary, c.secondary)
         }
         _ => (state.color.unwrap_or(v.color), Vec4::ZERO),

@@ -619,6 +619,7 @@ fn prepare(p: &Parsed, depth: usize) -> Result<Prepared> {
         global_ambient: Vec4::from(s.lighting.global_ambient),
         local_viewer: s.lighting.local_viewer,
         separate_specular: s.lighting.separate_specular,
+        two_side: s.lighting.two_side,
         lights,
     };
     let mut textures: Vec<(String, Arc<Texture>, SamplerState)> = Vec::new();

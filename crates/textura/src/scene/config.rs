@@ -113,6 +113,8 @@ pub struct LightModel {
     pub local_viewer: bool,
     /// SEPARATE_SPECULAR_COLOR (default false).
     pub separate_specular: bool,
+    /// LIGHT_MODEL_TWO_SIDE (default false): back faces lit with the normal reversed.
+    pub two_side: bool,
 }
 
 impl Default for LightModel {
@@ -121,6 +123,7 @@ impl Default for LightModel {
             global_ambient: [0.2, 0.2, 0.2, 1.0],
             local_viewer: false,
             separate_specular: false,
+            two_side: false,
         }
     }
 }
