@@ -101,14 +101,13 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
         let provoking = v[2];
         clip::clip_triangle(v, &mut poly);
         for k in 1..poly.len().saturating_sub(1) {
-            if let Some(s) = Setup::new(
+            if let Some(mut s) = Setup::new(
                 [&poly[0], &poly[k], &poly[k + 1]],
                 &provoking,
                 &state.viewport,
                 w,
                 h,
             ) {
-                let mut s = s;
                 let culled = match state.cull {
                     Cull::None => false,
                     Cull::Back => !s.front,

@@ -78,7 +78,7 @@ pub(crate) struct RunLevels<'a> {
 }
 
 /// Filters the same level for eight lanes: with the AVX2 kernel where it applies (`SIMD`),
-/// else with [`scalar_lanes`].
+/// else lane by lane with the scalar kernels.
 #[inline(always)]
 fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
     img: &Image,
@@ -100,19 +100,6 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
             return;
         }
     }
-    scalar_lanes::<S, T, O>(img, f, s, t, border, out);
-}
-
-/// Filters the same level for eight lanes with the scalar kernels, lane by lane.
-#[inline(always)]
-fn scalar_lanes<S: WrapMode, T: WrapMode, O: Sink8>(
-    img: &Image,
-    f: MagFilter,
-    s: &[f32; LANES],
-    t: &[f32; LANES],
-    border: Vec4,
-    out: &mut O,
-) {
     for k in 0..LANES {
         let c = match f {
             MagFilter::Nearest => {
@@ -305,8 +292,8 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
             let mut hi = Texels8::default();
             // One call site per kernel (see `simd::At`): levels without an eight-lane form
             // take the scalar kernels.
-            scalar_lanes::<S, T, _>(img1, f, s, t, b.border, &mut lo);
-            scalar_lanes::<S, T, _>(img2, f, s, t, b.border, &mut hi);
+            level_lanes::<S, T, _, false>(img1, f, s, t, b.border, &mut lo);
+            level_lanes::<S, T, _, false>(img2, f, s, t, b.border, &mut hi);
             for k in 0..LANES {
                 out.set_lane(k, lane(&lo, k) * (1.0 - frac[k]) + lane(&hi, k) * frac[k]);
             }

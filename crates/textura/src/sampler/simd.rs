@@ -407,30 +407,41 @@ pub(crate) unsafe fn run<S: WrapMode, T: WrapMode>(
     let Some(lo) = Level::<S, T>::new(levels.lo) else {
         return false;
     };
-    let linear = levels.filter == MagFilter::Linear;
-    // Each combination of filter, level count and output is its own loop, so that every
-    // kernel call has one caller (see `At`).
-    match levels.hi {
-        None => match (linear, out) {
-            (false, Out::Rgba(o)) => run_loop::<S, T, false, false, _>(&lo, None, st, o),
-            (false, Out::Rgba8(o)) => run_loop::<S, T, false, false, _>(&lo, None, st, o),
-            (true, Out::Rgba(o)) => run_loop::<S, T, true, false, _>(&lo, None, st, o),
-            (true, Out::Rgba8(o)) => run_loop::<S, T, true, false, _>(&lo, None, st, o),
+    let hi = match levels.hi {
+        None => None,
+        Some((h, f)) => match Level::<S, T>::new(h) {
+            Some(l) => Some((l, f)),
+            None => return false,
         },
-        Some((h, f)) => {
-            let Some(hi) = Level::<S, T>::new(h) else {
-                return false;
-            };
-            let hi = Some((&hi, f));
-            match (linear, out) {
-                (false, Out::Rgba(o)) => run_loop::<S, T, false, true, _>(&lo, hi, st, o),
-                (false, Out::Rgba8(o)) => run_loop::<S, T, false, true, _>(&lo, hi, st, o),
-                (true, Out::Rgba(o)) => run_loop::<S, T, true, true, _>(&lo, hi, st, o),
-                (true, Out::Rgba8(o)) => run_loop::<S, T, true, true, _>(&lo, hi, st, o),
-            }
-        }
+    };
+    let hi = hi.as_ref().map(|(l, f)| (l, *f));
+    let linear = levels.filter == MagFilter::Linear;
+    match out {
+        Out::Rgba(o) => run_with(&lo, hi, linear, st, o),
+        Out::Rgba8(o) => run_with(&lo, hi, linear, st, o),
     }
     true
+}
+
+/// [`run`] for one output type: each combination of filter and level count is its own
+/// loop, so that every kernel call has one caller (see `At`).
+#[inline(always)]
+fn run_with<S: WrapMode, T: WrapMode, O: Store8>(
+    lo: &Level<S, T>,
+    hi: Option<(&Level<S, T>, f32)>,
+    linear: bool,
+    st: &[Vec2],
+    out: &mut [O],
+) {
+    // SAFETY (each call): `run` is only called on a CPU with AVX2 and FMA.
+    unsafe {
+        match (linear, hi.is_some()) {
+            (false, false) => run_loop::<S, T, false, false, O>(lo, hi, st, out),
+            (false, true) => run_loop::<S, T, false, true, O>(lo, hi, st, out),
+            (true, false) => run_loop::<S, T, true, false, O>(lo, hi, st, out),
+            (true, true) => run_loop::<S, T, true, true, O>(lo, hi, st, out),
+        }
+    }
 }
 
 /// Where [`run_loop`] stores eight results.
