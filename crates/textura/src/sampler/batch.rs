@@ -14,7 +14,7 @@
 use glam::Vec4;
 
 use super::bound::BoundTexture;
-use super::filter::{self, NoTrace};
+use super::filter::{self, Filtered, NoTrace};
 use super::lod::{self, Levels};
 use super::wrap::WrapMode;
 use super::{Footprint, MagFilter};
@@ -95,21 +95,28 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
             // SAFETY: `SIMD` is only set on the path compiled for (and chosen on) AVX2 and FMA.
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
-                out.store_pairs(level.filter8::<simd::At<2, false, O>>(f, sv, tv));
+                out.store_fixed(level.filter8::<simd::At<2, false, O>>(f, sv, tv));
             }
             return;
         }
     }
     for k in 0..LANES {
-        let c = match f {
-            MagFilter::Nearest => {
-                filter::nearest::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
-            }
-            MagFilter::Linear => {
-                filter::linear::<S, T, NoTrace>(img, s[k], t[k], border, &mut NoTrace)
-            }
-        };
-        out.set_lane(k, c);
+        out.set_lane(k, filter_one::<S, T>(img, f, s[k], t[k], border).color());
+    }
+}
+
+/// One lookup in one level with the scalar kernels.
+#[inline(always)]
+fn filter_one<S: WrapMode, T: WrapMode>(
+    img: &Image,
+    f: MagFilter,
+    s: f32,
+    t: f32,
+    border: Vec4,
+) -> Filtered {
+    match f {
+        MagFilter::Nearest => filter::nearest::<S, T, NoTrace>(img, s, t, border, &mut NoTrace),
+        MagFilter::Linear => filter::linear::<S, T, NoTrace>(img, s, t, border, &mut NoTrace),
     }
 }
 
@@ -126,7 +133,7 @@ pub(crate) trait Sink8 {
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
-    unsafe fn store_pairs(&mut self, c: super::simd::Pairs);
+    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8);
 }
 
 impl Sink8 for Texels8 {
@@ -139,7 +146,7 @@ impl Sink8 for Texels8 {
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn store_pairs(&mut self, c: super::simd::Pairs) {
+    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
         super::simd::store_lanes(c, self);
     }
 }
@@ -151,15 +158,9 @@ impl Sink8 for [Vec4; LANES] {
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn store_pairs(&mut self, c: super::simd::Pairs) {
+    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
         super::simd::store_rgba(c, self);
     }
-}
-
-/// Lane `k` of `t`.
-#[inline(always)]
-fn lane(t: &Texels8, k: usize) -> Vec4 {
-    Vec4::new(t[0][k], t[1][k], t[2][k], t[3][k])
 }
 
 /// Eight footprints in structure-of-arrays form (lane `k` of each array is footprint `k`):
@@ -282,20 +283,17 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
                             l1.filter8::<simd::At<3, false, O>>(f, sv, tv),
                             l2.filter8::<simd::At<4, false, O>>(f, sv, tv),
                         );
-                        let fv = simd::load_st(&frac, &frac).0;
-                        out.store_pairs(simd::blend_levels::<simd::At<5, false, O>>(lo, hi, fv));
+                        let fv = simd::weights8(simd::load_st(&frac, &frac).0);
+                        out.store_fixed(simd::blend_levels::<simd::At<5, false, O>>(lo, hi, fv));
                     }
                     return true;
                 }
             }
-            let mut lo = Texels8::default();
-            let mut hi = Texels8::default();
-            // One call site per kernel (see `simd::At`): levels without an eight-lane form
-            // take the scalar kernels.
-            level_lanes::<S, T, _, false>(img1, f, s, t, b.border, &mut lo);
-            level_lanes::<S, T, _, false>(img2, f, s, t, b.border, &mut hi);
+            // Levels without an eight-lane form take the scalar kernels and blend.
             for k in 0..LANES {
-                out.set_lane(k, lane(&lo, k) * (1.0 - frac[k]) + lane(&hi, k) * frac[k]);
+                let lo = filter_one::<S, T>(img1, f, s[k], t[k], b.border);
+                let hi = filter_one::<S, T>(img2, f, s[k], t[k], b.border);
+                out.set_lane(k, Filtered::blend(lo, hi, frac[k]));
             }
             true
         }

@@ -6,7 +6,7 @@ use glam::{Vec2, Vec3, Vec4};
 
 use super::batch::{Lanes8, Out, RunLevels, Sink8, Texels8};
 use super::explain::{Explanation, Recorder};
-use super::filter::{self, Kernel, NoTrace, Trace};
+use super::filter::{self, Filtered, Kernel, NoTrace, Trace};
 use super::lod::{self, Levels};
 use super::wrap::{with_wrap, WrapMode};
 use super::{Footprint, MagFilter, SamplerState, Wrap, MAX_TEXTURE_MAX_ANISOTROPY};
@@ -31,7 +31,7 @@ pub(crate) trait Observer: Trace + Sized {
         img: &Image,
         s: f32,
         t: f32,
-    ) -> Vec4;
+    ) -> Filtered;
 }
 
 impl Observer for NoTrace {
@@ -43,7 +43,7 @@ impl Observer for NoTrace {
         img: &Image,
         s: f32,
         t: f32,
-    ) -> Vec4 {
+    ) -> Filtered {
         (b.kernels[filter as usize])(img, s, t, b.border)
     }
 }
@@ -410,17 +410,19 @@ impl<'a> BoundTexture<'a> {
             Levels::Magnify => {
                 o.level(face, self.base, 1.0, true);
                 self.filter_level(face, self.base, self.state.mag_filter, st, o)
+                    .color()
             }
             Levels::One(d) => {
                 o.level(face, d, 1.0, false);
                 self.filter_level(face, d, min.texel_filter(), st, o)
+                    .color()
             }
             Levels::Two(d1, d2, f) => {
                 o.level(face, d1, 1.0 - f, false);
                 let a = self.filter_level(face, d1, min.texel_filter(), st, o);
                 o.level(face, d2, f, false);
                 let b = self.filter_level(face, d2, min.texel_filter(), st, o);
-                a * (1.0 - f) + b * f
+                Filtered::blend(a, b, f)
             }
         }
     }
@@ -433,11 +435,11 @@ impl<'a> BoundTexture<'a> {
         f: MagFilter,
         st: Vec2,
         o: &mut O,
-    ) -> Vec4 {
+    ) -> Filtered {
         if self.seamless && f == MagFilter::Linear {
             let faces: [&Image; 6] =
                 std::array::from_fn(|k| &self.texture.levels(k)[level as usize]);
-            return filter::cube_linear(&faces, face, st.x, st.y, o);
+            return Filtered::Float(filter::cube_linear(&faces, face, st.x, st.y, o));
         }
         o.filter2d(
             self,
@@ -461,7 +463,7 @@ impl<S: WrapMode, T: WrapMode> Observer for Direct<S, T> {
         img: &Image,
         s: f32,
         t: f32,
-    ) -> Vec4 {
+    ) -> Filtered {
         match f {
             MagFilter::Nearest => {
                 filter::nearest::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace)

@@ -5,7 +5,7 @@ use std::fmt;
 use glam::Vec4;
 
 use super::bound::{BoundTexture, Observer};
-use super::filter::{self, Trace};
+use super::filter::{self, Filtered, Trace};
 use super::MagFilter;
 use crate::texture::{CubeFace, Image};
 
@@ -107,7 +107,7 @@ impl Observer for Recorder {
         img: &Image,
         s: f32,
         t: f32,
-    ) -> Vec4 {
+    ) -> Filtered {
         filter::traced(f, b.wrap.0, b.wrap.1, img, s, t, b.border, self)
     }
 }

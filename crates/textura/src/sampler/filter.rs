@@ -5,6 +5,8 @@
 //!    exactly on a texel edge selects the texel the spec's real arithmetic selects.
 //! 2. NEAREST: `i = wrap(floor(u))`. LINEAR: `i0 = wrap(floor(u - 1/2))`, `i1 = wrap(i0' + 1)`,
 //!    `alpha = frac(u - 1/2)`, and the four texels blend with `(1-alpha)(1-beta)`, ...
+//!    RGBA8 levels blend in 16-bit fixed point with Q15 weights (see [`Filtered`]), which also
+//!    carries a level's result to the blend of two levels (eq. 8.17).
 //! 3. The kernels are generic over the wrap-mode types and over a [`Trace`] that `explain`
 //!    uses to record what happened; the sampling path uses [`NoTrace`], which compiles away.
 
@@ -31,7 +33,7 @@ pub(crate) struct NoTrace;
 impl Trace for NoTrace {}
 
 /// A level filter behind a function pointer, chosen once per bind.
-pub(crate) type Kernel = fn(&Image, f32, f32, Vec4) -> Vec4;
+pub(crate) type Kernel = fn(&Image, f32, f32, Vec4) -> Filtered;
 
 /// `c * size` in f64, with NaN taken as 0 and the result clamped to +-2^30.
 #[inline(always)]
@@ -86,7 +88,7 @@ pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(
     t: f32,
     border: Vec4,
     tr: &mut R,
-) -> Vec4 {
+) -> Filtered {
     let (u, v) = texel_coords::<S, T>(img, s, t);
     let (mut i, mut j) = (floor_i32(u), floor_i32(v));
     // Legacy CLAMP with NEAREST is clamp(coord, 0, size-1) (Table 8.28): u' = w selects the edge.
@@ -96,7 +98,19 @@ pub(crate) fn nearest<S: WrapMode, T: WrapMode, R: Trace>(
     if T::CLAMP_COORD {
         j = j.min(img.height() as i32 - 1);
     }
-    fetch::<S, T, R>(img, i, j, border, 1.0, tr)
+    if !S::BORDER && !T::BORDER {
+        if let Some(texels) = img.unorm8_texels() {
+            let (i, j) = (
+                S::wrap(i, img.width() as i32),
+                T::wrap(j, img.height() as i32),
+            );
+            tr.texel(None, i, j, 1.0, false);
+            return Filtered::Fixed(fixed(
+                texels[j as usize * img.width() as usize + i as usize],
+            ));
+        }
+    }
+    Filtered::Float(fetch::<S, T, R>(img, i, j, border, 1.0, tr))
 }
 
 /// `floor(x)` for `|x| <= 2^30` by truncation and a correction: one instruction pair on
@@ -115,25 +129,83 @@ pub(crate) fn linear_split(u: f64) -> (i32, f32) {
     (i, (x - i as f64) as f32)
 }
 
-/// `alpha` of an 8-bit LINEAR blend in fixed point: `round(alpha * 2^14)` (ties to even, as
-/// the SIMD conversion rounds), in `[0, 2^14]`.
-pub(crate) const ALPHA_ONE: i32 = 1 << 14;
+/// Texels of an RGBA8 level enter the fixed-point filter as `v << FIXED_SHIFT`: units of
+/// 1/128 of an 8-bit step, so a blend keeps 7 bits below the texel's own precision in `i16`
+/// lanes (the largest value, `255 << 7 = 32640`, and any difference of two fit).
+pub(crate) const FIXED_SHIFT: u32 = 7;
 
-/// `2^-14 / 255` as f32 (exactly `unorm8`'s `1/255` scaled by a power of two): takes an
-/// 8-bit blend in units of `2^-14` texel values back to `[0, 1]`.
-pub(crate) const UNORM8_FIXED_SCALE: f32 = (1.0 / 255.0) / ALPHA_ONE as f32;
+/// `(1/255) / 128` as f32 (exactly `unorm8`'s `1/255` scaled by a power of two): a fixed-point
+/// value `x` is the colour `x * FIXED_SCALE`, so `v << 7` decodes exactly as the texel `v`.
+pub(crate) const FIXED_SCALE: f32 = (1.0 / 255.0) / (1 << FIXED_SHIFT) as f32;
 
-/// `alpha` in units of `2^-14` (see [`ALPHA_ONE`]).
+/// A blend weight in `[0, 1)` as a Q15 fixed-point number: `round(w * 2^15)` (ties to even,
+/// as the SIMD conversion rounds), at most `2^15 - 1` (the SIMD pack saturates there).
 #[inline(always)]
-pub(crate) fn alpha_fixed(a: f32) -> i32 {
-    (a * ALPHA_ONE as f32).round_ties_even() as i32
+pub(crate) fn weight_q15(w: f32) -> i16 {
+    ((w * 32768.0).round_ties_even() as i32).clamp(-32768, 32767) as i16
 }
 
-/// LINEAR on an RGBA8 level where no border texel can be read: the horizontal blends are
-/// exact integer sums `t0 * (2^14 - A) + t1 * A` with `A = round(alpha * 2^14)` (a subtexel
-/// precision of 1/16384; GPUs use 1/256), the vertical blend is f32 with the exact `beta`,
-/// and the result is scaled back by `2^-14 / 255`. At texel centres this is exactly
-/// `unorm8` of the texel; elsewhere within 1e-5 of the real-number blend. The AVX2 kernel
+/// `a + (b - a) * w` in fixed point with a Q15 weight: the product rounded to nearest (halves
+/// up), which is what x86's `pmulhrsw` computes lane by lane. The result lies between `a`
+/// and `b`, and is `a` exactly for `w = 0`.
+#[inline(always)]
+pub(crate) fn lerp_fixed(a: i16, b: i16, w: i16) -> i16 {
+    let d = (b as i32 - a as i32) * w as i32;
+    a + ((d + (1 << 14)) >> 15) as i16
+}
+
+/// [`lerp_fixed`] on the four channels.
+#[inline(always)]
+fn lerp_fixed4(a: [i16; 4], b: [i16; 4], w: i16) -> [i16; 4] {
+    std::array::from_fn(|c| lerp_fixed(a[c], b[c], w))
+}
+
+/// An RGBA8 texel in fixed point (see [`FIXED_SHIFT`]).
+#[inline(always)]
+fn fixed(v: [u8; 4]) -> [i16; 4] {
+    v.map(|c| (c as i16) << FIXED_SHIFT)
+}
+
+/// What filtering one level gives, before the levels blend (eq. 8.17).
+///
+/// RGBA8 levels filter in fixed point, as GPUs do: the spec leaves the precision of the
+/// filter weights to the implementation (GPUs keep 8 bits of sub-texel position). textura keeps
+/// 15-bit weights and 7 bits below each 8-bit step (see [`lerp_fixed`]), which puts a bilinear,
+/// or trilinear, result within 1/40 of an 8-bit step of the real-number blend, and a texel
+/// centre exactly on the texel. Both the scalar kernels and the AVX2 ones compute these numbers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Filtered {
+    /// An RGBA8 level's result in units of `FIXED_SCALE` (`v << 7` for a texel `v`).
+    Fixed([i16; 4]),
+    /// Any other result (float and sRGB texels, border colours, blends across cube faces).
+    Float(Vec4),
+}
+
+impl Filtered {
+    /// The colour.
+    #[inline(always)]
+    pub(crate) fn color(self) -> Vec4 {
+        match self {
+            Filtered::Fixed(x) => Vec4::from_array(x.map(|v| v as f32 * FIXED_SCALE)),
+            Filtered::Float(c) => c,
+        }
+    }
+
+    /// `lo * (1 - f) + hi * f` (eq. 8.17): in fixed point with a Q15 `f` when both levels are
+    /// fixed, else in f32.
+    #[inline(always)]
+    pub(crate) fn blend(lo: Filtered, hi: Filtered, f: f32) -> Vec4 {
+        match (lo, hi) {
+            (Filtered::Fixed(a), Filtered::Fixed(b)) => {
+                Filtered::Fixed(lerp_fixed4(a, b, weight_q15(f))).color()
+            }
+            _ => lo.color() * (1.0 - f) + hi.color() * f,
+        }
+    }
+}
+
+/// LINEAR on an RGBA8 level where no border texel can be read, in fixed point (see
+/// [`Filtered`]): the two rows blend with `alpha`, then the rows with `beta`. The AVX2 kernel
 /// (`simd::Level::filter8`) computes the same numbers eight lanes at a time.
 #[inline(always)]
 fn linear_unorm8<S: WrapMode, T: WrapMode, R: Trace>(
@@ -142,7 +214,7 @@ fn linear_unorm8<S: WrapMode, T: WrapMode, R: Trace>(
     (i0, a): (i32, f32),
     (j0, b): (i32, f32),
     tr: &mut R,
-) -> Vec4 {
+) -> Filtered {
     let (w, h) = (img.width() as i32, img.height() as i32);
     let (ia, ib) = (S::wrap(i0, w), S::wrap(i0 + 1, w));
     let (ja, jb) = (T::wrap(j0, h), T::wrap(j0 + 1, h));
@@ -150,16 +222,11 @@ fn linear_unorm8<S: WrapMode, T: WrapMode, R: Trace>(
     tr.texel(None, ib, ja, a * (1.0 - b), false);
     tr.texel(None, ia, jb, (1.0 - a) * b, false);
     tr.texel(None, ib, jb, a * b, false);
-    let at = |i: i32, j: i32| texels[j as usize * w as usize + i as usize];
-    let aq = alpha_fixed(a);
-    let row = |p: [u8; 4], q: [u8; 4]| {
-        Vec4::from_array(std::array::from_fn(|c| {
-            (p[c] as i32 * (ALPHA_ONE - aq) + q[c] as i32 * aq) as f32
-        }))
-    };
-    let top = row(at(ia, ja), at(ib, ja));
-    let bottom = row(at(ia, jb), at(ib, jb));
-    (top + (bottom - top) * b) * UNORM8_FIXED_SCALE
+    let at = |i: i32, j: i32| fixed(texels[j as usize * w as usize + i as usize]);
+    let (wa, wb) = (weight_q15(a), weight_q15(b));
+    let top = lerp_fixed4(at(ia, ja), at(ib, ja), wa);
+    let bottom = lerp_fixed4(at(ia, jb), at(ib, jb), wa);
+    Filtered::Fixed(lerp_fixed4(top, bottom, wb))
 }
 
 /// LINEAR: the bilinear blend of the 2x2 texels around `(u - 1/2, v - 1/2)` (eq. 8.14's 2D form).
@@ -170,7 +237,7 @@ pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
     t: f32,
     border: Vec4,
     tr: &mut R,
-) -> Vec4 {
+) -> Filtered {
     let (u, v) = texel_coords::<S, T>(img, s, t);
     let (i0, a) = linear_split(u);
     let (j0, b) = linear_split(v);
@@ -185,14 +252,14 @@ pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
     let t11 = fetch::<S, T, R>(img, i0 + 1, j0 + 1, border, a * b, tr);
     let top = t00 + (t10 - t00) * a;
     let bottom = t01 + (t11 - t01) * a;
-    top + (bottom - top) * b
+    Filtered::Float(top + (bottom - top) * b)
 }
 
-fn nearest_kernel<S: WrapMode, T: WrapMode>(img: &Image, s: f32, t: f32, border: Vec4) -> Vec4 {
+fn nearest_kernel<S: WrapMode, T: WrapMode>(img: &Image, s: f32, t: f32, border: Vec4) -> Filtered {
     nearest::<S, T, NoTrace>(img, s, t, border, &mut NoTrace)
 }
 
-fn linear_kernel<S: WrapMode, T: WrapMode>(img: &Image, s: f32, t: f32, border: Vec4) -> Vec4 {
+fn linear_kernel<S: WrapMode, T: WrapMode>(img: &Image, s: f32, t: f32, border: Vec4) -> Filtered {
     linear::<S, T, NoTrace>(img, s, t, border, &mut NoTrace)
 }
 
@@ -214,7 +281,7 @@ pub(crate) fn traced<R: Trace>(
     t: f32,
     border: Vec4,
     tr: &mut R,
-) -> Vec4 {
+) -> Filtered {
     with_wrap!(ws, S => with_wrap!(wt, T => match filter {
         MagFilter::Nearest => nearest::<S, T, R>(img, s, t, border, tr),
         MagFilter::Linear => linear::<S, T, R>(img, s, t, border, tr),
@@ -281,4 +348,93 @@ pub(crate) fn cube_linear<R: Trace>(
     let top = t00 + (t10 - t00) * a;
     let bottom = t01 + (t11 - t01) * a;
     top + (bottom - top) * b
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::wrap::Repeat;
+    use crate::texture::Encoding;
+
+    /// An RGBA8 image of `texels`, row by row.
+    fn rgba8(w: u32, h: u32, texels: &[[u8; 4]]) -> Image {
+        let unorm = |v: [u8; 4]| Vec4::from_array(v.map(|c| c as f32 / 255.0));
+        Image::from_fn(w, h, |i, j| unorm(texels[(j * w + i) as usize]))
+            .unwrap()
+            .encoded(Encoding::Unorm8)
+    }
+
+    /// The real-number bilinear blend of eq. 8.14's 2D form, in f64, in units of 8-bit steps.
+    fn bilinear(t: [[u8; 4]; 4], a: f64, b: f64, c: usize) -> f64 {
+        let v = |k: usize| t[k][c] as f64;
+        let top = v(0) * (1.0 - a) + v(1) * a;
+        let bottom = v(2) * (1.0 - a) + v(3) * a;
+        top * (1.0 - b) + bottom * b
+    }
+
+    #[test]
+    fn fixed_point_blends_stay_within_a_fortieth_of_a_step() {
+        // A 2x2 RGBA8 level read at many (alpha, beta), then two such results blended as
+        // two mipmap levels: every channel within 1/40 of an 8-bit step of the f64 blend.
+        let mut seed = 0x2545_f491_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        let mut worst = 0f64;
+        for _ in 0..20_000 {
+            let texels: [[u8; 4]; 4] = std::array::from_fn(|_| next().to_le_bytes());
+            let img = rgba8(2, 2, &texels);
+            let (a, b, f) = (
+                (next() % 4096) as f32 / 4096.0,
+                (next() % 4096) as f32 / 4096.0,
+                (next() % 4096) as f32 / 4096.0,
+            );
+            // Texel 0 is centred at s = 1/4: s = (1/2 + alpha) / 2 puts alpha past it.
+            let (s, t) = ((0.5 + a) / 2.0, (0.5 + b) / 2.0);
+            let lin = linear::<Repeat, Repeat, NoTrace>(&img, s, t, Vec4::ZERO, &mut NoTrace);
+            let Filtered::Fixed(x) = lin else {
+                panic!("an RGBA8 level filters in fixed point");
+            };
+            let other = Filtered::Fixed(x.map(|v| 32640 - v));
+            let tri = Filtered::blend(lin, other, f).to_array();
+            for c in 0..4 {
+                let want = bilinear(texels, a as f64, b as f64, c);
+                worst = worst.max((x[c] as f64 / 128.0 - want).abs());
+                // The second "level" is the first one's complement; blend them as eq. 8.17.
+                let want2 = 255.0 - want;
+                let want3 = want * (1.0 - f as f64) + want2 * f as f64;
+                worst = worst.max((tri[c] as f64 * 255.0 - want3).abs());
+            }
+        }
+        assert!(worst <= 1.0 / 40.0, "worst error {worst} steps");
+    }
+
+    #[test]
+    fn texel_centres_are_the_texels_exactly() {
+        let texels = vec![[0u8, 1, 254, 255], [17, 128, 200, 3]];
+        let img = rgba8(2, 1, &texels);
+        assert_eq!(img.unorm8_texels(), Some(&texels[..]));
+        for (i, want) in texels.iter().enumerate() {
+            let s = (i as f32 + 0.5) / 2.0;
+            let c = linear::<Repeat, Repeat, NoTrace>(&img, s, 0.5, Vec4::ZERO, &mut NoTrace);
+            let n = nearest::<Repeat, Repeat, NoTrace>(&img, s, 0.5, Vec4::ZERO, &mut NoTrace);
+            let unorm = Vec4::from_array(want.map(|v| v as f32 * (1.0 / 255.0)));
+            assert_eq!((c.color(), n.color()), (unorm, unorm), "texel {i}");
+        }
+    }
+
+    #[test]
+    fn weights_round_to_nearest_even_and_saturate() {
+        assert_eq!(weight_q15(0.0), 0);
+        assert_eq!(weight_q15(0.5), 16384);
+        // 3/65536 is 1.5 units of 2^-15: ties go to the even 2.
+        assert_eq!(weight_q15(3.0 / 65536.0), 2);
+        assert_eq!(weight_q15(1.0 - 1.0 / 131072.0), 32767);
+        assert_eq!(lerp_fixed(0, 32640, 32767), 32639);
+        assert_eq!(lerp_fixed(100, 0, 16384), 50);
+        assert_eq!(lerp_fixed(1, 0, 16384), 1); // -0.5 rounds up
+    }
 }

@@ -1,14 +1,15 @@
 //! AVX2 kernels for eight lookups in one level of an RGBA8 texture (x86-64 only).
 //!
-//! They compute exactly what [`super::filter`]'s scalar kernels compute (the same texel
-//! coordinates, floor and wrap; NEAREST decoded by `v * (1/255)`; LINEAR's horizontal blends
-//! in exact 14-bit fixed point and its vertical blend in f32, see `filter::linear_unorm8`),
-//! so results are identical bit for bit; only the texel loads become gathers and the
-//! arithmetic runs eight lanes at a time.
+//! They compute exactly what [`super::filter`]'s scalar kernels compute for an RGBA8 level
+//! (the same texel coordinates, floor and wrap; the fixed-point texels and Q15 blends of
+//! `filter::Filtered`), so results are identical bit for bit; only the texel loads become
+//! gathers and the arithmetic runs eight lanes at a time, sixteen 16-bit channels per
+//! instruction (`pmulhrsw` is `filter::lerp_fixed`).
 //!
-//! Coordinates come in as eight `s` and eight `t`; results leave in [`Pairs`] (each vector
-//! holds two lanes' RGBA, the order the unpack instructions give), stored as `Vec4`s
-//! ([`store_rgba`]) or as RGBA8 texels ([`store_rgba8`]).
+//! Coordinates come in as eight `s` and eight `t`; results leave in [`Fixed8`] (16-bit
+//! channels, two vectors of four lanes in the order the unpack instructions give), blend
+//! between levels there ([`blend_levels`]) and are stored as `Vec4`s ([`store_rgba`]), as
+//! channel arrays ([`store_lanes`]) or as RGBA8 texels ([`store_rgba8`]).
 //!
 //! Modes without an eight-lane form (the border modes, non-power-of-two REPEAT and
 //! MIRRORED_REPEAT) and other encodings have no [`Level`] and take the scalar path.
@@ -21,17 +22,21 @@ use std::marker::PhantomData;
 use glam::{Vec2, Vec4};
 
 use super::batch::{Out, RunLevels};
-use super::filter::{ALPHA_ONE, UNORM8_FIXED_SCALE};
+use super::filter::FIXED_SCALE;
 use super::wrap::{SimdWrap, WrapMode};
 use super::MagFilter;
 use crate::texture::Image;
 
 const LIMIT: f64 = (1u64 << 30) as f64;
 
-/// Eight RGBA results in pairs: element `k` holds lane `k`'s (r, g, b, a) in its low 128
-/// bits and lane `k + 4`'s in its high 128 bits, the layout the AVX2 unpack instructions
-/// produce from eight gathered texels.
-pub(crate) type Pairs = [__m256; 4];
+/// Eight RGBA results in fixed point (`filter::Filtered::Fixed`), 16 bits per channel:
+/// element 0 holds lanes 0, 1 | 4, 5 and element 1 lanes 2, 3 | 6, 7 (the halves are the
+/// 128-bit lanes), the layout the AVX2 unpack instructions produce from eight gathered texels.
+pub(crate) type Fixed8 = [__m256i; 2];
+
+/// Eight RGBA results as f32 in pairs: element `k` holds lane `k`'s (r, g, b, a) in its low
+/// 128 bits and lane `k + 4`'s in its high 128 bits.
+type Pairs = [__m256; 4];
 
 /// `x * size` in f64 for eight lanes (two halves), NaN taken as 0, clamped to +-2^30
 /// (as the scalar `texel_space`).
@@ -141,64 +146,53 @@ unsafe fn gather(base: *const i32, idx: __m256i) -> __m256i {
     _mm256_i32gather_epi32::<4>(base, idx)
 }
 
-/// The bytes of `x` zero-extended to 16 bits: (low half of each 128-bit lane, high half).
+/// Eight raw RGBA8 texels in fixed point: each byte `v` as the 16-bit `v << 7`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn widen8(x: __m256i) -> (__m256i, __m256i) {
+unsafe fn fixed8(g: __m256i) -> Fixed8 {
+    // Unpacking below zero bytes gives `v << 8`; one shift brings it to `v << 7`.
     let z = _mm256_setzero_si256();
-    (_mm256_unpacklo_epi8(x, z), _mm256_unpackhi_epi8(x, z))
-}
-
-/// Dword `K` of each 128-bit half broadcast over that half: lane `K` and lane `K + 4`.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn pair_ps<const IMM: i32>(x: __m256) -> __m256 {
-    _mm256_shuffle_ps::<IMM>(x, x)
-}
-
-/// The four pair vectors of eight `f32`, each lane's value on its four channels.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn pairs_of(x: __m256) -> Pairs {
     [
-        pair_ps::<0x00>(x),
-        pair_ps::<0x55>(x),
-        pair_ps::<0xaa>(x),
-        pair_ps::<0xff>(x),
+        _mm256_srli_epi16::<1>(_mm256_unpacklo_epi8(z, g)),
+        _mm256_srli_epi16::<1>(_mm256_unpackhi_epi8(z, g)),
     ]
 }
 
-/// Eight raw texels decoded with `unorm8` (`v * (1/255)`), as pairs.
+/// Eight blend weights in `[0, 1)` as Q15 (`filter::weight_q15`: rounded to nearest even,
+/// saturated at `2^15 - 1` by the pack), each on its lane's four channels.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn decode(g: __m256i) -> Pairs {
-    let (lo, hi) = widen8(g); // texels 0,1 | 4,5 and 2,3 | 6,7 as 16-bit channels
-    let z = _mm256_setzero_si256();
-    let k = _mm256_set1_ps(1.0 / 255.0);
-    let f = |w: __m256i| _mm256_mul_ps(_mm256_cvtepi32_ps(w), k);
-    [
-        f(_mm256_unpacklo_epi16(lo, z)),
-        f(_mm256_unpackhi_epi16(lo, z)),
-        f(_mm256_unpacklo_epi16(hi, z)),
-        f(_mm256_unpackhi_epi16(hi, z)),
-    ]
+pub(crate) unsafe fn weights8(w: __m256) -> Fixed8 {
+    let q = _mm256_cvtps_epi32(_mm256_mul_ps(w, _mm256_set1_ps(32768.0)));
+    let p = _mm256_packs_epi32(q, q); // w0 w1 w2 w3 w0 w1 w2 w3 | w4 ... w7 w4 ... w7
+    let d = _mm256_unpacklo_epi16(p, p); // w0 w0 w1 w1 w2 w2 w3 w3 | w4 w4 ... w7 w7
+    [_mm256_unpacklo_epi32(d, d), _mm256_unpackhi_epi32(d, d)]
 }
 
-/// The horizontal blends `p * (2^14 - A) + q * A` of one row of texel pairs, per channel
-/// in exact integers, as f32 pairs (`weights` holds `(2^14 - A) | A << 16` per lane).
+/// `a + (b - a) * w` per channel: `filter::lerp_fixed`, which `pmulhrsw` computes exactly.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn row_blend(p: __m256i, q: __m256i, weights: __m256i) -> Pairs {
-    // p0 q0 interleaved byte by byte: each texel pair's channels side by side (r_p r_q g_p g_q ...).
-    let (x01, x23) = (_mm256_unpacklo_epi8(p, q), _mm256_unpackhi_epi8(p, q));
-    let (l0, l1) = widen8(x01);
-    let (l2, l3) = widen8(x23);
-    let m = |l: __m256i, wk: __m256i| _mm256_cvtepi32_ps(_mm256_madd_epi16(l, wk));
+unsafe fn lerp8(a: Fixed8, b: Fixed8, w: Fixed8) -> Fixed8 {
+    std::array::from_fn(|k| {
+        _mm256_add_epi16(
+            a[k],
+            _mm256_mulhrs_epi16(_mm256_sub_epi16(b[k], a[k]), w[k]),
+        )
+    })
+}
+
+/// The colours of eight fixed-point results (`filter::Filtered::color`), as pairs.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn pairs(c: Fixed8) -> Pairs {
+    let z = _mm256_setzero_si256();
+    let k = _mm256_set1_ps(FIXED_SCALE);
+    let f = |x: __m256i| _mm256_mul_ps(_mm256_cvtepi32_ps(x), k);
     [
-        m(l0, _mm256_shuffle_epi32::<0x00>(weights)),
-        m(l1, _mm256_shuffle_epi32::<0x55>(weights)),
-        m(l2, _mm256_shuffle_epi32::<0xaa>(weights)),
-        m(l3, _mm256_shuffle_epi32::<0xff>(weights)),
+        f(_mm256_unpacklo_epi16(c[0], z)),
+        f(_mm256_unpackhi_epi16(c[0], z)),
+        f(_mm256_unpacklo_epi16(c[1], z)),
+        f(_mm256_unpackhi_epi16(c[1], z)),
     ]
 }
 
@@ -229,15 +223,15 @@ impl<S: WrapMode, T: WrapMode> Level<S, T> {
         })
     }
 
-    /// Filters the level at eight `(s, t)` with `f`, in pairs (see [`Pairs`]): the numbers
-    /// `filter::nearest` and `filter::linear` give. `Site` names the call site (see [`At`]).
+    /// Filters the level at eight `(s, t)` with `f`: the numbers `filter::nearest` and
+    /// `filter::linear` give. `Site` names the call site (see [`At`]).
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
     #[inline]
     #[target_feature(enable = "avx2,fma")]
-    pub(crate) unsafe fn filter8<Site>(&self, f: MagFilter, s: __m256, t: __m256) -> Pairs {
+    pub(crate) unsafe fn filter8<Site>(&self, f: MagFilter, s: __m256, t: __m256) -> Fixed8 {
         match f {
             MagFilter::Nearest => nearest8::<S, T, Site>(self, s, t),
             MagFilter::Linear => linear8::<S, T, Site>(self, s, t),
@@ -262,19 +256,23 @@ pub(crate) struct At<const K: u8, const TWO: bool = false, X = ()>(PhantomData<X
 #[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
+unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(
+    l: &Level<S, T>,
+    s: __m256,
+    t: __m256,
+) -> Fixed8 {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let (i, _) = texel_split(s, l.w, 0.0);
     let (j, _) = texel_split(t, l.h, 0.0);
     let row = row_offset(wrap8::<T>(j, hi), _mm256_set1_epi32(wi));
-    decode(gather(l.base, _mm256_add_epi32(row, wrap8::<S>(i, wi))))
+    fixed8(gather(l.base, _mm256_add_epi32(row, wrap8::<S>(i, wi))))
 }
 
 /// LINEAR at eight `(s, t)`.
 #[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Pairs {
+unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Fixed8 {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let wv = _mm256_set1_epi32(wi);
     let (i0, a) = texel_split(s, l.w, 0.5);
@@ -292,40 +290,26 @@ unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t:
     let t10 = gather(l.base, _mm256_add_epi32(ja, ib));
     let t01 = gather(l.base, _mm256_add_epi32(jb, ia));
     let t11 = gather(l.base, _mm256_add_epi32(jb, ib));
-    // A = round(alpha * 2^14) (cvtps rounds to nearest even), paired with 2^14 - A.
-    let aq = _mm256_cvtps_epi32(_mm256_mul_ps(a, _mm256_set1_ps(ALPHA_ONE as f32)));
-    let weights = _mm256_or_si256(
-        _mm256_slli_epi32::<16>(aq),
-        _mm256_sub_epi32(_mm256_set1_epi32(ALPHA_ONE), aq),
-    );
-    let top = row_blend(t00, t10, weights);
-    let bottom = row_blend(t01, t11, weights);
-    let bs = pairs_of(b);
-    let k = _mm256_set1_ps(UNORM8_FIXED_SCALE);
-    std::array::from_fn(|c| {
-        let v = _mm256_add_ps(
-            top[c],
-            _mm256_mul_ps(_mm256_sub_ps(bottom[c], top[c]), bs[c]),
-        );
-        _mm256_mul_ps(v, k)
-    })
+    let wa = weights8(a);
+    let top = lerp8(fixed8(t00), fixed8(t10), wa);
+    let bottom = lerp8(fixed8(t01), fixed8(t11), wa);
+    lerp8(top, bottom, weights8(b))
 }
 
-/// `lo * (1 - f) + hi * f`: the blend of two levels (eq. 8.17), as the scalar path, with
-/// `f` given per lane. `Site` names the call site (see [`At`]).
+/// `lo * (1 - f) + hi * f`: the blend of two levels (eq. 8.17), as `filter::Filtered::blend`,
+/// with `f` given per lane as [`weights8`]. `Site` names the call site (see [`At`]).
 #[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn blend_levels<Site>(lo: Pairs, hi: Pairs, f: __m256) -> Pairs {
-    let g = _mm256_sub_ps(_mm256_set1_ps(1.0), f);
-    let (fs, gs) = (pairs_of(f), pairs_of(g));
-    std::array::from_fn(|c| _mm256_add_ps(_mm256_mul_ps(lo[c], gs[c]), _mm256_mul_ps(hi[c], fs[c])))
+pub(crate) unsafe fn blend_levels<Site>(lo: Fixed8, hi: Fixed8, f: Fixed8) -> Fixed8 {
+    lerp8(lo, hi, f)
 }
 
-/// Stores eight results as `Vec4`s.
+/// Stores the colours of eight results as `Vec4`s.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn store_rgba(c: Pairs, out: &mut [Vec4; 8]) {
+pub(crate) unsafe fn store_rgba(c: Fixed8, out: &mut [Vec4; 8]) {
+    let c = pairs(c);
     let p = out.as_mut_ptr() as *mut f32;
     for k in 0..4 {
         _mm_storeu_ps(p.add(4 * k), _mm256_castps256_ps128(c[k]));
@@ -333,11 +317,12 @@ pub(crate) unsafe fn store_rgba(c: Pairs, out: &mut [Vec4; 8]) {
     }
 }
 
-/// Stores eight results channel by channel: a 4x4 transpose in each 128-bit half, since
-/// pair `k` holds lanes `k` and `k + 4`.
+/// Stores the colours of eight results channel by channel: a 4x4 transpose in each 128-bit
+/// half, since pair `k` holds lanes `k` and `k + 4`.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn store_lanes(c: Pairs, out: &mut [[f32; 8]; 4]) {
+pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut [[f32; 8]; 4]) {
+    let c = pairs(c);
     let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(c[0], c[1])); // r0 r1 g0 g1 | r4 r5 g4 g5
     let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(c[0], c[1])); // b0 b1 a0 a1 | b4 b5 a4 a5
     let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(c[2], c[3])); // r2 r3 g2 g3 | r6 r7 g6 g7
@@ -353,23 +338,19 @@ pub(crate) unsafe fn store_lanes(c: Pairs, out: &mut [[f32; 8]; 4]) {
     }
 }
 
-/// Stores eight filtered RGBA8 results as RGBA8 texels, exactly as
-/// [`crate::texture::image::to_unorm8x4`] converts them: `trunc(c * 255 + 1/2)`. Filtering
-/// RGBA8 texels gives values in `[0, 1]`, at most a few ulps above one, where the clamp
-/// changes nothing (such a value still truncates to 255), so it is left out.
+/// Stores eight results as RGBA8 texels: `(x + 64) >> 7`, the fixed-point value rounded to
+/// the nearest step, which for every `x` in `[0, 32640]` is exactly what
+/// [`crate::texture::image::to_unorm8x4`] makes of the colour `x * FIXED_SCALE` (the
+/// scalar path's conversion; the tests check all of them).
 #[inline]
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn store_rgba8(c: Pairs, out: &mut [[u8; 4]; 8]) {
-    let q = |v: __m256| {
-        _mm256_cvttps_epi32(_mm256_add_ps(
-            _mm256_mul_ps(v, _mm256_set1_ps(255.0)),
-            _mm256_set1_ps(0.5),
-        ))
-    };
-    // Lanes 0,1 | 4,5 and 2,3 | 6,7 as 16 bits, then all eight in order as bytes.
-    let a = _mm256_packs_epi32(q(c[0]), q(c[1]));
-    let b = _mm256_packs_epi32(q(c[2]), q(c[3]));
-    _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, _mm256_packus_epi16(a, b));
+pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; 8]) {
+    let half = _mm256_set1_epi16(64);
+    let q = |v: __m256i| _mm256_srli_epi16::<7>(_mm256_add_epi16(v, half));
+    _mm256_storeu_si256(
+        out.as_mut_ptr() as *mut __m256i,
+        _mm256_packus_epi16(q(c[0]), q(c[1])),
+    );
 }
 
 /// Loads eight `s` and eight `t` from arrays.
@@ -450,19 +431,19 @@ trait Store8: Copy + Default {
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
-    unsafe fn store(c: Pairs, out: &mut [Self; 8]);
+    unsafe fn store(c: Fixed8, out: &mut [Self; 8]);
 }
 
 impl Store8 for Vec4 {
     #[inline(always)]
-    unsafe fn store(c: Pairs, out: &mut [Self; 8]) {
+    unsafe fn store(c: Fixed8, out: &mut [Self; 8]) {
         store_rgba(c, out)
     }
 }
 
 impl Store8 for [u8; 4] {
     #[inline(always)]
-    unsafe fn store(c: Pairs, out: &mut [Self; 8]) {
+    unsafe fn store(c: Fixed8, out: &mut [Self; 8]) {
         store_rgba8(c, out)
     }
 }
@@ -490,7 +471,7 @@ unsafe fn run_loop<S: WrapMode, T: WrapMode, const LINEAR: bool, const TWO: bool
     // The coordinates stream from memory once; asking for them 4 KiB ahead hides the
     // latency the hardware prefetcher leaves (measured: a fifth of the time otherwise).
     const AHEAD: usize = 64;
-    let w = _mm256_set1_ps(hi.map_or(0.0, |h| h.1));
+    let w = weights8(_mm256_set1_ps(hi.map_or(0.0, |h| h.1)));
     for k in 0..steps {
         if let Some(p) = st8s.get(k + AHEAD) {
             _mm_prefetch::<_MM_HINT_T0>(p.as_ptr() as *const i8);
@@ -520,4 +501,121 @@ unsafe fn run_loop<S: WrapMode, T: WrapMode, const LINEAR: bool, const TWO: bool
     }
     let done = st8s.len() * 8;
     out[done..].copy_from_slice(&tail_out[..rest.len()]);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::filter::{lerp_fixed, weight_q15};
+    use crate::texture::image::to_unorm8x4;
+
+    fn avx2() -> bool {
+        is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
+    }
+
+    /// The 64 channels of a [`Fixed8`] in lane order: lane `k`'s four channels at `4k..4k+4`.
+    fn channels(c: Fixed8) -> [i16; 32] {
+        let mut raw = [[0i16; 16]; 2];
+        // SAFETY: two unaligned 32-byte stores into 32-byte arrays.
+        unsafe {
+            _mm256_storeu_si256(raw[0].as_mut_ptr() as *mut __m256i, c[0]);
+            _mm256_storeu_si256(raw[1].as_mut_ptr() as *mut __m256i, c[1]);
+        }
+        // Element 0 holds lanes 0, 1 | 4, 5 and element 1 lanes 2, 3 | 6, 7.
+        let at = [
+            (0, 0),
+            (0, 4),
+            (1, 0),
+            (1, 4),
+            (0, 8),
+            (0, 12),
+            (1, 8),
+            (1, 12),
+        ];
+        std::array::from_fn(|k| {
+            let (e, o) = at[k / 4];
+            raw[e][o + k % 4]
+        })
+    }
+
+    #[test]
+    fn vector_fixed_point_matches_the_scalar_definitions() {
+        if !avx2() {
+            return;
+        }
+        let mut seed = 0x9e37_79b9_u32;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            seed
+        };
+        for round in 0..2000 {
+            let w: [f32; 8] = std::array::from_fn(|k| match (round, k) {
+                (0, 0) => 0.0,
+                (0, 1) => 1.0 - 1.0 / 131072.0,
+                (0, 2) => 3.0 / 65536.0,
+                _ => (next() % 1_000_000) as f32 / 1_000_000.0,
+            });
+            let val = |x: u32| (x % 32641) as i16;
+            let a: [i16; 32] = std::array::from_fn(|_| val(next()));
+            let b: [i16; 32] = std::array::from_fn(|_| val(next()));
+            // SAFETY: the CPU has AVX2 and FMA (checked above).
+            let (got_w, got) = unsafe {
+                let wv = weights8(_mm256_loadu_ps(w.as_ptr()));
+                let load = |x: &[i16; 32]| -> Fixed8 {
+                    // Put lane k's channels where `channels` reads them back.
+                    let mut raw = [[0i16; 16]; 2];
+                    let at = [
+                        (0, 0),
+                        (0, 4),
+                        (1, 0),
+                        (1, 4),
+                        (0, 8),
+                        (0, 12),
+                        (1, 8),
+                        (1, 12),
+                    ];
+                    for k in 0..32 {
+                        let (e, o) = at[k / 4];
+                        raw[e][o + k % 4] = x[k];
+                    }
+                    [
+                        _mm256_loadu_si256(raw[0].as_ptr() as *const __m256i),
+                        _mm256_loadu_si256(raw[1].as_ptr() as *const __m256i),
+                    ]
+                };
+                (channels(wv), channels(lerp8(load(&a), load(&b), wv)))
+            };
+            for k in 0..32 {
+                let wq = weight_q15(w[k / 4]);
+                assert_eq!(got_w[k], wq, "weight of {}", w[k / 4]);
+                assert_eq!(got[k], lerp_fixed(a[k], b[k], wq), "{} {} {wq}", a[k], b[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn rgba8_stores_equal_the_unorm_conversion_of_every_fixed_value() {
+        if !avx2() {
+            return;
+        }
+        for x0 in (0..=32640i16).step_by(8) {
+            let xs: [i16; 8] = std::array::from_fn(|k| (x0 + k as i16).min(32640));
+            let mut out = [[0u8; 4]; 8];
+            // SAFETY: the CPU has AVX2 and FMA (checked above); lane k holds xs[k] on all
+            // four channels.
+            unsafe {
+                let v = |k: [usize; 4]| {
+                    let r: [i16; 16] = std::array::from_fn(|i| xs[k[i / 4]]);
+                    _mm256_loadu_si256(r.as_ptr() as *const __m256i)
+                };
+                store_rgba8([v([0, 1, 4, 5]), v([2, 3, 6, 7])], &mut out);
+            }
+            for k in 0..8 {
+                let want = to_unorm8x4(Vec4::splat(xs[k] as f32 * FIXED_SCALE));
+                assert_eq!(out[k], want, "x = {}", xs[k]);
+            }
+        }
+    }
 }
