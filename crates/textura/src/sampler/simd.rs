@@ -75,23 +75,29 @@ unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
 /// `floor(x * size - off)` as i32 and its fraction, for eight lanes: `off` is 0 for NEAREST
 /// and 1/2 for LINEAR. The same values as the scalar `texel_space` and `linear_split`.
 ///
-/// For a power-of-two `size`, `x * size` is exact in f32; when every lane's `u = x * size`
-/// also lies in `[off, 2^22)`, `u - off`, its floor and fraction are exact in f32 too, so
-/// the f32 arithmetic gives the f64 path's results at half the width. Otherwise (negative
-/// or huge coordinates, NaN, other sizes) the lanes take the f64 path.
+/// For a power-of-two `size`, `u = x * size` is exact in f32. When every lane has
+/// `|u| < 2^21` (any sign), f32 arithmetic gives the f64 path's results exactly:
+/// `n = floor(u)` is exact, `floor(u - off)` is `n - 1` where `u < n + off` and `n` elsewhere
+/// (so `u - off`, which f32 may round onto an integer, is never formed),
+/// `c = floor(u - off) + off` is exact, and the fraction `u - c` is rounded once, as the f64
+/// path rounds it to f32. Otherwise (huge coordinates, NaN, other sizes) the lanes take the f64 path.
 #[inline]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
     if size.is_power_of_two() {
         let u = _mm256_mul_ps(x, _mm256_set1_ps(size as f32));
-        let ok = _mm256_and_ps(
-            _mm256_cmp_ps::<_CMP_GE_OQ>(u, _mm256_set1_ps(off)),
-            _mm256_cmp_ps::<_CMP_LT_OQ>(u, _mm256_set1_ps((1u32 << 22) as f32)),
-        );
-        if _mm256_movemask_ps(ok) == 0xff {
-            let v = _mm256_sub_ps(u, _mm256_set1_ps(off));
-            let fl = _mm256_floor_ps(v);
-            return (_mm256_cvttps_epi32(fl), _mm256_sub_ps(v, fl));
+        let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), u);
+        let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps((1u32 << 21) as f32));
+        if _mm256_movemask_ps(small) == 0xff {
+            let n = _mm256_floor_ps(u);
+            if off == 0.0 {
+                return (_mm256_cvttps_epi32(n), _mm256_sub_ps(u, n));
+            }
+            let c = _mm256_add_ps(n, _mm256_set1_ps(off));
+            let below = _mm256_cmp_ps::<_CMP_LT_OQ>(u, c); // all ones (-1) where floor is n - 1
+            let c = _mm256_sub_ps(c, _mm256_and_ps(below, _mm256_set1_ps(1.0)));
+            let i = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_castps_si256(below));
+            return (i, _mm256_sub_ps(u, c));
         }
     }
     let u = texel_space(x, size);
@@ -591,6 +597,72 @@ mod tests {
                 let wq = weight_q15(w[k / 4]);
                 assert_eq!(got_w[k], wq, "weight of {}", w[k / 4]);
                 assert_eq!(got[k], lerp_fixed(a[k], b[k], wq), "{} {} {wq}", a[k], b[k]);
+            }
+        }
+    }
+
+    #[test]
+    fn f32_texel_split_equals_the_f64_split() {
+        if !avx2() {
+            return;
+        }
+        use crate::sampler::filter::{floor_i32, linear_split, texel_space};
+        // Texel-space positions where f32 could go wrong: just below -1/2 (u - 1/2 rounds onto
+        // -1), tiny negatives (frac close to 1), halves and their neighbours, the limits.
+        let e = f32::EPSILON;
+        let mut us = vec![
+            -0.5 - e / 2.0,
+            -0.5,
+            -0.5 + e / 4.0,
+            -1e-30,
+            -1e-40,
+            0.0,
+            -0.0,
+            1e-30,
+            0.5 - e / 4.0,
+            0.5,
+            1.5 + 2.0 * e,
+            -1.5 - 2.0 * e,
+            -3.999_999_8,
+            2_097_151.8,
+            -2_097_151.8,
+            2_097_152.0,
+            -2_097_152.5,
+            f32::NAN,
+            f32::INFINITY,
+        ];
+        let mut seed = 0x1234_5678_u32;
+        for _ in 0..4000 {
+            seed ^= seed << 13;
+            seed ^= seed >> 17;
+            seed ^= seed << 5;
+            us.push(f32::from_bits(seed) % 3000.0);
+        }
+        for size in [1u32, 2, 256, 1024, 24] {
+            for chunk in us.chunks(8) {
+                let x: [f32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()] / size as f32);
+                // SAFETY: the CPU has AVX2 and FMA (checked above).
+                let (got, near) = unsafe {
+                    let xv = _mm256_loadu_ps(x.as_ptr());
+                    let (i, f) = texel_split(xv, size, 0.5);
+                    let (j, _) = texel_split(xv, size, 0.0);
+                    let (mut a, mut b, mut c) = ([0i32; 8], [0f32; 8], [0i32; 8]);
+                    _mm256_storeu_si256(a.as_mut_ptr() as *mut __m256i, i);
+                    _mm256_storeu_ps(b.as_mut_ptr(), f);
+                    _mm256_storeu_si256(c.as_mut_ptr() as *mut __m256i, j);
+                    ((a, b), c)
+                };
+                for k in 0..8 {
+                    let u = texel_space(x[k], size);
+                    let (i0, a) = linear_split(u);
+                    assert_eq!(
+                        (got.0[k], got.1[k].to_bits()),
+                        (i0, a.to_bits()),
+                        "x = {}",
+                        x[k]
+                    );
+                    assert_eq!(near[k], floor_i32(u), "x = {}", x[k]);
+                }
             }
         }
     }
