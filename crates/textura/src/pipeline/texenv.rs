@@ -317,21 +317,58 @@ pub(crate) fn env_lanes(mode: &EnvMode, fmt: BaseFormat) -> EnvLanes {
 }
 
 fn env_for<const M: u8>(fmt: BaseFormat) -> EnvLanes {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        return env_for_isa::<M, true>(fmt);
+    }
+    env_for_isa::<M, false>(fmt)
+}
+
+/// [`env_for`] compiled for AVX2 (`AVX2`, chosen only where the CPU has it) or for the
+/// baseline.
+fn env_for_isa<const M: u8, const AVX2: bool>(fmt: BaseFormat) -> EnvLanes {
     use BaseFormat::*;
     match fmt {
-        Alpha => env_fixed::<M, 0>,
-        Luminance => env_fixed::<M, 1>,
-        LuminanceAlpha => env_fixed::<M, 2>,
-        Intensity => env_fixed::<M, 3>,
-        Red => env_fixed::<M, 4>,
-        Rg => env_fixed::<M, 5>,
-        Rgb => env_fixed::<M, 6>,
-        Rgba => env_fixed::<M, 7>,
+        Alpha => env_fixed::<M, 0, AVX2>,
+        Luminance => env_fixed::<M, 1, AVX2>,
+        LuminanceAlpha => env_fixed::<M, 2, AVX2>,
+        Intensity => env_fixed::<M, 3, AVX2>,
+        Red => env_fixed::<M, 4, AVX2>,
+        Rg => env_fixed::<M, 5, AVX2>,
+        Rgb => env_fixed::<M, 6, AVX2>,
+        Rgba => env_fixed::<M, 7, AVX2>,
     }
 }
 
-/// Mode `M` (in [`env_lanes`]'s order) on format `BaseFormat::ALL[F]`.
-fn env_fixed<const M: u8, const F: u8>(cb: &Combine, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+/// Mode `M` (in [`env_lanes`]'s order) on format `BaseFormat::ALL[F]`, with AVX2 when `AVX2`.
+///
+/// The rasteriser's AVX2 loop reads the result as 32-byte vectors. Compiled for the baseline,
+/// this function wrote it 16 bytes at a time, and each such pair of stores read back by one
+/// 32-byte load cannot be forwarded: the load waits for the stores to retire (a seventh of the
+/// AVX2 loop's time in the receding-floor profile).
+fn env_fixed<const M: u8, const F: u8, const AVX2: bool>(
+    cb: &Combine,
+    inp: &Inputs<'_, F8>,
+) -> Rgba<F8> {
+    #[cfg(target_arch = "x86_64")]
+    if AVX2 {
+        // SAFETY: `env_for` picks `AVX2 = true` only where the CPU has AVX2 and FMA, and this
+        // function is reachable only through it.
+        return unsafe { env_avx2::<M, F>(cb, inp) };
+    }
+    env_plain::<M, F>(cb, inp)
+}
+
+/// [`env_plain`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn env_avx2<const M: u8, const F: u8>(cb: &Combine, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+    env_plain::<M, F>(cb, inp)
+}
+
+/// Mode `M` on format `F` (the body of [`env_fixed`]).
+#[inline(always)]
+fn env_plain<const M: u8, const F: u8>(cb: &Combine, inp: &Inputs<'_, F8>) -> Rgba<F8> {
     let mode = match M {
         0 => EnvMode::Replace,
         1 => EnvMode::Modulate,
