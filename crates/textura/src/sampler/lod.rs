@@ -18,24 +18,43 @@ pub fn rho(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
     }
 }
 
-/// `log2(x)` for positive finite `x`, exact at powers of two and within a few 1e-7
-/// elsewhere: exponent from the bits, `log2` of the mantissa `m` in `[sqrt(1/2), sqrt(2))`
-/// from the series `2/ln 2 * atanh((m-1)/(m+1))`. Branch-free, so eight of them vectorise
-/// (std's `log2` is a library call). 0 gives -inf; +inf and NaN give +inf.
+/// `log2(x)` for positive finite `x`, exact at powers of two and within 2e-7 plus the f32
+/// rounding of the result elsewhere: exponent from the bits, `log2(1 + t)` of the mantissa
+/// `1 + t` in `[sqrt(1/2), sqrt(2))` as `t * p(t)`, with `p` a degree-7 polynomial fitted at
+/// Chebyshev nodes and evaluated by Estrin's scheme (four short chains instead of one long
+/// one, no division). Branch-free, so eight of them vectorise (std's `log2` is a library
+/// call). 0 gives -inf; +inf and NaN give +inf.
 #[inline(always)]
 #[must_use]
 pub fn fast_log2(x: f32) -> f32 {
+    const C: [f32; 8] = [
+        1.442_694_9,
+        -0.721_352_76,
+        0.480_924_04,
+        -0.360_241_98,
+        0.287_075_6,
+        -0.248_821_81,
+        0.234_209_85,
+        -0.146_203_54,
+    ];
     let bits = x.to_bits();
     let e = ((bits >> 23) & 0xff) as i32 - 127;
     let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);
     let big = m > std::f32::consts::SQRT_2;
     let m = if big { m * 0.5 } else { m };
     let e = if big { e + 1 } else { e };
-    let z = (m - 1.0) / (m + 1.0);
-    let z2 = z * z;
-    let series =
-        z * (2.0 + z2 * (2.0 / 3.0 + z2 * (2.0 / 5.0 + z2 * (2.0 / 7.0 + z2 * (2.0 / 9.0)))));
-    let r = e as f32 + series * std::f32::consts::LOG2_E;
+    let t = m - 1.0; // exact: m is within a factor of two of 1
+    let (t2, q) = (
+        t * t,
+        [
+            C[0] + C[1] * t,
+            C[2] + C[3] * t,
+            C[4] + C[5] * t,
+            C[6] + C[7] * t,
+        ],
+    );
+    let p = (q[0] + q[1] * t2) + (q[2] + q[3] * t2) * (t2 * t2);
+    let r = e as f32 + t * p;
     let r = if x == 0.0 { f32::NEG_INFINITY } else { r };
     if x.is_finite() {
         r
@@ -131,6 +150,13 @@ mod tests {
             x *= 1.0007;
         }
         assert!(worst < 3e-6, "{worst}");
+        // Near 1 the result is small and its own rounding tiny: the polynomial's error shows.
+        let mut near = 0.0f64;
+        for k in 0..100_000 {
+            let x = 0.7 + 0.7 * k as f32 / 100_000.0;
+            near = near.max((fast_log2(x) as f64 - (x as f64).log2()).abs());
+        }
+        assert!(near < 2e-7, "{near}");
         for k in -20..20 {
             assert_eq!(fast_log2((k as f32).exp2()), k as f32);
         }
