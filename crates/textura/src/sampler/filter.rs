@@ -376,13 +376,7 @@ mod tests {
     fn fixed_point_blends_stay_within_a_fortieth_of_a_step() {
         // A 2x2 RGBA8 level read at many (alpha, beta), then two such results blended as
         // two mipmap levels: every channel within 1/40 of an 8-bit step of the f64 blend.
-        let mut seed = 0x2545_f491_u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
+        let mut next = crate::sampler::xorshift(0x2545_f491);
         let mut worst = 0f64;
         for _ in 0..20_000 {
             let texels: [[u8; 4]; 4] = std::array::from_fn(|_| next().to_le_bytes());

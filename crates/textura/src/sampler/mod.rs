@@ -309,3 +309,15 @@ impl SamplerState {
         Ok(BoundTexture::new(*self, texture))
     }
 }
+
+/// A xorshift32 stream for the unit tests' random cases (deterministic, no dependency).
+#[cfg(test)]
+pub(crate) fn xorshift(seed: u32) -> impl FnMut() -> u32 {
+    let mut s = seed;
+    move || {
+        s ^= s << 13;
+        s ^= s >> 17;
+        s ^= s << 5;
+        s
+    }
+}

@@ -519,7 +519,20 @@ mod tests {
         is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
     }
 
-    /// The 64 channels of a [`Fixed8`] in lane order: lane `k`'s four channels at `4k..4k+4`.
+    /// Where lane `k`'s four channels sit in a [`Fixed8`]: (element, first 16-bit position).
+    /// Element 0 holds lanes 0, 1 | 4, 5 and element 1 lanes 2, 3 | 6, 7.
+    const LANE_AT: [(usize, usize); 8] = [
+        (0, 0),
+        (0, 4),
+        (1, 0),
+        (1, 4),
+        (0, 8),
+        (0, 12),
+        (1, 8),
+        (1, 12),
+    ];
+
+    /// The 32 channels of a [`Fixed8`] in lane order: lane `k`'s four channels at `4k..4k+4`.
     fn channels(c: Fixed8) -> [i16; 32] {
         let mut raw = [[0i16; 16]; 2];
         // SAFETY: two unaligned 32-byte stores into 32-byte arrays.
@@ -527,19 +540,8 @@ mod tests {
             _mm256_storeu_si256(raw[0].as_mut_ptr() as *mut __m256i, c[0]);
             _mm256_storeu_si256(raw[1].as_mut_ptr() as *mut __m256i, c[1]);
         }
-        // Element 0 holds lanes 0, 1 | 4, 5 and element 1 lanes 2, 3 | 6, 7.
-        let at = [
-            (0, 0),
-            (0, 4),
-            (1, 0),
-            (1, 4),
-            (0, 8),
-            (0, 12),
-            (1, 8),
-            (1, 12),
-        ];
         std::array::from_fn(|k| {
-            let (e, o) = at[k / 4];
+            let (e, o) = LANE_AT[k / 4];
             raw[e][o + k % 4]
         })
     }
@@ -549,13 +551,7 @@ mod tests {
         if !avx2() {
             return;
         }
-        let mut seed = 0x9e37_79b9_u32;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            seed
-        };
+        let mut next = crate::sampler::xorshift(0x9e37_79b9);
         for round in 0..2000 {
             let w: [f32; 8] = std::array::from_fn(|k| match (round, k) {
                 (0, 0) => 0.0,
@@ -572,18 +568,8 @@ mod tests {
                 let load = |x: &[i16; 32]| -> Fixed8 {
                     // Put lane k's channels where `channels` reads them back.
                     let mut raw = [[0i16; 16]; 2];
-                    let at = [
-                        (0, 0),
-                        (0, 4),
-                        (1, 0),
-                        (1, 4),
-                        (0, 8),
-                        (0, 12),
-                        (1, 8),
-                        (1, 12),
-                    ];
                     for k in 0..32 {
-                        let (e, o) = at[k / 4];
+                        let (e, o) = LANE_AT[k / 4];
                         raw[e][o + k % 4] = x[k];
                     }
                     [
@@ -631,13 +617,8 @@ mod tests {
             f32::NAN,
             f32::INFINITY,
         ];
-        let mut seed = 0x1234_5678_u32;
-        for _ in 0..4000 {
-            seed ^= seed << 13;
-            seed ^= seed >> 17;
-            seed ^= seed << 5;
-            us.push(f32::from_bits(seed) % 3000.0);
-        }
+        let mut next = crate::sampler::xorshift(0x1234_5678);
+        us.extend((0..4000).map(|_| f32::from_bits(next()) % 3000.0));
         for size in [1u32, 2, 256, 1024, 24] {
             for chunk in us.chunks(8) {
                 let x: [f32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()] / size as f32);
