@@ -10,9 +10,9 @@ use super::texgen::{self, TexGenInput};
 
 /// Attribute slots: primary colour 0..4, then `(s, t, r, q)` of each texture unit, then the
 /// secondary colour, the eye-space position and normal, the back-face colours (two-sided
-/// lighting), padded to a multiple of eight. The
-/// order puts what nearly every draw needs first, so interpolation reads one contiguous run
-/// of whole eight-float chunks (one AVX register each).
+/// lighting), padded to a multiple of eight. The order puts what nearly every draw needs
+/// first, so interpolation reads one contiguous run of whole eight-float chunks (one AVX
+/// register each).
 pub const NV: usize = 56;
 /// First slot of the primary colour.
 pub const PRIMARY: usize = 0;

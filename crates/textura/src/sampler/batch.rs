@@ -14,7 +14,7 @@
 use glam::Vec4;
 
 use super::bound::BoundTexture;
-use super::filter::{self, Filtered, NoTrace};
+use super::filter::{self, Filtered};
 use super::lod::{self, Levels};
 use super::wrap::WrapMode;
 use super::{Footprint, MagFilter};
@@ -101,22 +101,10 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
         }
     }
     for k in 0..LANES {
-        out.set_lane(k, filter_one::<S, T>(img, f, s[k], t[k], border).color());
-    }
-}
-
-/// One lookup in one level with the scalar kernels.
-#[inline(always)]
-fn filter_one<S: WrapMode, T: WrapMode>(
-    img: &Image,
-    f: MagFilter,
-    s: f32,
-    t: f32,
-    border: Vec4,
-) -> Filtered {
-    match f {
-        MagFilter::Nearest => filter::nearest::<S, T, NoTrace>(img, s, t, border, &mut NoTrace),
-        MagFilter::Linear => filter::linear::<S, T, NoTrace>(img, s, t, border, &mut NoTrace),
+        out.set_lane(
+            k,
+            filter::untraced::<S, T>(f, img, s[k], t[k], border).color(),
+        );
     }
 }
 
@@ -291,8 +279,8 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
             }
             // Levels without an eight-lane form take the scalar kernels and blend.
             for k in 0..LANES {
-                let lo = filter_one::<S, T>(img1, f, s[k], t[k], b.border);
-                let hi = filter_one::<S, T>(img2, f, s[k], t[k], b.border);
+                let lo = filter::untraced::<S, T>(f, img1, s[k], t[k], b.border);
+                let hi = filter::untraced::<S, T>(f, img2, s[k], t[k], b.border);
                 out.set_lane(k, Filtered::blend(lo, hi, frac[k]));
             }
             true

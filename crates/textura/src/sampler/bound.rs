@@ -464,12 +464,7 @@ impl<S: WrapMode, T: WrapMode> Observer for Direct<S, T> {
         s: f32,
         t: f32,
     ) -> Filtered {
-        match f {
-            MagFilter::Nearest => {
-                filter::nearest::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace)
-            }
-            MagFilter::Linear => filter::linear::<S, T, NoTrace>(img, s, t, b.border, &mut NoTrace),
-        }
+        filter::untraced::<S, T>(f, img, s, t, b.border)
     }
 }
 
