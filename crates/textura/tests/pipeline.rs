@@ -378,8 +378,15 @@ fn incomplete_texture_disables_its_unit_with_a_warning() {
 }
 
 fn floor_scene(fb: &mut Framebuffer, tex: &Texture) {
+    floor_scene_with(fb, tex, EnvMode::Replace, Wrap::Repeat);
+}
+
+fn floor_scene_with(fb: &mut Framebuffer, tex: &Texture, env: EnvMode, wrap: Wrap) {
     let sampler = SamplerState {
         min_filter: MinFilter::LinearMipmapLinear,
+        wrap_s: wrap,
+        wrap_t: wrap,
+        border_color: Vec4::new(0.2, 0.9, 0.4, 0.7),
         ..SamplerState::default()
     };
     let (w, h) = (fb.width(), fb.height());
@@ -391,7 +398,7 @@ fn floor_scene(fb: &mut Framebuffer, tex: &Texture) {
         Vec3::Y,
     );
     let mut unit = TextureUnit::new(sampler.bind(tex).unwrap());
-    unit.env = EnvMode::Replace;
+    unit.env = env;
     st.units.push(unit);
     let mesh = Mesh::quad([
         vtx(-50.0, 0.0, 50.0, 0.0, 0.0),
@@ -430,6 +437,33 @@ fn images_are_identical_for_any_thread_count_and_the_near_plane_is_clipped() {
     assert!((0..96).all(|x| one.pixel(x, 0)[3] == 255));
     assert!((0..96).all(|x| one.pixel(x, 79)[3] == 0));
     let _ = Mat4::IDENTITY;
+}
+
+#[test]
+fn replace_writes_the_same_pixels_as_modulate_by_white() {
+    // REPLACE of an RGBA texture takes the sampler's RGBA8 pixels straight to the framebuffer
+    // (no float texel, no environment); MODULATE by the default white primary colour computes
+    // texel * 1 = texel in floats and converts it after the colour sum. The two must agree
+    // bit for bit, for the fixed-point path (Unorm8), the float paths (sRGB, float, the
+    // border colour) and the lanes that fall back to one lookup at a time.
+    let img = Procedural::Random { seed: 11 }.generate(64, 48).unwrap();
+    for enc in [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32] {
+        let tex = Texture::with_mipmaps(img.clone(), BaseFormat::Rgba, enc).unwrap();
+        for wrap in [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToBorder] {
+            let render = |env| {
+                let mut fb = Framebuffer::new(120, 90).unwrap();
+                floor_scene_with(&mut fb, &tex, env, wrap);
+                fb.read_pixels().to_vec()
+            };
+            let (replace, modulate) = (render(EnvMode::Replace), render(EnvMode::Modulate));
+            let covered = replace.iter().filter(|&&p| p != [0; 4]).count();
+            assert!(
+                covered > 120 * 40,
+                "{enc:?} {wrap:?}: {covered} pixels covered"
+            );
+            assert!(replace == modulate, "{enc:?} {wrap:?}");
+        }
+    }
 }
 
 #[test]

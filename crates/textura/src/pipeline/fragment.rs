@@ -7,6 +7,15 @@
 //! 2. then, over the eight lanes: Phong lighting, the texture environments in unit order, the
 //!    colour sum, and the per-fragment operations (alpha test, depth test, blending, writes)
 //!    of the covered lanes.
+//!
+//! When the texel is the fragment's colour (one unit, REPLACE of an RGBA texture, no colour
+//! to add after texturing, no blending or alpha test), step 2 does nothing to the texel but
+//! clamp it to [0, 1] and convert it to RGBA8, and the sampler can do both: [`Plan`] then
+//! asks it for RGBA8 pixels directly, which are what the framebuffer takes. The pixels are
+//! the same bit for bit (the clamp and the conversion are GL's either way); what is skipped is
+//! the float texel, the environment and the copies in between.
+
+use std::ops::Range;
 
 use glam::{Vec3, Vec4};
 
@@ -68,9 +77,15 @@ pub(crate) struct Plan {
     envs: [(EnvLanes, Combine); MAX_UNITS],
     units: usize,
     phong: bool,
-    /// Attribute slots `0..slots` are interpolated; the others are never read.
-    pub slots: usize,
+    /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
+    /// module's introduction): shading is then that lookup alone.
+    direct: Option<Sample8<Px8>>,
+    /// The attribute slots that are interpolated; the others are never read.
+    pub slots: Range<usize>,
 }
+
+/// Eight RGBA8 pixels, lane by lane.
+type Px8 = [[u8; 4]; LANES];
 
 impl Plan {
     /// The plan of `state`'s draw.
@@ -98,6 +113,21 @@ impl Plan {
                 (None, _) => Lookup::Planar(unit.texture.sample8()),
             };
         }
+        // The texel is the colour: REPLACE of an RGBA texture (table 16.2) with nothing added
+        // after texturing (the secondary colour is zero without SEPARATE_SPECULAR_COLOR) and
+        // no per-fragment operation that reads the colour as a float.
+        let direct = match (&state.units[..], lookups[0]) {
+            ([unit], Lookup::Planar(_))
+                if unit.env == EnvMode::Replace
+                    && unit.texture.texture().base_format() == BaseFormat::Rgba
+                    && state.blend.is_none()
+                    && state.alpha_test.is_none()
+                    && !state.lighting.as_ref().is_some_and(|l| l.separate_specular) =>
+            {
+                Some(unit.texture.sample8())
+            }
+            _ => None,
+        };
         let phong = state.shading == Shading::Phong && state.lighting.is_some();
         let mut slots = PRIMARY + 4;
         if units > 0 {
@@ -109,11 +139,17 @@ impl Plan {
         if phong {
             slots = slots.max(NORMAL + 3);
         }
+        let slots = if direct.is_some() {
+            TEX..TEX + 4
+        } else {
+            0..slots
+        };
         Plan {
             lookups,
             envs,
             units,
             phong,
+            direct,
             slots,
         }
     }
@@ -169,6 +205,30 @@ pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
     pass
 }
 
+/// The footprints of a 2D lookup from slots `tc..tc + 4`: projective texturing's `(s/q, t/q)`
+/// (chapter 8 introduction) and its fine derivatives. With q = 1, the usual case, the
+/// quotients are s and t exactly: the divisions are skipped.
+#[inline(always)]
+fn planar(b: &Block, tc: usize) -> Lanes8 {
+    let (s, t) = if b.a[tc + 3] == [1.0; LANES] {
+        (b.a[tc], b.a[tc + 1])
+    } else {
+        (
+            std::array::from_fn(|i| b.a[tc][i] / b.a[tc + 3][i]),
+            std::array::from_fn(|i| b.a[tc + 1][i] / b.a[tc + 3][i]),
+        )
+    };
+    let ((ds_dx, ds_dy), (dt_dx, dt_dy)) = (derivs8(&s), derivs8(&t));
+    Lanes8 {
+        s,
+        t,
+        ds_dx,
+        dt_dx,
+        ds_dy,
+        dt_dy,
+    }
+}
+
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block and writes them.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
@@ -183,6 +243,19 @@ pub(crate) fn shade_block(
     depth: &mut [f32],
     depth_tested: bool,
 ) {
+    if let Some(sample) = plan.direct {
+        let unit = &state.units[0];
+        let mut px = [[0u8; 4]; LANES];
+        sample(&unit.texture, &planar(b, TEX), unit.lod_bias, &mut px);
+        let mut bits = bits;
+        if !depth_tested {
+            if let Some(f) = state.depth_test {
+                bits &= depth_mask(f, b, depth);
+            }
+        }
+        store_block(state, b, bits, &px, color, depth);
+        return;
+    }
     let mut units: [Option<Rgba<F8>>; MAX_UNITS] = [None; MAX_UNITS];
     for (u, unit) in state.units.iter().enumerate().take(plan.units) {
         let tc = TEX + 4 * u;
@@ -190,26 +263,7 @@ pub(crate) fn shade_block(
         match plan.lookups[u] {
             Lookup::Off => continue,
             Lookup::Planar(sample) => {
-                // Projective texturing: (s/q, t/q) (chapter 8 introduction). With q = 1, the
-                // usual case, the quotients are s and t exactly: the divisions are skipped.
-                let (s, t) = if b.a[tc + 3] == [1.0; LANES] {
-                    (b.a[tc], b.a[tc + 1])
-                } else {
-                    (
-                        std::array::from_fn(|i| b.a[tc][i] / b.a[tc + 3][i]),
-                        std::array::from_fn(|i| b.a[tc + 1][i] / b.a[tc + 3][i]),
-                    )
-                };
-                let ((ds_dx, ds_dy), (dt_dx, dt_dy)) = (derivs8(&s), derivs8(&t));
-                let fp = Lanes8 {
-                    s,
-                    t,
-                    ds_dx,
-                    dt_dx,
-                    ds_dy,
-                    dt_dy,
-                };
-                sample(&unit.texture, &fp, unit.lod_bias, &mut texels);
+                sample(&unit.texture, &planar(b, tc), unit.lod_bias, &mut texels);
             }
             Lookup::Cube => {
                 // The direction (r_x, r_y, r_z) and its derivatives, per component.
@@ -326,7 +380,20 @@ fn write_block(
             (0..4).for_each(|k| ch[k][i] = o[k]);
         }
     }
-    let px = to_unorm8x4_lanes(&ch);
+    store_block(state, b, bits, &to_unorm8x4_lanes(&ch), color, depth);
+}
+
+/// Writes the pixels `px` and depths of a block's lanes `bits` (colour and depth writes of
+/// section 17.4).
+#[inline(always)]
+fn store_block(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    px: &Px8,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
     let write_depth = state.depth_test.is_some() && state.depth_write;
     if bits == 0xff {
         // A whole block: two rows of four pixels (lanes 0, 1, 4, 5 and 2, 3, 6, 7).

@@ -288,7 +288,7 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                     }
                 }
             }
-            raster::interpolate8(t, &bary, plan.slots, &mut blk.a);
+            raster::interpolate8(t, &bary, plan.slots.clone(), &mut blk.a);
             fragment::shade_block(
                 state,
                 plan,

@@ -151,6 +151,21 @@ impl Sink8 for [Vec4; LANES] {
     }
 }
 
+/// Eight RGBA8 pixels, lane by lane: what a rasteriser writes straight to the framebuffer
+/// when the texel is the fragment's colour (REPLACE of an RGBA texture). Each is GL's unorm
+/// conversion of the colour, [`crate::texture::image::to_unorm8x4`].
+impl Sink8 for [[u8; 4]; LANES] {
+    #[inline(always)]
+    fn set_lane(&mut self, k: usize, c: Vec4) {
+        self[k] = crate::texture::image::to_unorm8x4(c);
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
+        super::simd::store_rgba8(c, self);
+    }
+}
+
 /// Eight footprints in structure-of-arrays form (lane `k` of each array is footprint `k`):
 /// what a rasteriser shading eight pixels at once has in its registers.
 #[derive(Clone, Copy, Debug, Default)]

@@ -499,8 +499,9 @@ fn batch<S: WrapMode, T: WrapMode, const SIMD: bool>(
 }
 
 /// Eight 2D lookups given as lanes, each with the result of [`BoundTexture::sample`] bit for
-/// bit: what [`BoundTexture::sample8`] hands out.
-pub(crate) type Sample8 = fn(&BoundTexture<'_>, &Lanes8, f32, &mut Texels8);
+/// bit, stored in `O`: what [`BoundTexture::sample8`] hands out. With `O` the RGBA8 pixels
+/// `[[u8; 4]; 8]`, each result is [`crate::texture::image::to_unorm8x4`] of that colour.
+pub(crate) type Sample8<O = Texels8> = fn(&BoundTexture<'_>, &Lanes8, f32, &mut O);
 
 impl BoundTexture<'_> {
     /// Whether the eight-lane path applies: isotropic 2D lookups (1D textures and anisotropy
@@ -512,25 +513,25 @@ impl BoundTexture<'_> {
 
     /// The eight-lane lookup of this binding, with its wrap modes resolved and compiled for
     /// AVX2 and FMA where the CPU has them: a rasteriser calls it once per eight fragments.
-    pub(crate) fn sample8(&self) -> Sample8 {
+    pub(crate) fn sample8<O: Sink8>(&self) -> Sample8<O> {
         with_wrap!(self.wrap.0, S => with_wrap!(self.wrap.1, T => {
             #[cfg(target_arch = "x86_64")]
             {
                 if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-                    return eight_avx2_entry::<S, T>;
+                    return eight_avx2_entry::<S, T, O>;
                 }
             }
-            eight_plain::<S, T>
+            eight_plain::<S, T, O>
         }))
     }
 }
 
 #[inline(always)]
-fn eight<S: WrapMode, T: WrapMode, const SIMD: bool>(
+fn eight<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
-    out: &mut Texels8,
+    out: &mut O,
 ) {
     if b.incomplete.is_some() || b.texture.target() == Target::CubeMap {
         (0..8).for_each(|k| out.set_lane(k, INCOMPLETE_COLOR));
@@ -546,35 +547,35 @@ fn eight<S: WrapMode, T: WrapMode, const SIMD: bool>(
     }
 }
 
-fn eight_plain<S: WrapMode, T: WrapMode>(
+fn eight_plain<S: WrapMode, T: WrapMode, O: Sink8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
-    out: &mut Texels8,
+    out: &mut O,
 ) {
-    eight::<S, T, false>(b, fp, unit_bias, out);
+    eight::<S, T, O, false>(b, fp, unit_bias, out);
 }
 
 #[cfg(target_arch = "x86_64")]
-fn eight_avx2_entry<S: WrapMode, T: WrapMode>(
+fn eight_avx2_entry<S: WrapMode, T: WrapMode, O: Sink8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
-    out: &mut Texels8,
+    out: &mut O,
 ) {
     // SAFETY: `sample8` hands this function out only after detecting AVX2 and FMA.
-    unsafe { eight_avx2::<S, T>(b, fp, unit_bias, out) }
+    unsafe { eight_avx2::<S, T, O>(b, fp, unit_bias, out) }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn eight_avx2<S: WrapMode, T: WrapMode>(
+unsafe fn eight_avx2<S: WrapMode, T: WrapMode, O: Sink8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
-    out: &mut Texels8,
+    out: &mut O,
 ) {
-    eight::<S, T, true>(b, fp, unit_bias, out);
+    eight::<S, T, O, true>(b, fp, unit_bias, out);
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -640,7 +641,8 @@ mod tests {
                         ..SamplerState::default()
                     };
                     let b = state.bind(&tex).unwrap();
-                    let sample8 = b.sample8();
+                    let sample8 = b.sample8::<Texels8>();
+                    let sample8_rgba8 = b.sample8::<[[u8; 4]; 8]>();
                     for spread in [0.0f32, 0.3, 4.0] {
                         let fp = Lanes8 {
                             s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
@@ -652,12 +654,20 @@ mod tests {
                         };
                         let mut out = Texels8::default();
                         sample8(&b, &fp, 0.5, &mut out);
+                        let mut px = [[0u8; 4]; 8];
+                        sample8_rgba8(&b, &fp, 0.5, &mut px);
                         for k in 0..8 {
                             let one = b.sample(&fp.footprint(k), 0.5);
                             let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                             assert_eq!(
                                 lane, one,
                                 "{w}x{h} {wrap:?} {min:?} spread {spread} lane {k}"
+                            );
+                            // The RGBA8 sink: GL's unorm conversion of the same colour.
+                            assert_eq!(
+                                px[k],
+                                crate::texture::image::to_unorm8x4(one),
+                                "{w}x{h} {wrap:?} {min:?} spread {spread} lane {k}, RGBA8"
                             );
                         }
                     }
