@@ -95,7 +95,7 @@ fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
             // SAFETY: `SIMD` is only set on the path compiled for (and chosen on) AVX2 and FMA.
             unsafe {
                 let (sv, tv) = simd::load_st(s, t);
-                out.store_fixed(level.filter8::<simd::At<2, false, O>>(f, sv, tv));
+                out.store_fixed(level.filter8(f, sv, tv));
             }
             return;
         }
@@ -282,12 +282,9 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
                 if let Some((l1, l2)) = pair.flatten() {
                     unsafe {
                         let (sv, tv) = simd::load_st(s, t);
-                        let (lo, hi) = (
-                            l1.filter8::<simd::At<3, false, O>>(f, sv, tv),
-                            l2.filter8::<simd::At<4, false, O>>(f, sv, tv),
-                        );
+                        let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
                         let fv = simd::weights8(simd::load_st(&frac, &frac).0);
-                        out.store_fixed(simd::blend_levels::<simd::At<5, false, O>>(lo, hi, fv));
+                        out.store_fixed(simd::blend_levels(lo, hi, fv));
                     }
                     return true;
                 }

@@ -13,6 +13,16 @@
 //!
 //! Modes without an eight-lane form (the border modes, non-power-of-two REPEAT and
 //! MIRRORED_REPEAT) and other encodings have no [`Level`] and take the scalar path.
+//!
+//! The kernels are `#[inline(always)]` functions without a `#[target_feature]` of their own:
+//! they are only called from functions compiled for AVX2 and FMA ([`run`], the sampler's
+//! `eight_avx2`), into which they are always inlined, so the intrinsics inline too and the
+//! vectors stay in registers. (A `#[target_feature]` function cannot be `#[inline(always)]`,
+//! and LLVM kept such kernels out of line in the rasteriser's lookups: their arguments and
+//! results went through memory, with a `vzeroupper` around each call.) Each of them requires,
+//! for its safety, a CPU with AVX2 and FMA. They hold no closures: a closure is a function
+//! of its own, without the caller's target features, and the intrinsics in it would stay
+//! calls.
 
 #![allow(unsafe_op_in_unsafe_fn)]
 
@@ -40,11 +50,11 @@ type Pairs = [__m256; 4];
 
 /// `x * size` in f64 for eight lanes (two halves), NaN taken as 0, clamped to +-2^30
 /// (as the scalar `texel_space`).
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
     let n = _mm256_set1_pd(size as f64);
-    let f = |x: __m256d| {
+    #[inline(always)]
+    unsafe fn f(x: __m256d, n: __m256d) -> __m256d {
         let u = _mm256_mul_pd(x, n);
         let nan = _mm256_cmp_pd::<_CMP_UNORD_Q>(u, u);
         let u = _mm256_blendv_pd(u, _mm256_setzero_pd(), nan);
@@ -52,16 +62,15 @@ unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
             _mm256_min_pd(u, _mm256_set1_pd(LIMIT)),
             _mm256_set1_pd(-LIMIT),
         )
-    };
+    }
     (
-        f(_mm256_cvtps_pd(_mm256_castps256_ps128(x))),
-        f(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(x))),
+        f(_mm256_cvtps_pd(_mm256_castps256_ps128(x)), n),
+        f(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(x)), n),
     )
 }
 
 /// floor of eight f64 (two halves) as i32, and the fraction `x - floor(x)` as f32.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
     let (f0, f1) = (_mm256_floor_pd(x.0), _mm256_floor_pd(x.1));
     let i = _mm256_set_m128i(_mm256_cvttpd_epi32(f1), _mm256_cvttpd_epi32(f0));
@@ -81,8 +90,7 @@ unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
 /// (so `u - off`, which f32 may round onto an integer, is never formed),
 /// `c = floor(u - off) + off` is exact, and the fraction `u - c` is rounded once, as the f64
 /// path rounds it to f32. Otherwise (huge coordinates, NaN, other sizes) the lanes take the f64 path.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
     if size.is_power_of_two() {
         let u = _mm256_mul_ps(x, _mm256_set1_ps(size as f32));
@@ -107,17 +115,19 @@ unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
 
 /// `j * w` for eight row indices `j` in `[0, 2^15)` and a width `w < 2^15`: one `madd`
 /// of 16-bit halves (the high halves are zero), cheaper than a 32-bit `mullo`.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn row_offset(j: __m256i, w: __m256i) -> __m256i {
     _mm256_madd_epi16(j, w)
 }
 
 /// The wrap of `W` on eight indices (`size` a power of two where the mode needs it).
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn wrap8<W: WrapMode>(i: __m256i, size: i32) -> __m256i {
-    let mirror = |a: __m256i| _mm256_xor_si256(a, _mm256_srai_epi32::<31>(a)); // a >= 0 ? a : -(1 + a)
+    // a >= 0 ? a : -(1 + a)
+    #[inline(always)]
+    unsafe fn mirror(a: __m256i) -> __m256i {
+        _mm256_xor_si256(a, _mm256_srai_epi32::<31>(a))
+    }
     match W::SIMD {
         SimdWrap::RepeatPow2 => _mm256_and_si256(i, _mm256_set1_epi32(size - 1)),
         SimdWrap::ClampToEdge => _mm256_min_epi32(
@@ -146,15 +156,13 @@ fn supported<W: WrapMode>(size: u32) -> bool {
 }
 
 /// Eight raw RGBA8 texels (one per 32-bit lane).
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn gather(base: *const i32, idx: __m256i) -> __m256i {
     _mm256_i32gather_epi32::<4>(base, idx)
 }
 
 /// Eight raw RGBA8 texels in fixed point: each byte `v` as the 16-bit `v << 7`.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn fixed8(g: __m256i) -> Fixed8 {
     // Unpacking below zero bytes gives `v << 8`; one shift brings it to `v << 7`.
     let z = _mm256_setzero_si256();
@@ -166,8 +174,7 @@ unsafe fn fixed8(g: __m256i) -> Fixed8 {
 
 /// Eight blend weights in `[0, 1)` as Q15 (`filter::weight_q15`: rounded to nearest even,
 /// saturated at `2^15 - 1` by the pack), each on its lane's four channels.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 pub(crate) unsafe fn weights8(w: __m256) -> Fixed8 {
     let q = _mm256_cvtps_epi32(_mm256_mul_ps(w, _mm256_set1_ps(32768.0)));
     let p = _mm256_packs_epi32(q, q); // w0 w1 w2 w3 w0 w1 w2 w3 | w4 ... w7 w4 ... w7
@@ -176,29 +183,30 @@ pub(crate) unsafe fn weights8(w: __m256) -> Fixed8 {
 }
 
 /// `a + (b - a) * w` per channel: `filter::lerp_fixed`, which `pmulhrsw` computes exactly.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn lerp8(a: Fixed8, b: Fixed8, w: Fixed8) -> Fixed8 {
-    std::array::from_fn(|k| {
+    [
         _mm256_add_epi16(
-            a[k],
-            _mm256_mulhrs_epi16(_mm256_sub_epi16(b[k], a[k]), w[k]),
-        )
-    })
+            a[0],
+            _mm256_mulhrs_epi16(_mm256_sub_epi16(b[0], a[0]), w[0]),
+        ),
+        _mm256_add_epi16(
+            a[1],
+            _mm256_mulhrs_epi16(_mm256_sub_epi16(b[1], a[1]), w[1]),
+        ),
+    ]
 }
 
 /// The colours of eight fixed-point results (`filter::Filtered::color`), as pairs.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn pairs(c: Fixed8) -> Pairs {
     let z = _mm256_setzero_si256();
     let k = _mm256_set1_ps(FIXED_SCALE);
-    let f = |x: __m256i| _mm256_mul_ps(_mm256_cvtepi32_ps(x), k);
     [
-        f(_mm256_unpacklo_epi16(c[0], z)),
-        f(_mm256_unpackhi_epi16(c[0], z)),
-        f(_mm256_unpacklo_epi16(c[1], z)),
-        f(_mm256_unpackhi_epi16(c[1], z)),
+        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(c[0], z)), k),
+        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpackhi_epi16(c[0], z)), k),
+        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(c[1], z)), k),
+        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpackhi_epi16(c[1], z)), k),
     ]
 }
 
@@ -230,43 +238,22 @@ impl<S: WrapMode, T: WrapMode> Level<S, T> {
     }
 
     /// Filters the level at eight `(s, t)` with `f`: the numbers `filter::nearest` and
-    /// `filter::linear` give. `Site` names the call site (see [`At`]).
+    /// `filter::linear` give.
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
-    #[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
-    #[inline]
-    #[target_feature(enable = "avx2,fma")]
-    pub(crate) unsafe fn filter8<Site>(&self, f: MagFilter, s: __m256, t: __m256) -> Fixed8 {
+    #[inline(always)]
+    pub(crate) unsafe fn filter8(&self, f: MagFilter, s: __m256, t: __m256) -> Fixed8 {
         match f {
-            MagFilter::Nearest => nearest8::<S, T, Site>(self, s, t),
-            MagFilter::Linear => linear8::<S, T, Site>(self, s, t),
+            MagFilter::Nearest => nearest8(self, s, t),
+            MagFilter::Linear => linear8(self, s, t),
         }
     }
 }
 
-/// A kernel's call site, as a type: `Site` in `filter8::<Site>`, `nearest8`, `linear8` and
-/// `blend_levels`.
-///
-/// A `#[target_feature]` function cannot be `#[inline(always)]`, and LLVM leaves these
-/// kernels out of line when they have several callers; a function with a single caller it
-/// inlines as a rule. Each site therefore instantiates its own copy. Inlined, the arguments
-/// stay in registers instead of going through memory with a `vzeroupper` around each call:
-/// in [`run`]'s loops that was a tenth of a magnifying run's time. (In the rasteriser's
-/// `batch::lanes` LLVM still keeps `filter8` out of line, site tags or not.)
-/// `K` numbers the calls within one caller, `TWO` and `X` (a type) tell apart the callers
-/// that are instances of one generic function.
-pub(crate) struct At<const K: u8, const TWO: bool = false, X = ()>(PhantomData<X>);
-
 /// NEAREST at eight `(s, t)`.
-#[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(
-    l: &Level<S, T>,
-    s: __m256,
-    t: __m256,
-) -> Fixed8 {
+#[inline(always)]
+unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Fixed8 {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let (i, _) = texel_split(s, l.w, 0.0);
     let (j, _) = texel_split(t, l.h, 0.0);
@@ -275,10 +262,8 @@ unsafe fn nearest8<S: WrapMode, T: WrapMode, Site>(
 }
 
 /// LINEAR at eight `(s, t)`.
-#[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t: __m256) -> Fixed8 {
+#[inline(always)]
+unsafe fn linear8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Fixed8 {
     let (wi, hi) = (l.w as i32, l.h as i32);
     let wv = _mm256_set1_epi32(wi);
     let (i0, a) = texel_split(s, l.w, 0.5);
@@ -303,17 +288,14 @@ unsafe fn linear8<S: WrapMode, T: WrapMode, Site>(l: &Level<S, T>, s: __m256, t:
 }
 
 /// `lo * (1 - f) + hi * f`: the blend of two levels (eq. 8.17), as `filter::Filtered::blend`,
-/// with `f` given per lane as [`weights8`]. `Site` names the call site (see [`At`]).
-#[allow(clippy::extra_unused_type_parameters)] // `Site` only names the call site (see `At`)
-#[inline]
-#[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn blend_levels<Site>(lo: Fixed8, hi: Fixed8, f: Fixed8) -> Fixed8 {
+/// with `f` given per lane as [`weights8`].
+#[inline(always)]
+pub(crate) unsafe fn blend_levels(lo: Fixed8, hi: Fixed8, f: Fixed8) -> Fixed8 {
     lerp8(lo, hi, f)
 }
 
 /// Stores the colours of eight results as `Vec4`s.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 pub(crate) unsafe fn store_rgba(c: Fixed8, out: &mut [Vec4; 8]) {
     let c = pairs(c);
     let p = out.as_mut_ptr() as *mut f32;
@@ -325,8 +307,7 @@ pub(crate) unsafe fn store_rgba(c: Fixed8, out: &mut [Vec4; 8]) {
 
 /// Stores the colours of eight results channel by channel: a 4x4 transpose in each 128-bit
 /// half, since pair `k` holds lanes `k` and `k + 4`.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut [[f32; 8]; 4]) {
     let c = pairs(c);
     let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(c[0], c[1])); // r0 r1 g0 g1 | r4 r5 g4 g5
@@ -348,32 +329,33 @@ pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut [[f32; 8]; 4]) {
 /// the nearest step, which for every `x` in `[0, 32640]` is exactly what
 /// [`crate::texture::image::to_unorm8x4`] makes of the colour `x * FIXED_SCALE` (the
 /// scalar path's conversion; the tests check all of them).
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; 8]) {
     let half = _mm256_set1_epi16(64);
-    let q = |v: __m256i| _mm256_srli_epi16::<7>(_mm256_add_epi16(v, half));
+    let q0 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[0], half));
+    let q1 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[1], half));
     _mm256_storeu_si256(
         out.as_mut_ptr() as *mut __m256i,
-        _mm256_packus_epi16(q(c[0]), q(c[1])),
+        _mm256_packus_epi16(q0, q1),
     );
 }
 
 /// Loads eight `s` and eight `t` from arrays.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 pub(crate) unsafe fn load_st(s: &[f32; 8], t: &[f32; 8]) -> (__m256, __m256) {
     (_mm256_loadu_ps(s.as_ptr()), _mm256_loadu_ps(t.as_ptr()))
 }
 
 /// Loads eight interleaved `(s, t)` pairs as one `s` and one `t` vector.
-#[inline]
-#[target_feature(enable = "avx2,fma")]
+#[inline(always)]
 unsafe fn load_pairs(st: &[Vec2; 8]) -> (__m256, __m256) {
     let p = st.as_ptr() as *const f32;
     let (x, y) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)));
     // shuffle_ps works within 128-bit halves: s0 s1 s4 s5 | s2 s3 s6 s7; the permute restores order.
-    let order = |v: __m256| _mm256_castpd_ps(_mm256_permute4x64_pd::<0xd8>(_mm256_castps_pd(v)));
+    #[inline(always)]
+    unsafe fn order(v: __m256) -> __m256 {
+        _mm256_castpd_ps(_mm256_permute4x64_pd::<0xd8>(_mm256_castps_pd(v)))
+    }
     (
         order(_mm256_shuffle_ps::<0x88>(x, y)),
         order(_mm256_shuffle_ps::<0xdd>(x, y)),
@@ -411,7 +393,7 @@ pub(crate) unsafe fn run<S: WrapMode, T: WrapMode>(
 }
 
 /// [`run`] for one output type: each combination of filter and level count is its own
-/// loop, so that every kernel call has one caller (see `At`).
+/// loop, with no test of the filter or the level count inside.
 #[inline(always)]
 fn run_with<S: WrapMode, T: WrapMode, O: Store8>(
     lo: &Level<S, T>,
@@ -488,18 +470,18 @@ unsafe fn run_loop<S: WrapMode, T: WrapMode, const LINEAR: bool, const TWO: bool
         };
         let (s, t) = load_pairs(st8);
         let c = if LINEAR {
-            linear8::<S, T, At<0, TWO, O>>(lo, s, t)
+            linear8(lo, s, t)
         } else {
-            nearest8::<S, T, At<0, TWO, O>>(lo, s, t)
+            nearest8(lo, s, t)
         };
         let c = match hi {
             Some((h, _)) if TWO => {
                 let c1 = if LINEAR {
-                    linear8::<S, T, At<1, TWO, O>>(h, s, t)
+                    linear8(h, s, t)
                 } else {
-                    nearest8::<S, T, At<1, TWO, O>>(h, s, t)
+                    nearest8(h, s, t)
                 };
-                blend_levels::<At<2, TWO, O>>(c, c1, w)
+                blend_levels(c, c1, w)
             }
             _ => c,
         };
