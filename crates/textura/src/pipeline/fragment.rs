@@ -24,7 +24,7 @@ use super::raster::LANES;
 use super::state::{CompareFunc, DrawState, Shading, MAX_UNITS};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
 use super::vertex::{vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
-use crate::sampler::{Lanes8, Sample8, Texels8};
+use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8, PAIR_ORDER};
 use crate::texture::image::to_unorm8x4_lanes;
 use crate::texture::BaseFormat;
 use crate::texture::Target;
@@ -79,13 +79,10 @@ pub(crate) struct Plan {
     phong: bool,
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
     /// module's introduction): shading is then that lookup alone.
-    direct: Option<Sample8<Px8>>,
+    pub direct: Option<Sample8<Rgba8Pairs>>,
     /// The attribute slots that are interpolated; the others are never read.
     pub slots: Range<usize>,
 }
-
-/// Eight RGBA8 pixels, lane by lane.
-type Px8 = [[u8; 4]; LANES];
 
 impl Plan {
     /// The plan of `state`'s draw.
@@ -205,17 +202,19 @@ pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
     pass
 }
 
-/// The footprints of a 2D lookup from slots `tc..tc + 4`: projective texturing's `(s/q, t/q)`
-/// (chapter 8 introduction) and its fine derivatives. With q = 1, the usual case, the
-/// quotients are s and t exactly: the divisions are skipped.
+/// The footprints of a 2D lookup from the texture coordinates `s`, `t`, `q` of eight lanes:
+/// projective texturing's `(s/q, t/q)` (chapter 8 introduction) and its fine derivatives.
+/// With q = 1, the usual case, the quotients are s and t exactly: the divisions are skipped.
+/// (Arrays, not a closure reading the slots: a closure would be compiled without the AVX2
+/// of the rasteriser that inlines this.)
 #[inline(always)]
-fn planar(b: &Block, tc: usize) -> Lanes8 {
-    let (s, t) = if b.a[tc + 3] == [1.0; LANES] {
-        (b.a[tc], b.a[tc + 1])
+pub(crate) fn planar(s: [f32; LANES], t: [f32; LANES], q: [f32; LANES]) -> Lanes8 {
+    let (s, t) = if q == [1.0; LANES] {
+        (s, t)
     } else {
         (
-            std::array::from_fn(|i| b.a[tc][i] / b.a[tc + 3][i]),
-            std::array::from_fn(|i| b.a[tc + 1][i] / b.a[tc + 3][i]),
+            std::array::from_fn(|i| s[i] / q[i]),
+            std::array::from_fn(|i| t[i] / q[i]),
         )
     };
     let ((ds_dx, ds_dy), (dt_dx, dt_dy)) = (derivs8(&s), derivs8(&t));
@@ -227,6 +226,34 @@ fn planar(b: &Block, tc: usize) -> Lanes8 {
         ds_dy,
         dt_dy,
     }
+}
+
+/// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block with [`Plan::direct`]
+/// (unit 0's lookup, whose footprints are `fp`) and writes them. The block's attribute slots
+/// are not read: the rasteriser computes `fp` straight from the block's barycentrics, so the
+/// texture coordinates never go through memory between interpolation and lookup.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn shade_direct(
+    state: &DrawState<'_>,
+    sample: Sample8<Rgba8Pairs>,
+    fp: &Lanes8,
+    b: &Block,
+    bits: u8,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    depth_tested: bool,
+) {
+    let unit = &state.units[0];
+    let mut px = Rgba8Pairs::default();
+    sample(&unit.texture, fp, unit.lod_bias, &mut px);
+    let mut bits = bits;
+    if !depth_tested {
+        if let Some(f) = state.depth_test {
+            bits &= depth_mask(f, b, depth);
+        }
+    }
+    store_block(state, b, bits, &px, color, depth);
 }
 
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block and writes them.
@@ -243,19 +270,6 @@ pub(crate) fn shade_block(
     depth: &mut [f32],
     depth_tested: bool,
 ) {
-    if let Some(sample) = plan.direct {
-        let unit = &state.units[0];
-        let mut px = [[0u8; 4]; LANES];
-        sample(&unit.texture, &planar(b, TEX), unit.lod_bias, &mut px);
-        let mut bits = bits;
-        if !depth_tested {
-            if let Some(f) = state.depth_test {
-                bits &= depth_mask(f, b, depth);
-            }
-        }
-        store_block(state, b, bits, &px, color, depth);
-        return;
-    }
     let mut units: [Option<Rgba<F8>>; MAX_UNITS] = [None; MAX_UNITS];
     for (u, unit) in state.units.iter().enumerate().take(plan.units) {
         let tc = TEX + 4 * u;
@@ -263,7 +277,12 @@ pub(crate) fn shade_block(
         match plan.lookups[u] {
             Lookup::Off => continue,
             Lookup::Planar(sample) => {
-                sample(&unit.texture, &planar(b, tc), unit.lod_bias, &mut texels);
+                sample(
+                    &unit.texture,
+                    &planar(b.a[tc], b.a[tc + 1], b.a[tc + 3]),
+                    unit.lod_bias,
+                    &mut texels,
+                );
             }
             Lookup::Cube => {
                 // The direction (r_x, r_y, r_z) and its derivatives, per component.
@@ -380,26 +399,35 @@ fn write_block(
             (0..4).for_each(|k| ch[k][i] = o[k]);
         }
     }
-    store_block(state, b, bits, &to_unorm8x4_lanes(&ch), color, depth);
+    let px = to_unorm8x4_lanes(&ch);
+    store_block(
+        state,
+        b,
+        bits,
+        &Rgba8Pairs(PAIR_ORDER.map(|k| px[k])),
+        color,
+        depth,
+    );
 }
 
 /// Writes the pixels `px` and depths of a block's lanes `bits` (colour and depth writes of
-/// section 17.4).
+/// section 17.4). The pixels come in [`PAIR_ORDER`], which is the block's top row (lanes
+/// 0, 1, 4, 5) then its bottom row (lanes 2, 3, 6, 7).
 #[inline(always)]
 fn store_block(
     state: &DrawState<'_>,
     b: &Block,
     bits: u8,
-    px: &Px8,
+    px: &Rgba8Pairs,
     color: &mut [[u8; 4]],
     depth: &mut [f32],
 ) {
     let write_depth = state.depth_test.is_some() && state.depth_write;
     if bits == 0xff {
-        // A whole block: two rows of four pixels (lanes 0, 1, 4, 5 and 2, 3, 6, 7).
+        // A whole block: two rows of four pixels.
         let (k0, k1) = (b.k[0], b.k[2]);
-        color[k0..k0 + 4].copy_from_slice(&[px[0], px[1], px[4], px[5]]);
-        color[k1..k1 + 4].copy_from_slice(&[px[2], px[3], px[6], px[7]]);
+        color[k0..k0 + 4].copy_from_slice(&px.0[..4]);
+        color[k1..k1 + 4].copy_from_slice(&px.0[4..]);
         if write_depth {
             depth[k0..k0 + 4].copy_from_slice(&[b.z[0], b.z[1], b.z[4], b.z[5]]);
             depth[k1..k1 + 4].copy_from_slice(&[b.z[2], b.z[3], b.z[6], b.z[7]]);
@@ -411,7 +439,7 @@ fn store_block(
         let i = m.trailing_zeros() as usize;
         m &= m - 1;
         let k = b.k[i];
-        color[k] = px[i];
+        color[k] = px.0[PAIR_ORDER[i]];
         if write_depth {
             depth[k] = b.z[i];
         }

@@ -288,6 +288,16 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                     }
                 }
             }
+            if let Some(sample) = plan.direct {
+                let tc = vertex::TEX;
+                let fp = fragment::planar(
+                    raster::slot8(t, &bary, tc),
+                    raster::slot8(t, &bary, tc + 1),
+                    raster::slot8(t, &bary, tc + 3),
+                );
+                fragment::shade_direct(state, sample, &fp, blk, bits, color, depth, early_depth);
+                continue;
+            }
             raster::interpolate8(t, &bary, plan.slots.clone(), &mut blk.a);
             fragment::shade_block(
                 state,

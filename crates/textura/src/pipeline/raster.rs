@@ -246,15 +246,19 @@ pub(crate) fn interpolate8(
     out: &mut [[f32; LANES]; NV],
 ) {
     for (c, o) in out.iter_mut().enumerate().take(slots.end).skip(slots.start) {
-        if t.constant >> c & 1 == 1 {
-            *o = [t.flat[c]; LANES];
-            continue;
-        }
-        let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
-        for i in 0..LANES {
-            o[i] = (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i];
-        }
+        *o = slot8(t, b, c);
     }
+}
+
+/// Slot `c` of a block, perspective-correct (eq. 14.9): one vector operation chain. A slot
+/// constant over the triangle is its value.
+#[inline(always)]
+pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
+    if t.constant >> c & 1 == 1 {
+        return [t.flat[c]; LANES];
+    }
+    let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
+    std::array::from_fn(|i| (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i])
 }
 
 /// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge).

@@ -151,18 +151,29 @@ impl Sink8 for [Vec4; LANES] {
     }
 }
 
-/// Eight RGBA8 pixels, lane by lane: what a rasteriser writes straight to the framebuffer
-/// when the texel is the fragment's colour (REPLACE of an RGBA texture). Each is GL's unorm
-/// conversion of the colour, [`crate::texture::image::to_unorm8x4`].
-impl Sink8 for [[u8; 4]; LANES] {
+/// Where lane `k` sits in [`Rgba8Pairs`]: lanes 0, 1, 4, 5, then 2, 3, 6, 7 (a permutation
+/// that is its own inverse).
+pub(crate) const PAIR_ORDER: [usize; LANES] = [0, 1, 4, 5, 2, 3, 6, 7];
+
+/// Eight RGBA8 results (GL's unorm conversion of each colour,
+/// [`crate::texture::image::to_unorm8x4`]) in [`PAIR_ORDER`]: the order in which the
+/// fixed-point kernels hold their lanes, and the two pixel rows of a rasteriser's block of
+/// two 2x2 quads side by side (what it writes straight to the framebuffer when the texel is
+/// the fragment's colour). Each row is then one aligned half of the 32-byte store, which a
+/// 16-byte load reads back without stalling.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(32))]
+pub(crate) struct Rgba8Pairs(pub(crate) [[u8; 4]; LANES]);
+
+impl Sink8 for Rgba8Pairs {
     #[inline(always)]
     fn set_lane(&mut self, k: usize, c: Vec4) {
-        self[k] = crate::texture::image::to_unorm8x4(c);
+        self.0[PAIR_ORDER[k]] = crate::texture::image::to_unorm8x4(c);
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
-        super::simd::store_rgba8(c, self);
+        super::simd::store_rgba8_pairs(c, &mut self.0);
     }
 }
 

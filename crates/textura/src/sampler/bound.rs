@@ -499,8 +499,9 @@ fn batch<S: WrapMode, T: WrapMode, const SIMD: bool>(
 }
 
 /// Eight 2D lookups given as lanes, each with the result of [`BoundTexture::sample`] bit for
-/// bit, stored in `O`: what [`BoundTexture::sample8`] hands out. With `O` the RGBA8 pixels
-/// `[[u8; 4]; 8]`, each result is [`crate::texture::image::to_unorm8x4`] of that colour.
+/// bit, stored in `O`: what [`BoundTexture::sample8`] hands out. With `O` the RGBA8
+/// [`super::Rgba8Pairs`], each result is [`crate::texture::image::to_unorm8x4`] of that
+/// colour.
 pub(crate) type Sample8<O = Texels8> = fn(&BoundTexture<'_>, &Lanes8, f32, &mut O);
 
 impl BoundTexture<'_> {
@@ -642,7 +643,7 @@ mod tests {
                     };
                     let b = state.bind(&tex).unwrap();
                     let sample8 = b.sample8::<Texels8>();
-                    let sample8_rgba8 = b.sample8::<[[u8; 4]; 8]>();
+                    let sample8_rgba8 = b.sample8::<crate::sampler::Rgba8Pairs>();
                     for spread in [0.0f32, 0.3, 4.0] {
                         let fp = Lanes8 {
                             s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
@@ -654,7 +655,7 @@ mod tests {
                         };
                         let mut out = Texels8::default();
                         sample8(&b, &fp, 0.5, &mut out);
-                        let mut px = [[0u8; 4]; 8];
+                        let mut px = crate::sampler::Rgba8Pairs::default();
                         sample8_rgba8(&b, &fp, 0.5, &mut px);
                         for k in 0..8 {
                             let one = b.sample(&fp.footprint(k), 0.5);
@@ -665,7 +666,7 @@ mod tests {
                             );
                             // The RGBA8 sink: GL's unorm conversion of the same colour.
                             assert_eq!(
-                                px[k],
+                                px.0[crate::sampler::PAIR_ORDER[k]],
                                 crate::texture::image::to_unorm8x4(one),
                                 "{w}x{h} {wrap:?} {min:?} spread {spread} lane {k}, RGBA8"
                             );

@@ -41,7 +41,7 @@ pub mod lod;
 mod simd;
 pub mod wrap;
 
-pub(crate) use batch::{Lanes8, Texels8};
+pub(crate) use batch::{Lanes8, Rgba8Pairs, Texels8, PAIR_ORDER};
 pub use bound::BoundTexture;
 pub(crate) use bound::Sample8;
 pub use explain::Explanation;

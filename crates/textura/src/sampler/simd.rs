@@ -340,6 +340,18 @@ pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; 8]) {
     );
 }
 
+/// [`store_rgba8`] with the lanes in `batch::PAIR_ORDER` (0, 1, 4, 5, 2, 3, 6, 7).
+#[inline(always)]
+pub(crate) unsafe fn store_rgba8_pairs(c: Fixed8, out: &mut [[u8; 4]; 8]) {
+    let half = _mm256_set1_epi16(64);
+    let q0 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[0], half));
+    let q1 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[1], half));
+    // The pack gives lanes 0 1 2 3 | 4 5 6 7, as 64-bit pairs 01 23 45 67; reorder them to
+    // 01 45 23 67.
+    let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(_mm256_packus_epi16(q0, q1));
+    _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, p);
+}
+
 /// Loads eight `s` and eight `t` from arrays.
 #[inline(always)]
 pub(crate) unsafe fn load_st(s: &[f32; 8], t: &[f32; 8]) -> (__m256, __m256) {
@@ -637,7 +649,7 @@ mod tests {
         }
         for x0 in (0..=32640i16).step_by(8) {
             let xs: [i16; 8] = std::array::from_fn(|k| (x0 + k as i16).min(32640));
-            let mut out = [[0u8; 4]; 8];
+            let (mut out, mut pairs) = ([[0u8; 4]; 8], [[0u8; 4]; 8]);
             // SAFETY: the CPU has AVX2 and FMA (checked above); lane k holds xs[k] on all
             // four channels.
             unsafe {
@@ -646,10 +658,12 @@ mod tests {
                     _mm256_loadu_si256(r.as_ptr() as *const __m256i)
                 };
                 store_rgba8([v([0, 1, 4, 5]), v([2, 3, 6, 7])], &mut out);
+                store_rgba8_pairs([v([0, 1, 4, 5]), v([2, 3, 6, 7])], &mut pairs);
             }
             for k in 0..8 {
                 let want = to_unorm8x4(Vec4::splat(xs[k] as f32 * FIXED_SCALE));
                 assert_eq!(out[k], want, "x = {}", xs[k]);
+                assert_eq!(pairs[crate::sampler::PAIR_ORDER[k]], want, "x = {}", xs[k]);
             }
         }
     }
