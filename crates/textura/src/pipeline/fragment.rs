@@ -80,7 +80,8 @@ pub(crate) struct Plan {
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
     /// module's introduction): shading is then that lookup alone.
     pub direct: Option<Sample8<Rgba8Pairs>>,
-    /// The attribute slots that are interpolated; the others are never read.
+    /// The attribute slots that are interpolated into a [`Block`]; the others are never read.
+    /// (With [`Plan::direct`] the rasteriser interpolates unit 0's coordinates itself.)
     pub slots: Range<usize>,
 }
 
