@@ -15,8 +15,6 @@
 //! the same bit for bit (the clamp and the conversion are GL's either way); what is skipped is
 //! the float texel, the environment and the copies in between.
 
-use std::ops::Range;
-
 use glam::{Vec3, Vec4};
 
 use super::framebuffer::from_rgba8;
@@ -80,9 +78,10 @@ pub(crate) struct Plan {
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
     /// module's introduction): shading is then that lookup alone.
     pub direct: Option<Sample8<Rgba8Pairs>>,
-    /// The attribute slots that are interpolated into a [`Block`]; the others are never read.
-    /// (With [`Plan::direct`] the rasteriser interpolates unit 0's coordinates itself.)
-    pub slots: Range<usize>,
+    /// Attribute slots `0..slots` are interpolated into a [`Block`]; the others are never
+    /// read. (With [`Plan::direct`] the rasteriser interpolates unit 0's coordinates itself
+    /// and fills no block slots.)
+    pub slots: usize,
 }
 
 impl Plan {
@@ -137,11 +136,6 @@ impl Plan {
         if phong {
             slots = slots.max(NORMAL + 3);
         }
-        let slots = if direct.is_some() {
-            TEX..TEX + 4
-        } else {
-            0..slots
-        };
         Plan {
             lookups,
             envs,

@@ -298,7 +298,7 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 fragment::shade_direct(state, sample, &fp, blk, bits, color, depth, early_depth);
                 continue;
             }
-            raster::interpolate8(t, &bary, plan.slots.clone(), &mut blk.a);
+            raster::interpolate8(t, &bary, plan.slots, &mut blk.a);
             fragment::shade_block(
                 state,
                 plan,

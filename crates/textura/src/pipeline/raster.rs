@@ -236,16 +236,11 @@ pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
     Bary { l, r, z }
 }
 
-/// Perspective-correct attribute slots `slots` of a block (eq. 14.9), lane by lane: one
-/// vector operation chain per slot. A slot constant over the triangle is its value.
+/// Perspective-correct attribute slots `0..slots` of a block (eq. 14.9), lane by lane
+/// ([`slot8`] each).
 #[inline(always)]
-pub(crate) fn interpolate8(
-    t: &Setup,
-    b: &Bary,
-    slots: std::ops::Range<usize>,
-    out: &mut [[f32; LANES]; NV],
-) {
-    for (c, o) in out.iter_mut().enumerate().take(slots.end).skip(slots.start) {
+pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; LANES]; NV]) {
+    for (c, o) in out.iter_mut().enumerate().take(slots) {
         *o = slot8(t, b, c);
     }
 }
@@ -311,7 +306,7 @@ mod tests {
             })
         });
         let mut out = [[0.0; LANES]; NV];
-        interpolate8(&t, &bary8(&t, &e), 0..3, &mut out);
+        interpolate8(&t, &bary8(&t, &e), 3, &mut out);
         assert_eq!(out[0], [0.3; LANES]);
         assert_eq!(out[2], [1.0; LANES]);
         for i in 0..LANES {

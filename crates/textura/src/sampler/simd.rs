@@ -325,30 +325,29 @@ pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut [[f32; 8]; 4]) {
     }
 }
 
-/// Stores eight results as RGBA8 texels: `(x + 64) >> 7`, the fixed-point value rounded to
-/// the nearest step, which for every `x` in `[0, 32640]` is exactly what
-/// [`crate::texture::image::to_unorm8x4`] makes of the colour `x * FIXED_SCALE` (the
-/// scalar path's conversion; the tests check all of them).
+/// Eight results as RGBA8 texels in lane order, in one vector: `(x + 64) >> 7`, the
+/// fixed-point value rounded to the nearest step, which for every `x` in `[0, 32640]` is
+/// exactly what [`crate::texture::image::to_unorm8x4`] makes of the colour `x * FIXED_SCALE`
+/// (the scalar path's conversion; the tests check all of them).
 #[inline(always)]
-pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; 8]) {
+unsafe fn rgba8(c: Fixed8) -> __m256i {
     let half = _mm256_set1_epi16(64);
     let q0 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[0], half));
     let q1 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[1], half));
-    _mm256_storeu_si256(
-        out.as_mut_ptr() as *mut __m256i,
-        _mm256_packus_epi16(q0, q1),
-    );
+    _mm256_packus_epi16(q0, q1)
+}
+
+/// Stores eight results as RGBA8 texels ([`rgba8`]).
+#[inline(always)]
+pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; 8]) {
+    _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, rgba8(c));
 }
 
 /// [`store_rgba8`] with the lanes in `batch::PAIR_ORDER` (0, 1, 4, 5, 2, 3, 6, 7).
 #[inline(always)]
 pub(crate) unsafe fn store_rgba8_pairs(c: Fixed8, out: &mut [[u8; 4]; 8]) {
-    let half = _mm256_set1_epi16(64);
-    let q0 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[0], half));
-    let q1 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[1], half));
-    // The pack gives lanes 0 1 2 3 | 4 5 6 7, as 64-bit pairs 01 23 45 67; reorder them to
-    // 01 45 23 67.
-    let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(_mm256_packus_epi16(q0, q1));
+    // Lanes 0 1 2 3 | 4 5 6 7 are the 64-bit pairs 01 23 45 67; reorder them to 01 45 23 67.
+    let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(rgba8(c));
     _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, p);
 }
 
