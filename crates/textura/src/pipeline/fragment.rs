@@ -226,9 +226,10 @@ pub(crate) fn planar(s: [f32; LANES], t: [f32; LANES], q: [f32; LANES]) -> Lanes
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block with [`Plan::direct`]
 /// (unit 0's lookup, whose footprints are `fp`) and writes them. The block's attribute slots
 /// are not read: the rasteriser computes `fp` straight from the block's barycentrics, so the
-/// texture coordinates never go through memory between interpolation and lookup.
+/// texture coordinates never go through memory between interpolation and lookup. `bits`
+/// have passed the depth test already: the direct path has no alpha test, so the rasteriser
+/// tests depth before shading.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn shade_direct(
     state: &DrawState<'_>,
     sample: Sample8<Rgba8Pairs>,
@@ -237,17 +238,10 @@ pub(crate) fn shade_direct(
     bits: u8,
     color: &mut [[u8; 4]],
     depth: &mut [f32],
-    depth_tested: bool,
 ) {
     let unit = &state.units[0];
     let mut px = Rgba8Pairs::default();
     sample(&unit.texture, fp, unit.lod_bias, &mut px);
-    let mut bits = bits;
-    if !depth_tested {
-        if let Some(f) = state.depth_test {
-            bits &= depth_mask(f, b, depth);
-        }
-    }
     store_block(state, b, bits, &px, color, depth);
 }
 

@@ -289,13 +289,15 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 }
             }
             if let Some(sample) = plan.direct {
+                // Plan::direct excludes the alpha test, so depth was tested above.
+                debug_assert!(early_depth);
                 let tc = vertex::TEX;
                 let fp = fragment::planar(
                     raster::slot8(t, &bary, tc),
                     raster::slot8(t, &bary, tc + 1),
                     raster::slot8(t, &bary, tc + 3),
                 );
-                fragment::shade_direct(state, sample, &fp, blk, bits, color, depth, early_depth);
+                fragment::shade_direct(state, sample, &fp, blk, bits, color, depth);
                 continue;
             }
             raster::interpolate8(t, &bary, plan.slots, &mut blk.a);
