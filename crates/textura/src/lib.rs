@@ -50,10 +50,12 @@
 //! ```
 
 #![warn(missing_docs)]
+#![warn(unsafe_op_in_unsafe_fn)]
 // Lane-parallel loops index several arrays by the lane number on purpose (they vectorise);
 // the kernels take (level, coordinates, border, trace) and a few more by value for speed.
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
+pub mod cpu;
 pub mod error;
 pub mod pipeline;
 pub mod sampler;

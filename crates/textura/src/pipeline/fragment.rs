@@ -1,12 +1,11 @@
-//! Fragment shading, eight lanes at a time (a block of two 2x2 quads from
-//! [`super::rasterize_band`]):
+//! Fragment shading, eight lanes at a time (a block of two 2x2 quads from the rasteriser,
+//! interpolated by [`super::interpolate`]):
 //!
 //! 1. per texture unit, the coordinates `(s/q, t/q)` of every lane and their derivatives from
 //!    the lane's quad (fine derivatives, helper pixels included), sampled in one eight-lane
 //!    lookup ([`crate::sampler`]'s batch path);
-//! 2. then, over the eight lanes: Phong lighting, the texture environments in unit order, the
-//!    colour sum, and the per-fragment operations (alpha test, depth test, blending, writes)
-//!    of the covered lanes.
+//! 2. then, over the eight lanes: Phong lighting, the texture environments in unit order and
+//!    the colour sum, handed to the per-fragment operations ([`super::output`]).
 //!
 //! When the texel is the fragment's colour (one unit, REPLACE of an RGBA texture, no colour
 //! to add after texturing, no blending or alpha test), step 2 does nothing to the texel but
@@ -17,45 +16,14 @@
 
 use glam::{Vec3, Vec4};
 
-use super::framebuffer::from_rgba8;
+use super::interpolate::Block;
+use super::output::{store_block, write_block};
 use super::raster::LANES;
-use super::state::{CompareFunc, DrawState, Shading, MAX_UNITS};
+use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
 use super::vertex::{vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
-use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8, PAIR_ORDER};
-use crate::texture::image::to_unorm8x4_lanes;
-use crate::texture::BaseFormat;
-use crate::texture::Target;
-
-/// A block of eight lanes, interpolated and ready to shade.
-pub(crate) struct Block {
-    /// Each lane's pixel index within the band (meaningful for covered lanes only).
-    pub k: [usize; LANES],
-    /// Window depth.
-    pub z: [f32; LANES],
-    /// Attribute slots (see [`super::vertex`]), lane by lane. Only [`Plan::slots`] are
-    /// interpolated; the others stay zero, which is what they hold at every vertex of such a
-    /// draw (the secondary colour without a separate specular colour, say).
-    pub a: [[f32; LANES]; NV],
-}
-
-impl Default for Block {
-    fn default() -> Self {
-        Block {
-            k: [0; LANES],
-            z: [0.0; LANES],
-            a: [[0.0; LANES]; NV],
-        }
-    }
-}
-
-impl Block {
-    /// Slot `k..k+3` of lane `i`.
-    #[inline(always)]
-    fn vec3(&self, k: usize, i: usize) -> Vec3 {
-        Vec3::new(self.a[k][i], self.a[k + 1][i], self.a[k + 2][i])
-    }
-}
+use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8};
+use crate::texture::{BaseFormat, Target};
 
 /// How one texture unit reads its texels, decided once per draw.
 #[derive(Clone, Copy)]
@@ -72,7 +40,7 @@ enum Lookup {
 /// interpolate.
 pub(crate) struct Plan {
     lookups: [Lookup; MAX_UNITS],
-    envs: [(EnvLanes, Combine); MAX_UNITS],
+    envs: [(EnvLanes, Combine, BaseFormat); MAX_UNITS],
     units: usize,
     phong: bool,
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
@@ -90,8 +58,9 @@ impl Plan {
         let units = state.units.len().min(MAX_UNITS);
         let mut lookups = [Lookup::Off; MAX_UNITS];
         let mut envs = [(
-            env_lanes(&EnvMode::Replace, BaseFormat::Rgba),
+            env_lanes(&EnvMode::Replace),
             Combine::default(),
+            BaseFormat::Rgba,
         ); MAX_UNITS];
         for (e, unit) in envs.iter_mut().zip(&state.units) {
             let cb = match unit.env {
@@ -99,8 +68,9 @@ impl Plan {
                 _ => Combine::default(),
             };
             *e = (
-                env_lanes(&unit.env, unit.texture.texture().base_format()),
+                env_lanes(&unit.env),
                 cb,
+                unit.texture.texture().base_format(),
             );
         }
         for (l, unit) in lookups.iter_mut().zip(&state.units) {
@@ -182,19 +152,6 @@ fn slots_of(b: &Block, k: usize) -> Rgba<F8> {
         b: F8(b.a[k + 2]),
         a: F8(b.a[k + 3]),
     }
-}
-
-/// The lanes of a block whose depth passes `f` against the depth buffer (bit `i` for lane
-/// `i`; lanes past the band's end read its last pixel and are never covered).
-#[inline(always)]
-pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
-    let last = depth.len() - 1;
-    let d: [f32; LANES] = std::array::from_fn(|i| depth[b.k[i].min(last)]);
-    let mut pass = 0u8;
-    for i in 0..LANES {
-        pass |= (f.passes(b.z[i], d[i]) as u8) << i;
-    }
-    pass
 }
 
 /// The footprints of a 2D lookup from the texture coordinates `s`, `t`, `q` of eight lanes:
@@ -336,8 +293,8 @@ pub(crate) fn shade_block(
                 units: &units[..plan.units],
                 constant: Rgba::from(unit.env_color).splat_lanes(),
             };
-            let (env, cb) = &plan.envs[u];
-            c = env(cb, &inp);
+            let (env, cb, fmt) = &plan.envs[u];
+            c = env(cb, *fmt, &inp);
         }
     }
     // Colour sum (section 16.3): the secondary colour is added after texturing.
@@ -349,88 +306,4 @@ pub(crate) fn shade_block(
     }
     .clamp01();
     write_block(state, b, bits, c, color, depth, depth_tested);
-}
-
-/// The per-fragment operations of chapter 17 on a block's covered lanes, in GL's order: alpha
-/// test, depth test (unless already made before shading), blending with the destination, then
-/// the colour writes (GL's unorm conversion) and the depth writes.
-#[inline(always)]
-fn write_block(
-    state: &DrawState<'_>,
-    b: &Block,
-    bits: u8,
-    c: Rgba<F8>,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-    depth_tested: bool,
-) {
-    let mut bits = bits;
-    if let Some((func, reference)) = state.alpha_test {
-        let r = reference.clamp(0.0, 1.0);
-        for i in 0..LANES {
-            bits &= !((!func.passes(c.a.0[i], r) as u8) << i);
-        }
-    }
-    if !depth_tested {
-        if let Some(f) = state.depth_test {
-            bits &= depth_mask(f, b, depth);
-        }
-    }
-    let mut ch = [c.r.0, c.g.0, c.b.0, c.a.0];
-    if let Some((sf, df)) = state.blend {
-        let mut m = bits;
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let s = Vec4::new(ch[0][i], ch[1][i], ch[2][i], ch[3][i]);
-            let d = from_rgba8(color[b.k[i]]);
-            let o = (s * sf.of(s, d) + d * df.of(s, d)).clamp(Vec4::ZERO, Vec4::ONE);
-            (0..4).for_each(|k| ch[k][i] = o[k]);
-        }
-    }
-    let px = to_unorm8x4_lanes(&ch);
-    store_block(
-        state,
-        b,
-        bits,
-        &Rgba8Pairs(PAIR_ORDER.map(|k| px[k])),
-        color,
-        depth,
-    );
-}
-
-/// Writes the pixels `px` and depths of a block's lanes `bits` (colour and depth writes of
-/// section 17.4). The pixels come in [`PAIR_ORDER`], which is the block's top row (lanes
-/// 0, 1, 4, 5) then its bottom row (lanes 2, 3, 6, 7).
-#[inline(always)]
-fn store_block(
-    state: &DrawState<'_>,
-    b: &Block,
-    bits: u8,
-    px: &Rgba8Pairs,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-) {
-    let write_depth = state.depth_test.is_some() && state.depth_write;
-    if bits == 0xff {
-        // A whole block: two rows of four pixels.
-        let (k0, k1) = (b.k[0], b.k[2]);
-        color[k0..k0 + 4].copy_from_slice(&px.0[..4]);
-        color[k1..k1 + 4].copy_from_slice(&px.0[4..]);
-        if write_depth {
-            depth[k0..k0 + 4].copy_from_slice(&[b.z[0], b.z[1], b.z[4], b.z[5]]);
-            depth[k1..k1 + 4].copy_from_slice(&[b.z[2], b.z[3], b.z[6], b.z[7]]);
-        }
-        return;
-    }
-    let mut m = bits;
-    while m != 0 {
-        let i = m.trailing_zeros() as usize;
-        m &= m - 1;
-        let k = b.k[i];
-        color[k] = px.0[PAIR_ORDER[i]];
-        if write_depth {
-            depth[k] = b.z[i];
-        }
-    }
 }

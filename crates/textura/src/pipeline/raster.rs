@@ -13,8 +13,12 @@
 //! 5. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
 //!    barycentrics; depth linearly in window space (eq. 14.10).
 
+use super::fragment::{self, Plan};
+use super::interpolate::{bary8, interpolate8, slot8, Bary, Block};
+use super::output;
+use super::state::{DrawState, Shading};
 use super::transform::Viewport;
-use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECONDARY};
+use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECONDARY, TEX};
 
 /// Sub-pixel resolution: 8 bits.
 pub const SUBPIXEL: i64 = 256;
@@ -210,56 +214,242 @@ pub(crate) fn lane_offsets(t: &Setup) -> [[i64; LANES]; 3] {
     std::array::from_fn(|k| std::array::from_fn(|i| sx[k] * LANE_DX[i] + sy[k] * LANE_DY[i]))
 }
 
-/// A block's barycentric weights, perspective factors and depths, lane by lane.
-pub(crate) struct Bary {
-    /// `lambda_k = e_k / (2 area)` of each lane (window space).
-    pub l: [[f32; LANES]; 3],
-    /// `1 / sum(lambda_k / w_k)`: turns window-space weights into perspective-correct ones.
-    pub r: [f32; LANES],
-    /// Window depth, clamped to [0, 1].
-    pub z: [f32; LANES],
-}
-
-/// The barycentrics of a block from each lane's edge values (which may be negative for helper
-/// pixels: the plane equations extrapolate). The same operations as a pixel at a time, so the
-/// values are identical; the edge values are exact integers below 2^53, so as `f64` too.
-#[inline(always)]
-pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
-    let l: [[f32; LANES]; 3] =
-        std::array::from_fn(|k| std::array::from_fn(|i| (e[k][i] * t.inv_area) as f32));
-    let r = std::array::from_fn(|i| {
-        1.0 / (l[0][i] * t.inv_w[0] + l[1][i] * t.inv_w[1] + l[2][i] * t.inv_w[2])
-    });
-    let z = std::array::from_fn(|i| {
-        (l[0][i] * t.z[0] + l[1][i] * t.z[1] + l[2][i] * t.z[2]).clamp(0.0, 1.0)
-    });
-    Bary { l, r, z }
-}
-
-/// Perspective-correct attribute slots `0..slots` of a block (eq. 14.9), lane by lane
-/// ([`slot8`] each).
-#[inline(always)]
-pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; LANES]; NV]) {
-    for (c, o) in out.iter_mut().enumerate().take(slots) {
-        *o = slot8(t, b, c);
-    }
-}
-
-/// Slot `c` of a block, perspective-correct (eq. 14.9): one vector operation chain. A slot
-/// constant over the triangle is its value.
-#[inline(always)]
-pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
-    if t.constant >> c & 1 == 1 {
-        return [t.flat[c]; LANES];
-    }
-    let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
-    std::array::from_fn(|i| (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i])
-}
-
 /// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge).
 #[inline(always)]
 pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
     (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
+}
+
+/// The rows `y0..y1` of the framebuffer that one task owns.
+pub(crate) struct Band<'a> {
+    /// First row.
+    pub y0: i64,
+    /// One past the last row.
+    pub y1: i64,
+    /// Pixels per row.
+    pub w: usize,
+    /// The band's colour pixels, row by row.
+    pub color: &'a mut [[u8; 4]],
+    /// The band's depths.
+    pub depth: &'a mut [f32],
+}
+
+/// Rasterises and shades one triangle over one band, compiled for AVX2 and FMA where the CPU
+/// has them (the same operations either way: Rust never fuses a multiply and an add on its
+/// own, so the pixels are identical).
+pub(crate) fn rasterize(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    t: &Setup,
+    band: Band<'_>,
+    block: &mut Block,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::simd() {
+        // SAFETY: the CPU has the features the function is compiled for.
+        unsafe { rasterize_avx2(state, plan, t, band, block) };
+        return;
+    }
+    rasterize_band(state, plan, t, band, block)
+}
+
+/// [`rasterize_band`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn rasterize_avx2(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    t: &Setup,
+    band: Band<'_>,
+    block: &mut Block,
+) {
+    rasterize_band(state, plan, t, band, block)
+}
+
+/// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
+/// there, the top-left rule's edges and each lane's edge offsets.
+struct Walk {
+    /// Inclusive pixel rectangle: the triangle's bounds within the band and the scissor box.
+    x: (i64, i64),
+    y: (i64, i64),
+    /// Which edges are top or left edges.
+    tl: [bool; 3],
+    /// Each edge's change per pixel step in x.
+    sx: [i64; 3],
+    /// Each lane's edge offsets from its block's corner ([`lane_offsets`]).
+    off: [[i64; LANES]; 3],
+    /// Each edge's smallest offset over the block's lanes: a block whose corner value plus
+    /// that is positive for all three edges is inside whole (no tie to break).
+    off_min: [i64; 3],
+}
+
+impl Walk {
+    /// The traversal of `t` over rows `y0..y1`, or `None` if nothing of it is there.
+    #[inline(always)]
+    fn new(state: &DrawState<'_>, t: &Setup, y0: i64, y1: i64) -> Option<Walk> {
+        let (mut xa, mut ya, mut xb, mut yb) = (
+            t.bounds[0],
+            t.bounds[1].max(y0),
+            t.bounds[2],
+            t.bounds[3].min(y1 - 1),
+        );
+        if let Some([sx, sy, sw, sh]) = state.scissor {
+            xa = xa.max(sx as i64);
+            ya = ya.max(sy as i64);
+            xb = xb.min(sx as i64 + sw as i64 - 1);
+            yb = yb.min(sy as i64 + sh as i64 - 1);
+        }
+        if xa > xb || ya > yb {
+            return None;
+        }
+        let off = lane_offsets(t);
+        Some(Walk {
+            x: (xa, xb),
+            y: (ya, yb),
+            tl: [t.top_left(0), t.top_left(1), t.top_left(2)],
+            sx: t.step_x(),
+            off,
+            off_min: std::array::from_fn(|k| off[k].iter().copied().fold(0, i64::min)),
+        })
+    }
+
+    /// The covered lanes (bit `i` for lane `i`) of the block at pixel `(qx, qy)` whose corner
+    /// has edge values `corner`: all eight for a block inside the triangle and the rectangle,
+    /// else each lane's pixel tested by the top-left rule.
+    #[inline(always)]
+    fn coverage(&self, corner: &[i64; 3], qx: i64, qy: i64) -> u8 {
+        let ((xa, xb), (ya, yb)) = (self.x, self.y);
+        let interior = (0..3).all(|k| corner[k] + self.off_min[k] > 0)
+            && qx >= xa
+            && qx + 3 <= xb
+            && qy >= ya
+            && qy < yb;
+        if interior {
+            return 0xff;
+        }
+        let mut bits = 0u8;
+        for i in 0..LANES {
+            let e = [
+                corner[0] + self.off[0][i],
+                corner[1] + self.off[1][i],
+                corner[2] + self.off[2][i],
+            ];
+            let (px, py) = (qx + LANE_DX[i], qy + LANE_DY[i]);
+            let inside = covered(&e, &self.tl) && px >= xa && px <= xb && py >= ya && py <= yb;
+            bits |= (inside as u8) << i;
+        }
+        bits
+    }
+
+    /// Each lane's edge values as `f64`, for the barycentrics. A quad with no covered pixel
+    /// borrows the other quad's lanes, so that all eight lanes lie on the surface (and usually
+    /// share their mipmap levels).
+    #[inline(always)]
+    fn lane_edges(&self, corner: &[i64; 3], bits: u8) -> [[f64; LANES]; 3] {
+        let src: [usize; LANES] = match (bits & 0x0f, bits & 0xf0) {
+            (0, _) => [4, 5, 6, 7, 4, 5, 6, 7],
+            (_, 0) => [0, 1, 2, 3, 0, 1, 2, 3],
+            _ => [0, 1, 2, 3, 4, 5, 6, 7],
+        };
+        std::array::from_fn(|k| {
+            let c = corner[k] as f64;
+            std::array::from_fn(|i| c + self.off[k][src[i]] as f64)
+        })
+    }
+}
+
+/// Visits the quads of `t` inside the band two at a time (eight lanes), row of quads by row
+/// of quads, and shades each block that has a covered pixel.
+#[inline(always)]
+fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, blk: &mut Block) {
+    let Some(walk) = Walk::new(state, t, band.y0, band.y1) else {
+        return;
+    };
+    let Band {
+        y0,
+        w,
+        color,
+        depth,
+        ..
+    } = band;
+    let k_off: [usize; LANES] =
+        std::array::from_fn(|i| LANE_DY[i] as usize * w + LANE_DX[i] as usize);
+    let ((xa, xb), (ya, yb)) = (walk.x, walk.y);
+    let mut qy = ya & !1;
+    while qy <= yb {
+        let qx0 = xa & !1;
+        let e_row = edges_at(t, qx0, qy);
+        if let Some((n0, n1)) = quad_span(t, &e_row, qx0, xb) {
+            for n in (n0..=n1).step_by(2) {
+                let qx = qx0 + 2 * n;
+                let corner: [i64; 3] = std::array::from_fn(|k| e_row[k] + 2 * n * walk.sx[k]);
+                let bits = walk.coverage(&corner, qx, qy);
+                if bits == 0 {
+                    continue;
+                }
+                let bary = bary8(t, &walk.lane_edges(&corner, bits));
+                blk.z = bary.z;
+                let k0 = (qy - y0) as usize * w + qx as usize;
+                blk.k = k_off.map(|o| k0 + o);
+                shade(state, plan, t, &bary, bits, blk, color, depth);
+            }
+        }
+        qy += 2;
+    }
+}
+
+/// The fragment stages of one block with covered lanes `bits`: the early depth test where
+/// nothing before it can discard a fragment, then shading and the per-fragment operations
+/// (the direct REPLACE path, or interpolation of the plan's slots and the general shader).
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn shade(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    t: &Setup,
+    bary: &Bary,
+    mut bits: u8,
+    blk: &mut Block,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
+    let early_depth = state.alpha_test.is_none();
+    if early_depth {
+        if let Some(f) = state.depth_test {
+            bits &= output::depth_mask(f, blk, depth);
+            if bits == 0 {
+                return;
+            }
+        }
+    }
+    if let Some(sample) = plan.direct {
+        // Plan::direct excludes the alpha test, so depth was tested above.
+        debug_assert!(early_depth);
+        let tc = TEX;
+        let fp = fragment::planar(
+            slot8(t, bary, tc),
+            slot8(t, bary, tc + 1),
+            slot8(t, bary, tc + 3),
+        );
+        fragment::shade_direct(state, sample, &fp, blk, bits, color, depth);
+        return;
+    }
+    interpolate8(t, bary, plan.slots, &mut blk.a);
+    let flat = (state.shading == Shading::Flat).then_some(&t.flat);
+    fragment::shade_block(
+        state,
+        plan,
+        flat,
+        t.front,
+        blk,
+        bits,
+        color,
+        depth,
+        early_depth,
+    );
 }
 
 #[cfg(test)]

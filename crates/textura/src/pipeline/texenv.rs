@@ -298,148 +298,189 @@ pub(crate) struct Inputs<'a, C> {
     pub constant: Rgba<C>,
 }
 
-/// The eight-lane environment of one unit, its mode and base format resolved at compile time
-/// (a fixed-function unit's state is known for a whole draw, so the branches on it leave the
-/// per-fragment work; llvmpipe JIT-compiles each state for the same reason). The `Combine`
+/// The eight-lane environment of one unit, chosen per draw by its mode (a fixed-function
+/// unit's state is known for a whole draw, so the branch on the mode leaves the per-fragment
+/// work; llvmpipe JIT-compiles each state for the same reason). The texture's base format is
+/// read as data: its branches go the same way for every fragment of a draw. The `Combine`
 /// argument is read by COMBINE only.
-pub(crate) type EnvLanes = fn(&Combine, &Inputs<'_, F8>) -> Rgba<F8>;
+pub(crate) type EnvLanes = fn(&Combine, BaseFormat, &Inputs<'_, F8>) -> Rgba<F8>;
 
-/// The [`EnvLanes`] of `mode` on a texture of base format `fmt`.
-pub(crate) fn env_lanes(mode: &EnvMode, fmt: BaseFormat) -> EnvLanes {
-    match mode {
-        EnvMode::Replace => env_for::<0>(fmt),
-        EnvMode::Modulate => env_for::<1>(fmt),
-        EnvMode::Decal => env_for::<2>(fmt),
-        EnvMode::Blend => env_for::<3>(fmt),
-        EnvMode::Add => env_for::<4>(fmt),
-        EnvMode::Combine(_) => env_for::<5>(fmt),
-    }
-}
-
-fn env_for<const M: u8>(fmt: BaseFormat) -> EnvLanes {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
-        return env_for_isa::<M, true>(fmt);
-    }
-    env_for_isa::<M, false>(fmt)
-}
-
-/// [`env_for`] compiled for AVX2 (`AVX2`, chosen only where the CPU has it) or for the
-/// baseline.
-fn env_for_isa<const M: u8, const AVX2: bool>(fmt: BaseFormat) -> EnvLanes {
-    use BaseFormat::*;
-    match fmt {
-        Alpha => env_fixed::<M, 0, AVX2>,
-        Luminance => env_fixed::<M, 1, AVX2>,
-        LuminanceAlpha => env_fixed::<M, 2, AVX2>,
-        Intensity => env_fixed::<M, 3, AVX2>,
-        Red => env_fixed::<M, 4, AVX2>,
-        Rg => env_fixed::<M, 5, AVX2>,
-        Rgb => env_fixed::<M, 6, AVX2>,
-        Rgba => env_fixed::<M, 7, AVX2>,
-    }
-}
-
-/// Mode `M` (in [`env_lanes`]'s order) on format `BaseFormat::ALL[F]`, with AVX2 when `AVX2`.
+/// The [`EnvLanes`] of `mode`: compiled for AVX2 where the CPU has it ([`crate::cpu::simd`]),
+/// else for the baseline.
 ///
 /// The rasteriser's AVX2 loop reads the result as 32-byte vectors. Compiled for the baseline,
-/// this function wrote it 16 bytes at a time, and each such pair of stores read back by one
+/// an environment writes it 16 bytes at a time, and each such pair of stores read back by one
 /// 32-byte load cannot be forwarded: the load waits for the stores to retire (a seventh of the
 /// AVX2 loop's time in the receding-floor profile).
-fn env_fixed<const M: u8, const F: u8, const AVX2: bool>(
-    cb: &Combine,
-    inp: &Inputs<'_, F8>,
-) -> Rgba<F8> {
-    #[cfg(target_arch = "x86_64")]
-    if AVX2 {
-        // SAFETY: `env_for` picks `AVX2 = true` only where the CPU has AVX2 and FMA, and this
-        // function is reachable only through it.
-        return unsafe { env_avx2::<M, F>(cb, inp) };
+pub(crate) fn env_lanes(mode: &EnvMode) -> EnvLanes {
+    fn pick<M: Env>() -> EnvLanes {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            return env_avx2_entry::<M>;
+        }
+        env_plain::<M>
     }
-    env_plain::<M, F>(cb, inp)
+    match mode {
+        EnvMode::Replace => pick::<ReplaceEnv>(),
+        EnvMode::Modulate => pick::<ModulateEnv>(),
+        EnvMode::Decal => pick::<DecalEnv>(),
+        EnvMode::Blend => pick::<BlendEnv>(),
+        EnvMode::Add => pick::<AddEnv>(),
+        EnvMode::Combine(_) => pick::<CombineEnv>(),
+    }
+}
+
+/// Environment `M` for eight lanes, baseline.
+fn env_plain<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+    M::apply(cb, fmt, inp).clamp01()
+}
+
+#[cfg(target_arch = "x86_64")]
+fn env_avx2_entry<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+    // SAFETY: `env_lanes` hands this function out only where `cpu::simd` found AVX2 and FMA.
+    unsafe { env_avx2::<M>(cb, fmt, inp) }
 }
 
 /// [`env_plain`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn env_avx2<const M: u8, const F: u8>(cb: &Combine, inp: &Inputs<'_, F8>) -> Rgba<F8> {
-    env_plain::<M, F>(cb, inp)
+unsafe fn env_avx2<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+    M::apply(cb, fmt, inp).clamp01()
 }
 
-/// Mode `M` on format `F` (the body of [`env_fixed`]).
-#[inline(always)]
-fn env_plain<const M: u8, const F: u8>(cb: &Combine, inp: &Inputs<'_, F8>) -> Rgba<F8> {
-    let mode = match M {
-        0 => EnvMode::Replace,
-        1 => EnvMode::Modulate,
-        2 => EnvMode::Decal,
-        3 => EnvMode::Blend,
-        4 => EnvMode::Add,
-        _ => EnvMode::Combine(*cb),
-    };
-    apply_lanes(&mode, BaseFormat::ALL[F as usize], inp)
-}
-
-/// [`apply`] over any channel type.
+/// [`apply`] over any channel type: the mode's table, then GL's clamp to [0, 1].
 #[inline(always)]
 pub(crate) fn apply_lanes<C: Chan>(
     mode: &EnvMode,
     fmt: BaseFormat,
     inp: &Inputs<'_, C>,
 ) -> Rgba<C> {
+    let d = Combine::default();
+    match mode {
+        EnvMode::Replace => ReplaceEnv::apply(&d, fmt, inp),
+        EnvMode::Modulate => ModulateEnv::apply(&d, fmt, inp),
+        EnvMode::Decal => DecalEnv::apply(&d, fmt, inp),
+        EnvMode::Blend => BlendEnv::apply(&d, fmt, inp),
+        EnvMode::Add => AddEnv::apply(&d, fmt, inp),
+        EnvMode::Combine(cb) => CombineEnv::apply(cb, fmt, inp),
+    }
+    .clamp01()
+}
+
+/// One texture environment function (before the clamp), as a type, so that each mode is
+/// compiled once per instruction set.
+trait Env {
+    fn apply<C: Chan>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C>;
+}
+
+/// What a base format contributes (Table 16.1): whether it is ALPHA alone, whether it has
+/// an alpha channel of its own.
+#[inline(always)]
+fn alpha_kind(fmt: BaseFormat) -> (bool, bool) {
     use BaseFormat::*;
-    let (p, s, c) = (inp.previous, inp.texel, inp.constant);
-    let (ap, a_s, ac) = (p.a, s.a, c.a);
-    let one = C::splat(1.0);
-    let alpha_only = fmt == Alpha;
-    let has_alpha = matches!(fmt, Alpha | LuminanceAlpha | Intensity | Rgba);
-    let out = match mode {
-        EnvMode::Replace => {
-            let a = if has_alpha { a_s } else { ap };
-            if alpha_only { p } else { s }.alpha(a)
+    (
+        fmt == Alpha,
+        matches!(fmt, Alpha | LuminanceAlpha | Intensity | Rgba),
+    )
+}
+
+/// GL_REPLACE (Table 16.2).
+struct ReplaceEnv;
+impl Env for ReplaceEnv {
+    #[inline(always)]
+    fn apply<C: Chan>(_: &Combine, fmt: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C> {
+        let (p, s) = (inp.previous, inp.texel);
+        let (alpha_only, has_alpha) = alpha_kind(fmt);
+        let a = if has_alpha { s.a } else { p.a };
+        if alpha_only { p } else { s }.alpha(a)
+    }
+}
+
+/// GL_MODULATE (Table 16.2).
+struct ModulateEnv;
+impl Env for ModulateEnv {
+    #[inline(always)]
+    fn apply<C: Chan>(_: &Combine, fmt: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C> {
+        let (p, s) = (inp.previous, inp.texel);
+        let (alpha_only, has_alpha) = alpha_kind(fmt);
+        let a = if has_alpha { p.a * s.a } else { p.a };
+        if alpha_only {
+            p.alpha(a)
+        } else {
+            p.rgb_with(s, a, |x, y| x * y)
         }
-        EnvMode::Modulate => {
-            let a = if has_alpha { ap * a_s } else { ap };
-            if alpha_only {
-                p.alpha(a)
-            } else {
-                p.rgb_with(s, a, |x, y| x * y)
-            }
-        }
-        EnvMode::Decal => match fmt {
-            Rgba => p.rgb_with(s, ap, |x, y| x * (one - a_s) + y * a_s),
-            Rgb | Rg | Red => s.alpha(ap),
+    }
+}
+
+/// GL_DECAL (Table 16.2; undefined formats pass the colour through).
+struct DecalEnv;
+impl Env for DecalEnv {
+    #[inline(always)]
+    fn apply<C: Chan>(_: &Combine, fmt: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C> {
+        use BaseFormat::*;
+        let (p, s) = (inp.previous, inp.texel);
+        let one = C::splat(1.0);
+        match fmt {
+            Rgba => p.rgb_with(s, p.a, |x, y| x * (one - s.a) + y * s.a),
+            Rgb | Rg | Red => s.alpha(p.a),
             _ => p,
-        },
-        EnvMode::Blend => {
-            let a = match fmt {
-                Intensity => ap * (one - a_s) + ac * a_s,
-                Alpha | LuminanceAlpha | Rgba => ap * a_s,
-                _ => ap,
-            };
-            if alpha_only {
-                p.alpha(a)
-            } else {
-                let pc = p.rgb_with(s, a, |x, y| x * (one - y));
-                let cc = c.rgb_with(s, a, |x, y| x * y);
-                pc.rgb_with(cc, a, |x, y| x + y)
-            }
         }
-        EnvMode::Add => {
-            let a = match fmt {
-                Intensity => ap + a_s,
-                Alpha | LuminanceAlpha | Rgba => ap * a_s,
-                _ => ap,
-            };
-            if alpha_only {
-                p.alpha(a)
-            } else {
-                p.rgb_with(s, a, |x, y| x + y)
-            }
+    }
+}
+
+/// GL_BLEND (Table 16.3).
+struct BlendEnv;
+impl Env for BlendEnv {
+    #[inline(always)]
+    fn apply<C: Chan>(_: &Combine, fmt: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C> {
+        use BaseFormat::*;
+        let (p, s, c) = (inp.previous, inp.texel, inp.constant);
+        let one = C::splat(1.0);
+        let a = match fmt {
+            Intensity => p.a * (one - s.a) + c.a * s.a,
+            Alpha | LuminanceAlpha | Rgba => p.a * s.a,
+            _ => p.a,
+        };
+        if fmt == Alpha {
+            p.alpha(a)
+        } else {
+            let pc = p.rgb_with(s, a, |x, y| x * (one - y));
+            let cc = c.rgb_with(s, a, |x, y| x * y);
+            pc.rgb_with(cc, a, |x, y| x + y)
         }
-        EnvMode::Combine(cb) => combine(cb, inp),
-    };
-    out.clamp01()
+    }
+}
+
+/// GL_ADD (Table 16.3).
+struct AddEnv;
+impl Env for AddEnv {
+    #[inline(always)]
+    fn apply<C: Chan>(_: &Combine, fmt: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C> {
+        use BaseFormat::*;
+        let (p, s) = (inp.previous, inp.texel);
+        let a = match fmt {
+            Intensity => p.a + s.a,
+            Alpha | LuminanceAlpha | Rgba => p.a * s.a,
+            _ => p.a,
+        };
+        if fmt == Alpha {
+            p.alpha(a)
+        } else {
+            p.rgb_with(s, a, |x, y| x + y)
+        }
+    }
+}
+
+/// GL_COMBINE (Tables 16.4-16.6); the format does not enter.
+struct CombineEnv;
+impl Env for CombineEnv {
+    #[inline(always)]
+    fn apply<C: Chan>(cb: &Combine, _: BaseFormat, inp: &Inputs<'_, C>) -> Rgba<C> {
+        combine(cb, inp)
+    }
 }
 
 fn source<C: Chan>(s: Source, inp: &Inputs<'_, C>) -> Rgba<C> {
@@ -668,7 +709,7 @@ mod tests {
                     units: &[],
                     constant: lanes(12),
                 };
-                let out = env_lanes(&mode, fmt)(&cb, &inp);
+                let out = env_lanes(&mode)(&cb, fmt, &inp);
                 for i in 0..8 {
                     let one = apply(
                         &mode,

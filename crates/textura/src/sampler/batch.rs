@@ -1,118 +1,46 @@
-//! The batch path: eight lookups at a time, for `sample_many`.
+//! The eight-lane and batch paths: many lookups of one binding, with the results of
+//! [`BoundTexture::sample`] bit for bit.
 //!
 //! 1. The level of detail of eight footprints is computed lane by lane with the same scalar
 //!    formulas as [`super::lod`], in a branch-free loop the compiler vectorises.
 //! 2. When all eight lanes read the same level(s) with the same filter (magnification, or a
 //!    trilinear blend of one pair of levels, which is what neighbouring pixels almost always
-//!    do), the texel-space coordinates, indices and weights of all lanes are formed together;
-//!    only the texel loads and the blend are per lane.
-//! 3. Anything else (anisotropy, lanes on different levels) takes the one-at-a-time path.
+//!    do), the level is filtered for all eight at once: by the AVX2 kernels ([`super::simd`])
+//!    where the level has an eight-lane form, else lane by lane with the binding's scalar
+//!    kernels.
+//! 3. Anything else (anisotropy, 1D textures, lanes on different levels) goes one lookup at a
+//!    time through the reference path ([`BoundTexture::sample`]), out of line: it is the cold
+//!    case, and one copy of it serves every wrap mode, sink and instruction set.
 //!
-//! Every value is computed by the same operations in the same order as the scalar path, so
-//! the results are identical bit for bit.
+//! Every value is computed by the same operations in the same order as the reference path,
+//! so the results are identical bit for bit.
+//!
+//! What is compiled more than once, and why: the AVX2 forms exist per result type (the
+//! rasteriser's channel arrays and RGBA8 pairs, `sample_many`'s `Vec4`s) and per kind of
+//! eight-lane wrap ([`super::simd::RepeatPow2`], the hot case, and
+//! [`super::simd::AnyWrap`]); the baseline forms exist once.
 
-use glam::Vec4;
+use glam::{Vec2, Vec4};
 
-use super::bound::BoundTexture;
-use super::filter::{self, Filtered};
+use super::bound::{BoundTexture, INCOMPLETE_COLOR};
+use super::filter::Filtered;
+use super::lanes::{Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
-use super::wrap::WrapMode;
-use super::{Footprint, MagFilter};
-use crate::texture::Image;
+use super::{Footprint, MagFilter, Wrap};
+use crate::texture::image::to_unorm8x4;
+use crate::texture::{Image, Target};
 
-/// Lookups per batch step.
-pub(crate) const LANES: usize = 8;
+#[cfg(target_arch = "x86_64")]
+use super::simd::{self, AnyWrap, RepeatPow2, Wrap8};
 
-/// Where a run of lookups writes its results.
-pub(crate) enum Out<'a> {
-    /// Linear RGBA as `Vec4`.
-    Rgba(&'a mut [Vec4]),
-    /// RGBA8 texels (GL's unorm conversion of the `Vec4`).
-    Rgba8(&'a mut [[u8; 4]]),
-}
-
-impl Out<'_> {
-    /// The number of results it holds.
-    pub(crate) fn len(&self) -> usize {
-        match self {
-            Out::Rgba(o) => o.len(),
-            Out::Rgba8(o) => o.len(),
-        }
-    }
-
-    /// The first `n` results (`n <= len`).
-    pub(crate) fn take(self, n: usize) -> Self {
-        match self {
-            Out::Rgba(o) => Out::Rgba(&mut o[..n]),
-            Out::Rgba8(o) => Out::Rgba8(&mut o[..n]),
-        }
-    }
-
-    /// The same slice, borrowed again.
-    pub(crate) fn reborrow(&mut self) -> Out<'_> {
-        match self {
-            Out::Rgba(o) => Out::Rgba(o),
-            Out::Rgba8(o) => Out::Rgba8(o),
-        }
-    }
-
-    /// Stores result `k`.
-    #[inline(always)]
-    pub(crate) fn put(&mut self, k: usize, c: Vec4) {
-        match self {
-            Out::Rgba(o) => o[k] = c,
-            Out::Rgba8(o) => o[k] = crate::texture::image::to_unorm8x4(c),
-        }
-    }
-}
-
-/// What a run of lookups sharing one level of detail reads: one level with `filter`, or two
-/// levels blended by `frac` (eq. 8.17).
-pub(crate) struct RunLevels<'a> {
-    /// The level, or the first of the two.
-    pub(crate) lo: &'a Image,
-    /// The second level and the blend weight, for the `*_MIPMAP_LINEAR` filters.
-    pub(crate) hi: Option<(&'a Image, f32)>,
-    /// The texel filter within each level.
-    pub(crate) filter: MagFilter,
-}
-
-/// Filters the same level for eight lanes: with the AVX2 kernel where it applies (`SIMD`),
-/// else lane by lane with the scalar kernels.
-#[inline(always)]
-fn level_lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
-    img: &Image,
-    f: MagFilter,
-    s: &[f32; LANES],
-    t: &[f32; LANES],
-    border: Vec4,
-    out: &mut O,
-) {
-    #[cfg(target_arch = "x86_64")]
-    if SIMD {
-        use super::simd;
-        if let Some(level) = simd::Level::<S, T>::new(img) {
-            // SAFETY: `SIMD` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-            unsafe {
-                let (sv, tv) = simd::load_st(s, t);
-                out.store_fixed(level.filter8(f, sv, tv));
-            }
-            return;
-        }
-    }
-    for k in 0..LANES {
-        out.set_lane(
-            k,
-            filter::untraced::<S, T>(f, img, s[k], t[k], border).color(),
-        );
-    }
-}
-
-/// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.
-pub(crate) type Texels8 = [[f32; LANES]; 4];
+/// Eight 2D lookups given as lanes, each with the result of [`BoundTexture::sample`] bit for
+/// bit, stored in `O`: what [`BoundTexture::sample8`] hands out. With `O` the RGBA8
+/// [`Rgba8Pairs`], each result is [`to_unorm8x4`] of that colour.
+pub(crate) type Sample8<O = Texels8> = fn(&BoundTexture<'_>, &Lanes8, f32, &mut O);
 
 /// Where eight results go: channel by channel ([`Texels8`], what a rasteriser shading eight
-/// lanes wants) or as eight `Vec4` (`sample_many`); each stores the kernels' pairs directly.
+/// lanes wants), as RGBA8 pixels ([`Rgba8Pairs`]) or as eight `Vec4` (`sample_many`); each
+/// stores the AVX2 kernels' fixed-point results directly.
 pub(crate) trait Sink8 {
     /// Stores `c` as lane `k`.
     fn set_lane(&mut self, k: usize, c: Vec4);
@@ -121,7 +49,7 @@ pub(crate) trait Sink8 {
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
-    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8);
+    unsafe fn store_fixed(&mut self, c: simd::Fixed8);
 }
 
 impl Sink8 for Texels8 {
@@ -134,8 +62,9 @@ impl Sink8 for Texels8 {
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
-        super::simd::store_lanes(c, self);
+    unsafe fn store_fixed(&mut self, c: simd::Fixed8) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { simd::store_lanes(c, self) }
     }
 }
 
@@ -146,81 +75,401 @@ impl Sink8 for [Vec4; LANES] {
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
-        super::simd::store_rgba(c, self);
+    unsafe fn store_fixed(&mut self, c: simd::Fixed8) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { simd::store_rgba(c, self) }
     }
 }
-
-/// Where lane `k` sits in [`Rgba8Pairs`]: lanes 0, 1, 4, 5, then 2, 3, 6, 7 (a permutation
-/// that is its own inverse).
-pub(crate) const PAIR_ORDER: [usize; LANES] = [0, 1, 4, 5, 2, 3, 6, 7];
-
-/// Eight RGBA8 results (GL's unorm conversion of each colour,
-/// [`crate::texture::image::to_unorm8x4`]) in [`PAIR_ORDER`]: the order in which the
-/// fixed-point kernels hold their lanes, and the two pixel rows of a rasteriser's block of
-/// two 2x2 quads side by side (what it writes straight to the framebuffer when the texel is
-/// the fragment's colour). Each row is then one aligned half of the 32-byte store, which a
-/// 16-byte load reads back without stalling.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[repr(C, align(32))]
-pub(crate) struct Rgba8Pairs(pub(crate) [[u8; 4]; LANES]);
 
 impl Sink8 for Rgba8Pairs {
     #[inline(always)]
     fn set_lane(&mut self, k: usize, c: Vec4) {
-        self.0[PAIR_ORDER[k]] = crate::texture::image::to_unorm8x4(c);
+        self.0[PAIR_ORDER[k]] = to_unorm8x4(c);
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
-    unsafe fn store_fixed(&mut self, c: super::simd::Fixed8) {
-        super::simd::store_rgba8_pairs(c, &mut self.0);
+    unsafe fn store_fixed(&mut self, c: simd::Fixed8) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { simd::store_rgba8_pairs(c, &mut self.0) }
     }
 }
 
-/// Eight footprints in structure-of-arrays form (lane `k` of each array is footprint `k`):
-/// what a rasteriser shading eight pixels at once has in its registers.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Lanes8 {
-    pub(crate) s: [f32; LANES],
-    pub(crate) t: [f32; LANES],
-    pub(crate) ds_dx: [f32; LANES],
-    pub(crate) dt_dx: [f32; LANES],
-    pub(crate) ds_dy: [f32; LANES],
-    pub(crate) dt_dy: [f32; LANES],
+/// Which level filter the eight-lane step uses: the binding's scalar kernels lane by lane
+/// (`Plain`, the baseline build), or the AVX2 kernels of one kind of wrap where a level has
+/// an eight-lane form.
+trait Kernels {
+    /// Filters `img` at the eight lanes into `out`, or returns `false` (nothing written) if
+    /// this is not possible with these kernels.
+    fn level(
+        b: &BoundTexture<'_>,
+        img: &Image,
+        f: MagFilter,
+        s: &[f32; LANES],
+        t: &[f32; LANES],
+        out: &mut impl Sink8,
+    ) -> bool;
+    /// The two levels blended by `frac` (per lane), or `false` as [`Kernels::level`].
+    fn two_levels(
+        b: &BoundTexture<'_>,
+        imgs: (&Image, &Image),
+        f: MagFilter,
+        st: (&[f32; LANES], &[f32; LANES]),
+        frac: &[f32; LANES],
+        out: &mut impl Sink8,
+    ) -> bool;
 }
 
-impl Lanes8 {
-    /// The lanes of eight footprints.
+/// The binding's scalar kernels only.
+struct Plain;
+
+impl Kernels for Plain {
     #[inline(always)]
-    pub(crate) fn from_footprints(fps: &[Footprint; LANES]) -> Self {
-        Lanes8 {
-            s: std::array::from_fn(|k| fps[k].st.x),
-            t: std::array::from_fn(|k| fps[k].st.y),
-            ds_dx: std::array::from_fn(|k| fps[k].d_dx.x),
-            dt_dx: std::array::from_fn(|k| fps[k].d_dx.y),
-            ds_dy: std::array::from_fn(|k| fps[k].d_dy.x),
-            dt_dy: std::array::from_fn(|k| fps[k].d_dy.y),
+    fn level(
+        _: &BoundTexture<'_>,
+        _: &Image,
+        _: MagFilter,
+        _: &[f32; LANES],
+        _: &[f32; LANES],
+        _: &mut impl Sink8,
+    ) -> bool {
+        false
+    }
+    #[inline(always)]
+    fn two_levels(
+        _: &BoundTexture<'_>,
+        _: (&Image, &Image),
+        _: MagFilter,
+        _: (&[f32; LANES], &[f32; LANES]),
+        _: &[f32; LANES],
+        _: &mut impl Sink8,
+    ) -> bool {
+        false
+    }
+}
+
+/// The AVX2 kernels with wraps of kind `W`. Only used in functions compiled for AVX2 and
+/// FMA, chosen where the CPU has them ([`crate::cpu::simd`]).
+#[cfg(target_arch = "x86_64")]
+struct Avx2<W>(std::marker::PhantomData<W>);
+
+#[cfg(target_arch = "x86_64")]
+impl<W: Wrap8> Kernels for Avx2<W> {
+    #[inline(always)]
+    fn level(
+        b: &BoundTexture<'_>,
+        img: &Image,
+        f: MagFilter,
+        s: &[f32; LANES],
+        t: &[f32; LANES],
+        out: &mut impl Sink8,
+    ) -> bool {
+        let Some(level) = simd::Level::<W>::new(img, b.wrap) else {
+            return false;
+        };
+        // SAFETY: `Avx2` kernels run only inside functions compiled for AVX2 and FMA, which
+        // are chosen only where the CPU has them.
+        unsafe {
+            let (sv, tv) = simd::load_st(s, t);
+            out.store_fixed(level.filter8(f, sv, tv));
+        }
+        true
+    }
+    #[inline(always)]
+    fn two_levels(
+        b: &BoundTexture<'_>,
+        imgs: (&Image, &Image),
+        f: MagFilter,
+        (s, t): (&[f32; LANES], &[f32; LANES]),
+        frac: &[f32; LANES],
+        out: &mut impl Sink8,
+    ) -> bool {
+        let (Some(l1), Some(l2)) = (
+            simd::Level::<W>::new(imgs.0, b.wrap),
+            simd::Level::<W>::new(imgs.1, b.wrap),
+        ) else {
+            return false;
+        };
+        // SAFETY: as in `level`.
+        unsafe {
+            let (sv, tv) = simd::load_st(s, t);
+            let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
+            let fv = simd::weights8(simd::load_st(frac, frac).0);
+            out.store_fixed(simd::blend_levels(lo, hi, fv));
+        }
+        true
+    }
+}
+
+impl BoundTexture<'_> {
+    /// Whether the eight-lane path applies: isotropic 2D lookups of a complete texture (1D
+    /// textures and anisotropy go one by one).
+    fn lanes_ok(&self) -> bool {
+        self.incomplete().is_none()
+            && self.texture().target() == Target::Texture2D
+            && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
+    }
+
+    /// Whether both wrap modes are REPEAT, the case with its own AVX2 kernels.
+    #[cfg(target_arch = "x86_64")]
+    fn repeats(&self) -> bool {
+        self.wrap == (Wrap::Repeat, Wrap::Repeat)
+    }
+
+    /// Samples many footprints (the batch form of [`BoundTexture::sample`], with the same
+    /// results bit for bit), eight at a time; on x86-64 with AVX2 and FMA compiled for them
+    /// (chosen at run time).
+    pub fn sample_many(&self, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+        if self.incomplete().is_some() || self.texture().target() == Target::CubeMap {
+            out.iter_mut().for_each(|o| *o = INCOMPLETE_COLOR);
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            // SAFETY: the CPU has the features the functions are compiled for.
+            unsafe {
+                if self.repeats() {
+                    many_avx2::<RepeatPow2>(self, fps, unit_bias, out);
+                } else {
+                    many_avx2::<AnyWrap>(self, fps, unit_bias, out);
+                }
+            }
+            return;
+        }
+        many_plain(self, fps, unit_bias, out);
+    }
+
+    /// Samples every `(s, t)` of `st` with one pair of window-space derivatives shared by all
+    /// (GLSL's `textureGrad` with the same gradients for every lookup: an affine warp of an
+    /// image, a screen-aligned quad). The level of detail is computed once, so the results
+    /// equal [`BoundTexture::sample`] at each footprint bit for bit at a fraction of the cost.
+    /// Writes `min(st.len(), out.len())` results.
+    ///
+    /// ```
+    /// use textura::glam::{Vec2, Vec4};
+    /// use textura::sampler::SamplerState;
+    /// use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
+    ///
+    /// // An 8x8 checkerboard of 1-texel checks, mipmapped (GL's default min filter needs it).
+    /// let img = Procedural::Checker { checks: 8, a: Vec4::ONE, b: Vec4::ZERO }.generate(8, 8)?;
+    /// let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8)?;
+    /// let bound = SamplerState::default().bind(&tex)?;
+    /// // Two neighbouring texel centres, one texel per pixel: lambda = 0, magnification.
+    /// let st = [Vec2::new(0.0625, 0.0625), Vec2::new(0.1875, 0.0625)];
+    /// let mut out = [Vec4::ZERO; 2];
+    /// bound.sample_grad(&st, Vec2::new(0.125, 0.0), Vec2::new(0.0, 0.125), 0.0, &mut out);
+    /// assert_eq!((out[0], out[1]), (Vec4::ONE, Vec4::ZERO));
+    /// # Ok::<(), textura::Error>(())
+    /// ```
+    pub fn sample_grad(
+        &self,
+        st: &[Vec2],
+        d_dx: Vec2,
+        d_dy: Vec2,
+        unit_bias: f32,
+        out: &mut [Vec4],
+    ) {
+        self.grad(st, d_dx, d_dy, unit_bias, Out::Rgba(out));
+    }
+
+    /// [`BoundTexture::sample_grad`] with each result stored as an RGBA8 texel (GL's unorm
+    /// conversion, as a colour buffer stores it): a quarter of the memory traffic.
+    pub fn sample_grad_rgba8(
+        &self,
+        st: &[Vec2],
+        d_dx: Vec2,
+        d_dy: Vec2,
+        unit_bias: f32,
+        out: &mut [[u8; 4]],
+    ) {
+        self.grad(st, d_dx, d_dy, unit_bias, Out::Rgba8(out));
+    }
+
+    fn grad(&self, st: &[Vec2], d_dx: Vec2, d_dy: Vec2, unit_bias: f32, out: Out<'_>) {
+        let n = st.len().min(out.len());
+        let (st, mut out) = (&st[..n], out.take(n));
+        if self.incomplete().is_some() || self.texture().target() == Target::CubeMap {
+            (0..n).for_each(|k| out.put(k, INCOMPLETE_COLOR));
+            return;
+        }
+        #[cfg(target_arch = "x86_64")]
+        if self.lanes_ok() && crate::cpu::simd() {
+            let run = self.run_levels(d_dx, d_dy, unit_bias);
+            // SAFETY: the CPU has the features the functions are compiled for.
+            let done = unsafe {
+                if self.repeats() {
+                    simd::run::<RepeatPow2>(&run, self.wrap, st, out.reborrow())
+                } else {
+                    simd::run::<AnyWrap>(&run, self.wrap, st, out.reborrow())
+                }
+            };
+            if done {
+                return;
+            }
+        }
+        for (k, p) in st.iter().enumerate() {
+            let fp = Footprint { st: *p, d_dx, d_dy };
+            out.put(k, self.sample(&fp, unit_bias));
         }
     }
 
-    /// Footprint `k`.
-    #[inline(always)]
-    pub(crate) fn footprint(&self, k: usize) -> Footprint {
-        Footprint::new(
-            self.s[k],
-            self.t[k],
-            self.ds_dx[k],
-            self.dt_dx[k],
-            self.ds_dy[k],
-            self.dt_dy[k],
-        )
+    /// The level(s) and filter that one footprint's derivatives select (section 8.14.3).
+    #[cfg(target_arch = "x86_64")]
+    fn run_levels(&self, d_dx: Vec2, d_dy: Vec2, unit_bias: f32) -> RunLevels<'_> {
+        let (_, lam) = self.lambda(0, d_dx, d_dy, unit_bias);
+        let levels = self.texture().levels(0);
+        let st = self.state();
+        let min = st.min_filter;
+        match lod::select(lam, min, self.base_level(), self.last_level()) {
+            Levels::Magnify => RunLevels {
+                lo: &levels[self.base_level() as usize],
+                hi: None,
+                filter: st.mag_filter,
+            },
+            Levels::One(d) => RunLevels {
+                lo: &levels[d as usize],
+                hi: None,
+                filter: min.texel_filter(),
+            },
+            Levels::Two(d1, d2, f) => RunLevels {
+                lo: &levels[d1 as usize],
+                hi: Some((&levels[d2 as usize], f)),
+                filter: min.texel_filter(),
+            },
+        }
+    }
+
+    /// The eight-lane lookup of this binding, compiled for AVX2 and FMA where the CPU has
+    /// them: a rasteriser calls it once per eight fragments.
+    pub(crate) fn sample8<O: Sink8>(&self) -> Sample8<O> {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            return if self.repeats() {
+                eight_avx2_entry::<O, RepeatPow2>
+            } else {
+                eight_avx2_entry::<O, AnyWrap>
+            };
+        }
+        eight_plain::<O>
+    }
+}
+
+/// The reference lookup of each of eight footprints: the cold case of the eight-lane paths,
+/// kept out of line so that one copy serves them all.
+#[cold]
+#[inline(never)]
+fn one_by_one(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [Vec4; LANES] {
+    std::array::from_fn(|k| b.sample(&fp.footprint(k), unit_bias))
+}
+
+/// Eight lookups: all at once where the lanes share their levels, else one by one.
+#[inline(always)]
+fn eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
+    if b.lanes_ok() && lanes::<K, O>(b, fp, unit_bias, out) {
+        return;
+    }
+    let c = one_by_one(b, fp, unit_bias);
+    (0..LANES).for_each(|k| out.set_lane(k, c[k]));
+}
+
+/// The baseline eight-lane lookup: one non-generic body ([`eight_vec4`]), its `Vec4`s handed
+/// to the sink (which is what the sinks' `set_lane` would have been given anyway).
+fn eight_plain<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
+    let c = eight_vec4(b, fp, unit_bias);
+    (0..LANES).for_each(|k| out.set_lane(k, c[k]));
+}
+
+#[inline(never)]
+fn eight_vec4(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [Vec4; LANES] {
+    let mut c = [Vec4::ZERO; LANES];
+    eight::<Plain, _>(b, fp, unit_bias, &mut c);
+    c
+}
+
+#[cfg(target_arch = "x86_64")]
+fn eight_avx2_entry<O: Sink8, W: Wrap8>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut O,
+) {
+    // SAFETY: `sample8` hands this function out only where `cpu::simd` found AVX2 and FMA.
+    unsafe { eight_avx2::<O, W>(b, fp, unit_bias, out) }
+}
+
+/// [`eight`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn eight_avx2<O: Sink8, W: Wrap8>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut O,
+) {
+    eight::<Avx2<W>, O>(b, fp, unit_bias, out);
+}
+
+/// `sample_many` eight footprints at a time.
+#[inline(always)]
+fn many<K: Kernels>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+    let n = fps.len().min(out.len());
+    let (fps, out) = (&fps[..n], &mut out[..n]);
+    let (f8s, f_rest) = fps.as_chunks::<LANES>();
+    let (o8s, o_rest) = out.as_chunks_mut::<LANES>();
+    for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
+        eight::<K, _>(b, &Lanes8::from_footprints(f8), unit_bias, o8);
+    }
+    for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
+        *o = b.sample(fp, unit_bias);
+    }
+}
+
+/// The baseline `sample_many`.
+fn many_plain(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
+    many::<Plain>(b, fps, unit_bias, out);
+}
+
+/// [`many`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn many_avx2<W: Wrap8>(
+    b: &BoundTexture<'_>,
+    fps: &[Footprint],
+    unit_bias: f32,
+    out: &mut [Vec4],
+) {
+    many::<Avx2<W>>(b, fps, unit_bias, out);
+}
+
+/// Filters the same level for eight lanes: with `K`'s kernels where they apply, else lane by
+/// lane with the binding's scalar kernels.
+#[inline(always)]
+fn level_lanes<K: Kernels, O: Sink8>(
+    b: &BoundTexture<'_>,
+    img: &Image,
+    f: MagFilter,
+    s: &[f32; LANES],
+    t: &[f32; LANES],
+    out: &mut O,
+) {
+    if K::level(b, img, f, s, t, out) {
+        return;
+    }
+    let kernel = b.kernels[f as usize];
+    for k in 0..LANES {
+        out.set_lane(k, kernel(img, s[k], t[k], b.border).color());
     }
 }
 
 /// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
 /// takes the one-at-a-time path).
 #[inline(always)]
-pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
+fn lanes<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
@@ -260,7 +509,7 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
                 Levels::One(d) => (d, st.min_filter.texel_filter()),
                 _ => (base, st.mag_filter),
             };
-            level_lanes::<S, T, _, SIMD>(&levels[d as usize], f, s, t, b.border, out);
+            level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
             true
         }
         Levels::Two(d1, d2, _) => {
@@ -280,33 +529,89 @@ pub(crate) fn lanes<S: WrapMode, T: WrapMode, O: Sink8, const SIMD: bool>(
             }
             let f = st.min_filter.texel_filter();
             let (img1, img2) = (&levels[d1 as usize], &levels[d2 as usize]);
-            #[cfg(target_arch = "x86_64")]
-            {
-                use super::simd;
-                // SAFETY: `simd` is only set on the path compiled for (and chosen on) AVX2 and FMA.
-                let pair = SIMD.then(|| {
-                    Some((
-                        simd::Level::<S, T>::new(img1)?,
-                        simd::Level::<S, T>::new(img2)?,
-                    ))
-                });
-                if let Some((l1, l2)) = pair.flatten() {
-                    unsafe {
-                        let (sv, tv) = simd::load_st(s, t);
-                        let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
-                        let fv = simd::weights8(simd::load_st(&frac, &frac).0);
-                        out.store_fixed(simd::blend_levels(lo, hi, fv));
-                    }
-                    return true;
-                }
+            if K::two_levels(b, (img1, img2), f, (s, t), &frac, out) {
+                return true;
             }
             // Levels without an eight-lane form take the scalar kernels and blend.
+            let kernel = b.kernels[f as usize];
             for k in 0..LANES {
-                let lo = filter::untraced::<S, T>(f, img1, s[k], t[k], b.border);
-                let hi = filter::untraced::<S, T>(f, img2, s[k], t[k], b.border);
+                let lo = kernel(img1, s[k], t[k], b.border);
+                let hi = kernel(img2, s[k], t[k], b.border);
                 out.set_lane(k, Filtered::blend(lo, hi, frac[k]));
             }
             true
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::{MinFilter, SamplerState};
+    use crate::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
+
+    #[test]
+    fn eight_lanes_equal_one_at_a_time() {
+        // What the rasteriser's blocks call (`sample8`, results channel by channel) against
+        // `sample` at each footprint: lanes sharing a level pair (the AVX2 path), lanes on
+        // different levels and magnified lanes (the one-at-a-time fallback), for modes with
+        // and without an eight-lane kernel, sizes a power of two or not, each kind of AVX2
+        // wrap; and the baseline form, whatever this CPU has.
+        for (w, h) in [(64u32, 32u32), (24, 20)] {
+            let img = Procedural::Random { seed: 7 }.generate(w, h).unwrap();
+            let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+            let wraps = [
+                (Wrap::Repeat, Wrap::Repeat),
+                (Wrap::ClampToEdge, Wrap::ClampToEdge),
+                (Wrap::ClampToBorder, Wrap::ClampToBorder),
+                (Wrap::MirroredRepeat, Wrap::MirrorClampToEdge),
+                (Wrap::Repeat, Wrap::ClampToEdge),
+            ];
+            for (ws, wt) in wraps {
+                for min in [
+                    MinFilter::LinearMipmapLinear,
+                    MinFilter::NearestMipmapNearest,
+                ] {
+                    let state = SamplerState {
+                        wrap_s: ws,
+                        wrap_t: wt,
+                        min_filter: min,
+                        border_color: Vec4::new(0.25, 0.5, 0.75, 1.0),
+                        ..SamplerState::default()
+                    };
+                    let b = state.bind(&tex).unwrap();
+                    let forms: [(Sample8<Texels8>, Sample8<Rgba8Pairs>); 2] = [
+                        (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>()),
+                        (eight_plain::<Texels8>, eight_plain::<Rgba8Pairs>),
+                    ];
+                    for spread in [0.0f32, 0.3, 4.0] {
+                        let fp = Lanes8 {
+                            s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
+                            t: std::array::from_fn(|k| 0.9 - 0.21 * k as f32),
+                            ds_dx: std::array::from_fn(|k| 0.03 * (1.0 + spread * k as f32)),
+                            dt_dx: [0.01; 8],
+                            ds_dy: [-0.004; 8],
+                            dt_dy: std::array::from_fn(|k| 0.02 + spread * 0.001 * k as f32),
+                        };
+                        for (form, (sample8, sample8_rgba8)) in forms.iter().enumerate() {
+                            let mut out = Texels8::default();
+                            sample8(&b, &fp, 0.5, &mut out);
+                            let mut px = Rgba8Pairs::default();
+                            sample8_rgba8(&b, &fp, 0.5, &mut px);
+                            for k in 0..8 {
+                                let one = b.sample(&fp.footprint(k), 0.5);
+                                let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
+                                let at = format!(
+                                    "{w}x{h} {ws:?}/{wt:?} {min:?} spread {spread} lane {k} form {form}"
+                                );
+                                assert_eq!(lane, one, "{at}");
+                                // The RGBA8 sink: GL's unorm conversion of the same colour.
+                                assert_eq!(px.0[PAIR_ORDER[k]], to_unorm8x4(one), "{at}, RGBA8");
+                            }
+                        }
+                    }
+                }
+            }
         }
     }
 }

@@ -2,12 +2,12 @@
 
 use std::fmt;
 
-use glam::Vec4;
+use glam::{Vec3, Vec4};
 
-use super::bound::{BoundTexture, Observer};
+use super::bound::{cube_footprint, BoundTexture, Observer, INCOMPLETE_COLOR};
 use super::filter::{self, Filtered, Trace};
-use super::MagFilter;
-use crate::texture::{CubeFace, Image};
+use super::{Footprint, MagFilter};
+use crate::texture::{CubeFace, Image, Target};
 
 /// One texel read by a lookup.
 #[derive(Clone, Debug, PartialEq)]
@@ -109,6 +109,55 @@ impl Observer for Recorder {
         t: f32,
     ) -> Filtered {
         filter::traced(f, b.wrap.0, b.wrap.1, img, s, t, b.border, self)
+    }
+}
+
+impl BoundTexture<'_> {
+    /// What [`BoundTexture::sample`] does at `fp`, step by step.
+    #[must_use]
+    pub fn explain(&self, fp: &Footprint, unit_bias: f32) -> Explanation {
+        let mut rec = Recorder::default();
+        let color = match (self.incomplete(), self.texture().target()) {
+            (Some(i), _) => {
+                rec.note(i.to_string());
+                INCOMPLETE_COLOR
+            }
+            (None, Target::CubeMap) => {
+                rec.note("a cube map is sampled with a direction (--cube)".into());
+                INCOMPLETE_COLOR
+            }
+            (None, _) => {
+                let fp = self.planar(fp);
+                self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut rec)
+            }
+        };
+        rec.finish(color)
+    }
+
+    /// What [`BoundTexture::sample_cube`] does, step by step.
+    #[must_use]
+    pub fn explain_cube(&self, r: Vec3, dr_dx: Vec3, dr_dy: Vec3, unit_bias: f32) -> Explanation {
+        let mut rec = Recorder::default();
+        let color = if let Some(i) = self.incomplete() {
+            rec.note(i.to_string());
+            INCOMPLETE_COLOR
+        } else if self.texture().target() != Target::CubeMap {
+            rec.note("not a cube map".into());
+            INCOMPLETE_COLOR
+        } else {
+            let (face, fp) = cube_footprint(r, dr_dx, dr_dy);
+            rec.note(format!(
+                "direction ({}, {}, {}) selects face {} at (s, t) = ({}, {})",
+                r.x,
+                r.y,
+                r.z,
+                CubeFace::ALL[face].name(),
+                fp.st.x,
+                fp.st.y
+            ));
+            self.lookup(face, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut rec)
+        };
+        rec.finish(color)
     }
 }
 

@@ -255,22 +255,6 @@ pub(crate) fn linear<S: WrapMode, T: WrapMode, R: Trace>(
     Filtered::Float(top + (bottom - top) * b)
 }
 
-/// `filter` at `(s, t)` with the wrap modes `S`, `T` inlined and nothing traced: what the
-/// batch paths call lane by lane.
-#[inline(always)]
-pub(crate) fn untraced<S: WrapMode, T: WrapMode>(
-    filter: MagFilter,
-    img: &Image,
-    s: f32,
-    t: f32,
-    border: Vec4,
-) -> Filtered {
-    match filter {
-        MagFilter::Nearest => nearest::<S, T, NoTrace>(img, s, t, border, &mut NoTrace),
-        MagFilter::Linear => linear::<S, T, NoTrace>(img, s, t, border, &mut NoTrace),
-    }
-}
-
 fn nearest_kernel<S: WrapMode, T: WrapMode>(img: &Image, s: f32, t: f32, border: Vec4) -> Filtered {
     nearest::<S, T, NoTrace>(img, s, t, border, &mut NoTrace)
 }

@@ -32,19 +32,25 @@
 //! infinite one as +-2^30 texels (clamped before wrapping); NaN derivatives count as an
 //! infinite footprint (the coarsest allowed level), as does an infinite derivative.
 
+// The layers, each depending only on those listed before it: the rules (`wrap`, `lod`), the
+// scalar level filters (`filter`, the twin of the SIMD arithmetic), the lane types (`lanes`),
+// the AVX2 kernels (`simd`), the binding and its reference lookup (`bound`), then the
+// eight-lane and batch paths (`batch`) and the explanation (`explain`), which both build on
+// the reference lookup. (The spec reference itself, in plain f64, is in the tests.)
 mod batch;
 mod bound;
 pub mod explain;
 pub(crate) mod filter;
+mod lanes;
 pub mod lod;
 #[cfg(target_arch = "x86_64")]
 mod simd;
 pub mod wrap;
 
-pub(crate) use batch::{Lanes8, Rgba8Pairs, Texels8, PAIR_ORDER};
+pub(crate) use batch::Sample8;
 pub use bound::BoundTexture;
-pub(crate) use bound::Sample8;
 pub use explain::Explanation;
+pub(crate) use lanes::{Lanes8, Rgba8Pairs, Texels8, PAIR_ORDER};
 pub use wrap::{clamps_coordinate, wrap};
 
 use glam::{Vec2, Vec4};

@@ -1,4 +1,6 @@
-//! AVX2 kernels for eight lookups in one level of an RGBA8 texture (x86-64 only).
+//! AVX2 kernels for eight lookups in one level of an RGBA8 texture (x86-64 only): the third
+//! layer of the sampler, under the f64 reference of the tests and the scalar twin in
+//! [`super::filter`].
 //!
 //! They compute exactly what [`super::filter`]'s scalar kernels compute for an RGBA8 level
 //! (the same texel coordinates, floor and wrap; the fixed-point texels and Q15 blends of
@@ -11,8 +13,13 @@
 //! between levels there ([`blend_levels`]) and are stored as `Vec4`s ([`store_rgba`]), as
 //! channel arrays ([`store_lanes`]) or as RGBA8 texels ([`store_rgba8`]).
 //!
-//! Modes without an eight-lane form (the border modes, non-power-of-two REPEAT and
-//! MIRRORED_REPEAT) and other encodings have no [`Level`] and take the scalar path.
+//! **Wrap modes as data, one hot case as a type.** The kernels are compiled for two kinds of
+//! [`Wrap8`]: [`RepeatPow2`] (REPEAT on both axes of a power-of-two level, a mask: every tiled
+//! texture, the benchmarks' case) and [`AnyWrap`] (every mode that has an eight-lane form,
+//! its parameters read from the level, as pbrt treats wrap modes). Mesa's llvmpipe likewise
+//! hand-specialises only its hot combination. The border modes (CLAMP_TO_BORDER, legacy
+//! CLAMP) and REPEAT or MIRRORED_REPEAT on sizes that are not powers of two have no
+//! eight-lane form: such a level has no [`Level`], and its lookups take the scalar kernels.
 //!
 //! The kernels are `#[inline(always)]` functions without a `#[target_feature]` of their own:
 //! they are only called from functions compiled for AVX2 and FMA ([`run`], the sampler's
@@ -20,21 +27,17 @@
 //! vectors stay in registers. (A `#[target_feature]` function cannot be `#[inline(always)]`,
 //! and LLVM kept such kernels out of line in the rasteriser's lookups: their arguments and
 //! results went through memory, with a `vzeroupper` around each call.) Each of them requires,
-//! for its safety, a CPU with AVX2 and FMA. They hold no closures: a closure is a function
-//! of its own, without the caller's target features, and the intrinsics in it would stay
-//! calls.
-
-#![allow(unsafe_op_in_unsafe_fn)]
+//! for its safety, a CPU with AVX2 and FMA; the gathers also require in-bounds indices, which
+//! [`Level`] guarantees (see [`Wrap8`]). They hold no closures: a closure is a function of its
+//! own, without the caller's target features, and the intrinsics in it would stay calls.
 
 use std::arch::x86_64::*;
-use std::marker::PhantomData;
 
 use glam::{Vec2, Vec4};
 
-use super::batch::{Out, RunLevels};
 use super::filter::FIXED_SCALE;
-use super::wrap::{SimdWrap, WrapMode};
-use super::MagFilter;
+use super::lanes::{Out, RunLevels, Texels8, LANES};
+use super::{MagFilter, Wrap};
 use crate::texture::Image;
 
 const LIMIT: f64 = (1u64 << 30) as f64;
@@ -50,35 +53,50 @@ type Pairs = [__m256; 4];
 
 /// `x * size` in f64 for eight lanes (two halves), NaN taken as 0, clamped to +-2^30
 /// (as the scalar `texel_space`).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
-    let n = _mm256_set1_pd(size as f64);
     #[inline(always)]
     unsafe fn f(x: __m256d, n: __m256d) -> __m256d {
-        let u = _mm256_mul_pd(x, n);
-        let nan = _mm256_cmp_pd::<_CMP_UNORD_Q>(u, u);
-        let u = _mm256_blendv_pd(u, _mm256_setzero_pd(), nan);
-        _mm256_max_pd(
-            _mm256_min_pd(u, _mm256_set1_pd(LIMIT)),
-            _mm256_set1_pd(-LIMIT),
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            let u = _mm256_mul_pd(x, n);
+            let nan = _mm256_cmp_pd::<_CMP_UNORD_Q>(u, u);
+            let u = _mm256_blendv_pd(u, _mm256_setzero_pd(), nan);
+            _mm256_max_pd(
+                _mm256_min_pd(u, _mm256_set1_pd(LIMIT)),
+                _mm256_set1_pd(-LIMIT),
+            )
+        }
+    }
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let n = _mm256_set1_pd(size as f64);
+        (
+            f(_mm256_cvtps_pd(_mm256_castps256_ps128(x)), n),
+            f(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(x)), n),
         )
     }
-    (
-        f(_mm256_cvtps_pd(_mm256_castps256_ps128(x)), n),
-        f(_mm256_cvtps_pd(_mm256_extractf128_ps::<1>(x)), n),
-    )
 }
 
 /// floor of eight f64 (two halves) as i32, and the fraction `x - floor(x)` as f32.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
-    let (f0, f1) = (_mm256_floor_pd(x.0), _mm256_floor_pd(x.1));
-    let i = _mm256_set_m128i(_mm256_cvttpd_epi32(f1), _mm256_cvttpd_epi32(f0));
-    let fr = _mm256_set_m128(
-        _mm256_cvtpd_ps(_mm256_sub_pd(x.1, f1)),
-        _mm256_cvtpd_ps(_mm256_sub_pd(x.0, f0)),
-    );
-    (i, fr)
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let (f0, f1) = (_mm256_floor_pd(x.0), _mm256_floor_pd(x.1));
+        let i = _mm256_set_m128i(_mm256_cvttpd_epi32(f1), _mm256_cvttpd_epi32(f0));
+        let fr = _mm256_set_m128(
+            _mm256_cvtpd_ps(_mm256_sub_pd(x.1, f1)),
+            _mm256_cvtpd_ps(_mm256_sub_pd(x.0, f0)),
+        );
+        (i, fr)
+    }
 }
 
 /// `floor(x * size - off)` as i32 and its fraction, for eight lanes: `off` is 0 for NEAREST
@@ -90,150 +108,264 @@ unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
 /// (so `u - off`, which f32 may round onto an integer, is never formed),
 /// `c = floor(u - off) + off` is exact, and the fraction `u - c` is rounded once, as the f64
 /// path rounds it to f32. Otherwise (huge coordinates, NaN, other sizes) the lanes take the f64 path.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
-    if size.is_power_of_two() {
-        let u = _mm256_mul_ps(x, _mm256_set1_ps(size as f32));
-        let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), u);
-        let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps((1u32 << 21) as f32));
-        if _mm256_movemask_ps(small) == 0xff {
-            let n = _mm256_floor_ps(u);
-            if off == 0.0 {
-                return (_mm256_cvttps_epi32(n), _mm256_sub_ps(u, n));
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        if size.is_power_of_two() {
+            let u = _mm256_mul_ps(x, _mm256_set1_ps(size as f32));
+            let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), u);
+            let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps((1u32 << 21) as f32));
+            if _mm256_movemask_ps(small) == 0xff {
+                let n = _mm256_floor_ps(u);
+                if off == 0.0 {
+                    return (_mm256_cvttps_epi32(n), _mm256_sub_ps(u, n));
+                }
+                let c = _mm256_add_ps(n, _mm256_set1_ps(off));
+                let below = _mm256_cmp_ps::<_CMP_LT_OQ>(u, c); // all ones (-1) where floor is n - 1
+                let c = _mm256_sub_ps(c, _mm256_and_ps(below, _mm256_set1_ps(1.0)));
+                let i = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_castps_si256(below));
+                return (i, _mm256_sub_ps(u, c));
             }
-            let c = _mm256_add_ps(n, _mm256_set1_ps(off));
-            let below = _mm256_cmp_ps::<_CMP_LT_OQ>(u, c); // all ones (-1) where floor is n - 1
-            let c = _mm256_sub_ps(c, _mm256_and_ps(below, _mm256_set1_ps(1.0)));
-            let i = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_castps_si256(below));
-            return (i, _mm256_sub_ps(u, c));
         }
+        let u = texel_space(x, size);
+        let o = _mm256_set1_pd(off as f64);
+        split((_mm256_sub_pd(u.0, o), _mm256_sub_pd(u.1, o)))
     }
-    let u = texel_space(x, size);
-    let o = _mm256_set1_pd(off as f64);
-    split((_mm256_sub_pd(u.0, o), _mm256_sub_pd(u.1, o)))
 }
 
 /// `j * w` for eight row indices `j` in `[0, 2^15)` and a width `w < 2^15`: one `madd`
 /// of 16-bit halves (the high halves are zero), cheaper than a 32-bit `mullo`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn row_offset(j: __m256i, w: __m256i) -> __m256i {
-    _mm256_madd_epi16(j, w)
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe { _mm256_madd_epi16(j, w) }
 }
 
-/// The wrap of `W` on eight indices (`size` a power of two where the mode needs it).
-#[inline(always)]
-unsafe fn wrap8<W: WrapMode>(i: __m256i, size: i32) -> __m256i {
-    // a >= 0 ? a : -(1 + a)
-    #[inline(always)]
-    unsafe fn mirror(a: __m256i) -> __m256i {
-        _mm256_xor_si256(a, _mm256_srai_epi32::<31>(a))
+/// How the kernels wrap texel indices (Table 8.28), eight lanes at a time.
+///
+/// The contract the gathers' safety rests on: for an axis `a = Self::axis(mode, size)`,
+/// `Self::wrap(a, i)` is in `[0, size)` for every `i32` lane `i`, and it is the index
+/// `super::wrap::wrap(mode, i, size)` gives.
+pub(crate) trait Wrap8: Copy {
+    /// What the kernel needs to know of one axis.
+    type Axis: Copy;
+    /// The axis of `mode` on a dimension of `size` texels, or `None` if this kind has no
+    /// eight-lane form for it.
+    fn axis(mode: Wrap, size: u32) -> Option<Self::Axis>;
+    /// Wraps eight indices.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn wrap(a: Self::Axis, i: __m256i) -> __m256i;
+}
+
+/// GL_REPEAT on a power-of-two size: `i & (size - 1)`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RepeatPow2;
+
+impl Wrap8 for RepeatPow2 {
+    /// The mask `size - 1`.
+    type Axis = i32;
+    fn axis(mode: Wrap, size: u32) -> Option<i32> {
+        (mode == Wrap::Repeat && size.is_power_of_two()).then(|| size as i32 - 1)
     }
-    match W::SIMD {
-        SimdWrap::RepeatPow2 => _mm256_and_si256(i, _mm256_set1_epi32(size - 1)),
-        SimdWrap::ClampToEdge => _mm256_min_epi32(
-            _mm256_max_epi32(i, _mm256_setzero_si256()),
-            _mm256_set1_epi32(size - 1),
-        ),
-        SimdWrap::MirroredRepeatPow2 => {
-            let m = _mm256_and_si256(i, _mm256_set1_epi32(2 * size - 1));
-            _mm256_sub_epi32(
-                _mm256_set1_epi32(size - 1),
-                mirror(_mm256_sub_epi32(m, _mm256_set1_epi32(size))),
+    #[inline(always)]
+    unsafe fn wrap(mask: i32, i: __m256i) -> __m256i {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe { _mm256_and_si256(i, _mm256_set1_epi32(mask)) }
+    }
+}
+
+/// Every mode with an eight-lane form, as data: REPEAT and MIRRORED_REPEAT on power-of-two
+/// sizes, CLAMP_TO_EDGE and MIRROR_CLAMP_TO_EDGE on any size.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct AnyWrap;
+
+/// One axis of [`AnyWrap`]: `clamp(((mirror(i & mask - sub)) ^ flip) + add, 0, max)`, where
+/// `mirror(a)` is `a ^ (sign(a) & mirror)`. Table 8.28's modes are its special cases:
+///
+/// | mode | mask | sub | mirror | flip | add |
+/// |---|---|---|---|---|---|
+/// | REPEAT | size-1 | 0 | 0 | 0 | 0 |
+/// | MIRRORED_REPEAT | 2size-1 | size | -1 | -1 | size |
+/// | CLAMP_TO_EDGE | -1 | 0 | 0 | 0 | 0 |
+/// | MIRROR_CLAMP_TO_EDGE | -1 | 0 | -1 | 0 | 0 |
+///
+/// (MIRRORED_REPEAT is `(size-1) - mirror((i mod 2size) - size)`, and `(size-1) - x` is
+/// `!x + size`; `mirror(a) = a >= 0 ? a : -(1 + a)` is `a ^ (a >> 31)`.) `max` is `size - 1`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct AxisWrap {
+    mask: i32,
+    sub: i32,
+    mirror: i32,
+    flip: i32,
+    add: i32,
+    max: i32,
+}
+
+impl Wrap8 for AnyWrap {
+    type Axis = AxisWrap;
+    fn axis(mode: Wrap, size: u32) -> Option<AxisWrap> {
+        let (n, pow2) = (size as i32, size.is_power_of_two());
+        let a = |mask, sub, mirror, flip, add| AxisWrap {
+            mask,
+            sub,
+            mirror,
+            flip,
+            add,
+            max: n - 1,
+        };
+        match mode {
+            Wrap::Repeat if pow2 => Some(a(n - 1, 0, 0, 0, 0)),
+            Wrap::MirroredRepeat if pow2 => Some(a(2 * n - 1, n, -1, -1, n)),
+            Wrap::ClampToEdge => Some(a(-1, 0, 0, 0, 0)),
+            Wrap::MirrorClampToEdge => Some(a(-1, 0, -1, 0, 0)),
+            _ => None,
+        }
+    }
+    #[inline(always)]
+    unsafe fn wrap(a: AxisWrap, i: __m256i) -> __m256i {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            let x = _mm256_sub_epi32(
+                _mm256_and_si256(i, _mm256_set1_epi32(a.mask)),
+                _mm256_set1_epi32(a.sub),
+            );
+            let sign = _mm256_srai_epi32::<31>(x);
+            let x = _mm256_xor_si256(x, _mm256_and_si256(sign, _mm256_set1_epi32(a.mirror)));
+            let x = _mm256_add_epi32(
+                _mm256_xor_si256(x, _mm256_set1_epi32(a.flip)),
+                _mm256_set1_epi32(a.add),
+            );
+            _mm256_min_epi32(
+                _mm256_max_epi32(x, _mm256_setzero_si256()),
+                _mm256_set1_epi32(a.max),
             )
         }
-        SimdWrap::MirrorClampToEdge => _mm256_min_epi32(mirror(i), _mm256_set1_epi32(size - 1)),
-        SimdWrap::None => i,
-    }
-}
-
-/// Whether these kernels handle `W` on a dimension of `size` texels.
-fn supported<W: WrapMode>(size: u32) -> bool {
-    match W::SIMD {
-        SimdWrap::None => false,
-        SimdWrap::RepeatPow2 | SimdWrap::MirroredRepeatPow2 => size.is_power_of_two(),
-        SimdWrap::ClampToEdge | SimdWrap::MirrorClampToEdge => true,
     }
 }
 
 /// Eight raw RGBA8 texels (one per 32-bit lane).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, texels.len())`.
 #[inline(always)]
-unsafe fn gather(base: *const i32, idx: __m256i) -> __m256i {
-    _mm256_i32gather_epi32::<4>(base, idx)
+unsafe fn gather(texels: &[[u8; 4]], idx: __m256i) -> __m256i {
+    // SAFETY: each lane reads the 4 bytes of texel `idx[k]`, inside `texels` by the caller's
+    // guarantee; AVX2 by the caller's guarantee.
+    unsafe { _mm256_i32gather_epi32::<4>(texels.as_ptr() as *const i32, idx) }
 }
 
 /// Eight raw RGBA8 texels in fixed point: each byte `v` as the 16-bit `v << 7`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn fixed8(g: __m256i) -> Fixed8 {
-    // Unpacking below zero bytes gives `v << 8`; one shift brings it to `v << 7`.
-    let z = _mm256_setzero_si256();
-    [
-        _mm256_srli_epi16::<1>(_mm256_unpacklo_epi8(z, g)),
-        _mm256_srli_epi16::<1>(_mm256_unpackhi_epi8(z, g)),
-    ]
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        // Unpacking below zero bytes gives `v << 8`; one shift brings it to `v << 7`.
+        let z = _mm256_setzero_si256();
+        [
+            _mm256_srli_epi16::<1>(_mm256_unpacklo_epi8(z, g)),
+            _mm256_srli_epi16::<1>(_mm256_unpackhi_epi8(z, g)),
+        ]
+    }
 }
 
 /// Eight blend weights in `[0, 1)` as Q15 (`filter::weight_q15`: rounded to nearest even,
 /// saturated at `2^15 - 1` by the pack), each on its lane's four channels.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn weights8(w: __m256) -> Fixed8 {
-    let q = _mm256_cvtps_epi32(_mm256_mul_ps(w, _mm256_set1_ps(32768.0)));
-    let p = _mm256_packs_epi32(q, q); // w0 w1 w2 w3 w0 w1 w2 w3 | w4 ... w7 w4 ... w7
-    let d = _mm256_unpacklo_epi16(p, p); // w0 w0 w1 w1 w2 w2 w3 w3 | w4 w4 ... w7 w7
-    [_mm256_unpacklo_epi32(d, d), _mm256_unpackhi_epi32(d, d)]
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let q = _mm256_cvtps_epi32(_mm256_mul_ps(w, _mm256_set1_ps(32768.0)));
+        let p = _mm256_packs_epi32(q, q); // w0 w1 w2 w3 w0 w1 w2 w3 | w4 ... w7 w4 ... w7
+        let d = _mm256_unpacklo_epi16(p, p); // w0 w0 w1 w1 w2 w2 w3 w3 | w4 w4 ... w7 w7
+        [_mm256_unpacklo_epi32(d, d), _mm256_unpackhi_epi32(d, d)]
+    }
 }
 
 /// `a + (b - a) * w` per channel: `filter::lerp_fixed`, which `pmulhrsw` computes exactly.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn lerp8(a: Fixed8, b: Fixed8, w: Fixed8) -> Fixed8 {
-    [
-        _mm256_add_epi16(
-            a[0],
-            _mm256_mulhrs_epi16(_mm256_sub_epi16(b[0], a[0]), w[0]),
-        ),
-        _mm256_add_epi16(
-            a[1],
-            _mm256_mulhrs_epi16(_mm256_sub_epi16(b[1], a[1]), w[1]),
-        ),
-    ]
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        [
+            _mm256_add_epi16(
+                a[0],
+                _mm256_mulhrs_epi16(_mm256_sub_epi16(b[0], a[0]), w[0]),
+            ),
+            _mm256_add_epi16(
+                a[1],
+                _mm256_mulhrs_epi16(_mm256_sub_epi16(b[1], a[1]), w[1]),
+            ),
+        ]
+    }
 }
 
 /// The colours of eight fixed-point results (`filter::Filtered::color`), as pairs.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn pairs(c: Fixed8) -> Pairs {
-    let z = _mm256_setzero_si256();
-    let k = _mm256_set1_ps(FIXED_SCALE);
-    [
-        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(c[0], z)), k),
-        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpackhi_epi16(c[0], z)), k),
-        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(c[1], z)), k),
-        _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpackhi_epi16(c[1], z)), k),
-    ]
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let z = _mm256_setzero_si256();
+        let k = _mm256_set1_ps(FIXED_SCALE);
+        [
+            _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(c[0], z)), k),
+            _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpackhi_epi16(c[0], z)), k),
+            _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpacklo_epi16(c[1], z)), k),
+            _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_unpackhi_epi16(c[1], z)), k),
+        ]
+    }
 }
 
-/// An RGBA8 level that these kernels handle with wrap modes `S`, `T`: the only way to reach
-/// them, so their preconditions are checked once per level, not once per eight lookups.
-pub(crate) struct Level<S, T> {
-    base: *const i32,
+/// An RGBA8 level that these kernels handle with the wrap modes of its sampler: the only way
+/// to reach them, so their preconditions are checked once per level, not once per eight
+/// lookups. It borrows the level's texels.
+pub(crate) struct Level<'a, W: Wrap8> {
+    texels: &'a [[u8; 4]],
     w: u32,
     h: u32,
-    modes: PhantomData<(S, T)>,
+    s: W::Axis,
+    t: W::Axis,
 }
 
-impl<S: WrapMode, T: WrapMode> Level<S, T> {
-    /// `img` as the kernels read it, or `None` if it is not RGBA8 or a mode has no eight-lane
-    /// form at its size (the caller then takes the scalar path).
-    pub(crate) fn new(img: &Image) -> Option<Self> {
+impl<'a, W: Wrap8> Level<'a, W> {
+    /// `img` as the kernels read it with wrap modes `wrap` (s, t), or `None` if it is not
+    /// RGBA8 or a mode has no eight-lane form of kind `W` at its size (the caller then takes
+    /// the scalar path).
+    pub(crate) fn new(img: &'a Image, wrap: (Wrap, Wrap)) -> Option<Self> {
         // Sides below 2^15 keep row offsets within `row_offset`'s 16-bit multiply.
         const SIDE: u32 = 1 << 15;
         let (w, h) = (img.width(), img.height());
-        if !(w < SIDE && h < SIDE && supported::<S>(w) && supported::<T>(h)) {
+        if !(w < SIDE && h < SIDE) {
             return None;
         }
+        let texels = img.unorm8_texels()?;
+        debug_assert_eq!(texels.len(), w as usize * h as usize);
         Some(Level {
-            base: img.unorm8_texels()?.as_ptr() as *const i32,
+            texels,
             w,
             h,
-            modes: PhantomData,
+            s: W::axis(wrap.0, w)?,
+            t: W::axis(wrap.1, h)?,
         })
     }
 
@@ -244,84 +376,113 @@ impl<S: WrapMode, T: WrapMode> Level<S, T> {
     /// The CPU must have AVX2 and FMA.
     #[inline(always)]
     pub(crate) unsafe fn filter8(&self, f: MagFilter, s: __m256, t: __m256) -> Fixed8 {
-        match f {
-            MagFilter::Nearest => nearest8(self, s, t),
-            MagFilter::Linear => linear8(self, s, t),
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe {
+            match f {
+                MagFilter::Nearest => nearest8(self, s, t),
+                MagFilter::Linear => linear8(self, s, t),
+            }
         }
     }
 }
 
 /// NEAREST at eight `(s, t)`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn nearest8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Fixed8 {
-    let (wi, hi) = (l.w as i32, l.h as i32);
-    let (i, _) = texel_split(s, l.w, 0.0);
-    let (j, _) = texel_split(t, l.h, 0.0);
-    let row = row_offset(wrap8::<T>(j, hi), _mm256_set1_epi32(wi));
-    fixed8(gather(l.base, _mm256_add_epi32(row, wrap8::<S>(i, wi))))
+unsafe fn nearest8<W: Wrap8>(l: &Level<'_, W>, s: __m256, t: __m256) -> Fixed8 {
+    // SAFETY: AVX2 by the caller's guarantee. The wrapped indices are in [0, w) and [0, h)
+    // (the `Wrap8` contract), so `j * w + i` is inside the level's `w * h` texels.
+    unsafe {
+        let (i, _) = texel_split(s, l.w, 0.0);
+        let (j, _) = texel_split(t, l.h, 0.0);
+        let row = row_offset(W::wrap(l.t, j), _mm256_set1_epi32(l.w as i32));
+        fixed8(gather(l.texels, _mm256_add_epi32(row, W::wrap(l.s, i))))
+    }
 }
 
 /// LINEAR at eight `(s, t)`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn linear8<S: WrapMode, T: WrapMode>(l: &Level<S, T>, s: __m256, t: __m256) -> Fixed8 {
-    let (wi, hi) = (l.w as i32, l.h as i32);
-    let wv = _mm256_set1_epi32(wi);
-    let (i0, a) = texel_split(s, l.w, 0.5);
-    let (j0, b) = texel_split(t, l.h, 0.5);
-    let one = _mm256_set1_epi32(1);
-    let (ia, ib) = (
-        wrap8::<S>(i0, wi),
-        wrap8::<S>(_mm256_add_epi32(i0, one), wi),
-    );
-    let (ja, jb) = (
-        row_offset(wrap8::<T>(j0, hi), wv),
-        row_offset(wrap8::<T>(_mm256_add_epi32(j0, one), hi), wv),
-    );
-    let t00 = gather(l.base, _mm256_add_epi32(ja, ia));
-    let t10 = gather(l.base, _mm256_add_epi32(ja, ib));
-    let t01 = gather(l.base, _mm256_add_epi32(jb, ia));
-    let t11 = gather(l.base, _mm256_add_epi32(jb, ib));
-    let wa = weights8(a);
-    let top = lerp8(fixed8(t00), fixed8(t10), wa);
-    let bottom = lerp8(fixed8(t01), fixed8(t11), wa);
-    lerp8(top, bottom, weights8(b))
+unsafe fn linear8<W: Wrap8>(l: &Level<'_, W>, s: __m256, t: __m256) -> Fixed8 {
+    // SAFETY: AVX2 by the caller's guarantee. The wrapped indices are in [0, w) and [0, h)
+    // (the `Wrap8` contract), so every `j * w + i` is inside the level's `w * h` texels.
+    unsafe {
+        let wv = _mm256_set1_epi32(l.w as i32);
+        let (i0, a) = texel_split(s, l.w, 0.5);
+        let (j0, b) = texel_split(t, l.h, 0.5);
+        let one = _mm256_set1_epi32(1);
+        let (ia, ib) = (W::wrap(l.s, i0), W::wrap(l.s, _mm256_add_epi32(i0, one)));
+        let (ja, jb) = (
+            row_offset(W::wrap(l.t, j0), wv),
+            row_offset(W::wrap(l.t, _mm256_add_epi32(j0, one)), wv),
+        );
+        let t00 = gather(l.texels, _mm256_add_epi32(ja, ia));
+        let t10 = gather(l.texels, _mm256_add_epi32(ja, ib));
+        let t01 = gather(l.texels, _mm256_add_epi32(jb, ia));
+        let t11 = gather(l.texels, _mm256_add_epi32(jb, ib));
+        let wa = weights8(a);
+        let top = lerp8(fixed8(t00), fixed8(t10), wa);
+        let bottom = lerp8(fixed8(t01), fixed8(t11), wa);
+        lerp8(top, bottom, weights8(b))
+    }
 }
 
 /// `lo * (1 - f) + hi * f`: the blend of two levels (eq. 8.17), as `filter::Filtered::blend`,
 /// with `f` given per lane as [`weights8`].
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 pub(crate) unsafe fn blend_levels(lo: Fixed8, hi: Fixed8, f: Fixed8) -> Fixed8 {
-    lerp8(lo, hi, f)
+    // SAFETY: the caller guarantees AVX2 and FMA.
+    unsafe { lerp8(lo, hi, f) }
 }
 
 /// Stores the colours of eight results as `Vec4`s.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-pub(crate) unsafe fn store_rgba(c: Fixed8, out: &mut [Vec4; 8]) {
-    let c = pairs(c);
-    let p = out.as_mut_ptr() as *mut f32;
-    for k in 0..4 {
-        _mm_storeu_ps(p.add(4 * k), _mm256_castps256_ps128(c[k]));
-        _mm_storeu_ps(p.add(4 * (k + 4)), _mm256_extractf128_ps::<1>(c[k]));
+pub(crate) unsafe fn store_rgba(c: Fixed8, out: &mut [Vec4; LANES]) {
+    // SAFETY: AVX2 by the caller's guarantee; the stores write lanes k and k + 4 of the
+    // 8 x 16 bytes of `out`.
+    unsafe {
+        let c = pairs(c);
+        let p = out.as_mut_ptr() as *mut f32;
+        for k in 0..4 {
+            _mm_storeu_ps(p.add(4 * k), _mm256_castps256_ps128(c[k]));
+            _mm_storeu_ps(p.add(4 * (k + 4)), _mm256_extractf128_ps::<1>(c[k]));
+        }
     }
 }
 
 /// Stores the colours of eight results channel by channel: a 4x4 transpose in each 128-bit
 /// half, since pair `k` holds lanes `k` and `k + 4`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut [[f32; 8]; 4]) {
-    let c = pairs(c);
-    let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(c[0], c[1])); // r0 r1 g0 g1 | r4 r5 g4 g5
-    let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(c[0], c[1])); // b0 b1 a0 a1 | b4 b5 a4 a5
-    let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(c[2], c[3])); // r2 r3 g2 g3 | r6 r7 g6 g7
-    let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(c[2], c[3])); // b2 b3 a2 a3 | b6 b7 a6 a7
-    let rows = [
-        _mm256_unpacklo_pd(t0, t2),
-        _mm256_unpackhi_pd(t0, t2),
-        _mm256_unpacklo_pd(t1, t3),
-        _mm256_unpackhi_pd(t1, t3),
-    ];
-    for (o, r) in out.iter_mut().zip(rows) {
-        _mm256_storeu_ps(o.as_mut_ptr(), _mm256_castpd_ps(r));
+pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut Texels8) {
+    // SAFETY: AVX2 by the caller's guarantee; each store writes one 32-byte channel array.
+    unsafe {
+        let c = pairs(c);
+        let t0 = _mm256_castps_pd(_mm256_unpacklo_ps(c[0], c[1])); // r0 r1 g0 g1 | r4 r5 g4 g5
+        let t1 = _mm256_castps_pd(_mm256_unpackhi_ps(c[0], c[1])); // b0 b1 a0 a1 | b4 b5 a4 a5
+        let t2 = _mm256_castps_pd(_mm256_unpacklo_ps(c[2], c[3])); // r2 r3 g2 g3 | r6 r7 g6 g7
+        let t3 = _mm256_castps_pd(_mm256_unpackhi_ps(c[2], c[3])); // b2 b3 a2 a3 | b6 b7 a6 a7
+        let rows = [
+            _mm256_unpacklo_pd(t0, t2),
+            _mm256_unpackhi_pd(t0, t2),
+            _mm256_unpacklo_pd(t1, t3),
+            _mm256_unpackhi_pd(t1, t3),
+        ];
+        for (o, r) in out.iter_mut().zip(rows) {
+            _mm256_storeu_ps(o.as_mut_ptr(), _mm256_castpd_ps(r));
+        }
     }
 }
 
@@ -329,97 +490,132 @@ pub(crate) unsafe fn store_lanes(c: Fixed8, out: &mut [[f32; 8]; 4]) {
 /// fixed-point value rounded to the nearest step, which for every `x` in `[0, 32640]` is
 /// exactly what [`crate::texture::image::to_unorm8x4`] makes of the colour `x * FIXED_SCALE`
 /// (the scalar path's conversion; the tests check all of them).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn rgba8(c: Fixed8) -> __m256i {
-    let half = _mm256_set1_epi16(64);
-    let q0 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[0], half));
-    let q1 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[1], half));
-    _mm256_packus_epi16(q0, q1)
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let half = _mm256_set1_epi16(64);
+        let q0 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[0], half));
+        let q1 = _mm256_srli_epi16::<7>(_mm256_add_epi16(c[1], half));
+        _mm256_packus_epi16(q0, q1)
+    }
 }
 
 /// Stores eight results as RGBA8 texels ([`rgba8`]).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; 8]) {
-    _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, rgba8(c));
+pub(crate) unsafe fn store_rgba8(c: Fixed8, out: &mut [[u8; 4]; LANES]) {
+    // SAFETY: AVX2 by the caller's guarantee; one 32-byte store into the 32 bytes of `out`.
+    unsafe { _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, rgba8(c)) }
 }
 
-/// [`store_rgba8`] with the lanes in `batch::PAIR_ORDER` (0, 1, 4, 5, 2, 3, 6, 7).
+/// [`store_rgba8`] with the lanes in `lanes::PAIR_ORDER` (0, 1, 4, 5, 2, 3, 6, 7).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-pub(crate) unsafe fn store_rgba8_pairs(c: Fixed8, out: &mut [[u8; 4]; 8]) {
-    // Lanes 0 1 2 3 | 4 5 6 7 are the 64-bit pairs 01 23 45 67; reorder them to 01 45 23 67.
-    let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(rgba8(c));
-    _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, p);
+pub(crate) unsafe fn store_rgba8_pairs(c: Fixed8, out: &mut [[u8; 4]; LANES]) {
+    // SAFETY: AVX2 by the caller's guarantee; one 32-byte store into the 32 bytes of `out`.
+    unsafe {
+        // Lanes 0 1 2 3 | 4 5 6 7 are the 64-bit pairs 01 23 45 67; reorder them to 01 45 23 67.
+        let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(rgba8(c));
+        _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, p);
+    }
 }
 
 /// Loads eight `s` and eight `t` from arrays.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-pub(crate) unsafe fn load_st(s: &[f32; 8], t: &[f32; 8]) -> (__m256, __m256) {
-    (_mm256_loadu_ps(s.as_ptr()), _mm256_loadu_ps(t.as_ptr()))
+pub(crate) unsafe fn load_st(s: &[f32; LANES], t: &[f32; LANES]) -> (__m256, __m256) {
+    // SAFETY: AVX2 by the caller's guarantee; two 32-byte loads of 32-byte arrays.
+    unsafe { (_mm256_loadu_ps(s.as_ptr()), _mm256_loadu_ps(t.as_ptr())) }
 }
 
 /// Loads eight interleaved `(s, t)` pairs as one `s` and one `t` vector.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn load_pairs(st: &[Vec2; 8]) -> (__m256, __m256) {
-    let p = st.as_ptr() as *const f32;
-    let (x, y) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)));
-    // shuffle_ps works within 128-bit halves: s0 s1 s4 s5 | s2 s3 s6 s7; the permute restores order.
+unsafe fn load_pairs(st: &[Vec2; LANES]) -> (__m256, __m256) {
     #[inline(always)]
     unsafe fn order(v: __m256) -> __m256 {
-        _mm256_castpd_ps(_mm256_permute4x64_pd::<0xd8>(_mm256_castps_pd(v)))
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe { _mm256_castpd_ps(_mm256_permute4x64_pd::<0xd8>(_mm256_castps_pd(v))) }
     }
-    (
-        order(_mm256_shuffle_ps::<0x88>(x, y)),
-        order(_mm256_shuffle_ps::<0xdd>(x, y)),
-    )
+    // SAFETY: AVX2 by the caller's guarantee; two 32-byte loads of the 64 bytes of `st`.
+    unsafe {
+        let p = st.as_ptr() as *const f32;
+        let (x, y) = (_mm256_loadu_ps(p), _mm256_loadu_ps(p.add(8)));
+        // shuffle_ps works within 128-bit halves: s0 s1 s4 s5 | s2 s3 s6 s7; `order` restores it.
+        (
+            order(_mm256_shuffle_ps::<0x88>(x, y)),
+            order(_mm256_shuffle_ps::<0xdd>(x, y)),
+        )
+    }
 }
 
-/// Samples every `(s, t)` of `st` from `levels` into `out` (as long as `st`), eight at a
-/// time; `false` (nothing written) if a level has no eight-lane form.
+/// Samples every `(s, t)` of `st` from `levels` with wrap modes `wrap` into `out` (as long
+/// as `st`), eight at a time; `false` (nothing written) if a level has no eight-lane form
+/// of kind `W`.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
-pub(crate) unsafe fn run<S: WrapMode, T: WrapMode>(
+pub(crate) unsafe fn run<W: Wrap8>(
     levels: &RunLevels<'_>,
+    wrap: (Wrap, Wrap),
     st: &[Vec2],
     out: Out<'_>,
 ) -> bool {
-    let Some(lo) = Level::<S, T>::new(levels.lo) else {
+    let Some(lo) = Level::<W>::new(levels.lo, wrap) else {
         return false;
     };
     let hi = match levels.hi {
         None => None,
-        Some((h, f)) => match Level::<S, T>::new(h) {
+        Some((h, f)) => match Level::<W>::new(h, wrap) {
             Some(l) => Some((l, f)),
             None => return false,
         },
     };
     let hi = hi.as_ref().map(|(l, f)| (l, *f));
     let linear = levels.filter == MagFilter::Linear;
-    match out {
-        Out::Rgba(o) => run_with(&lo, hi, linear, st, o),
-        Out::Rgba8(o) => run_with(&lo, hi, linear, st, o),
+    // SAFETY: this function is compiled for AVX2 and FMA, and its caller guarantees them.
+    unsafe {
+        match out {
+            Out::Rgba(o) => run_with(&lo, hi, linear, st, o),
+            Out::Rgba8(o) => run_with(&lo, hi, linear, st, o),
+        }
     }
     true
 }
 
 /// [`run`] for one output type: each combination of filter and level count is its own
 /// loop, with no test of the filter or the level count inside.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[inline(always)]
-fn run_with<S: WrapMode, T: WrapMode, O: Store8>(
-    lo: &Level<S, T>,
-    hi: Option<(&Level<S, T>, f32)>,
+unsafe fn run_with<W: Wrap8, O: Store8>(
+    lo: &Level<'_, W>,
+    hi: Option<(&Level<'_, W>, f32)>,
     linear: bool,
     st: &[Vec2],
     out: &mut [O],
 ) {
-    // SAFETY (each call): `run` is only called on a CPU with AVX2 and FMA.
+    // SAFETY: the caller guarantees AVX2 and FMA.
     unsafe {
         match (linear, hi.is_some()) {
-            (false, false) => run_loop::<S, T, false, false, O>(lo, hi, st, out),
-            (false, true) => run_loop::<S, T, false, true, O>(lo, hi, st, out),
-            (true, false) => run_loop::<S, T, true, false, O>(lo, hi, st, out),
-            (true, true) => run_loop::<S, T, true, true, O>(lo, hi, st, out),
+            (false, false) => run_loop::<W, false, false, O>(lo, hi, st, out),
+            (false, true) => run_loop::<W, false, true, O>(lo, hi, st, out),
+            (true, false) => run_loop::<W, true, false, O>(lo, hi, st, out),
+            (true, true) => run_loop::<W, true, true, O>(lo, hi, st, out),
         }
     }
 }
@@ -430,75 +626,84 @@ trait Store8: Copy + Default {
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
-    unsafe fn store(c: Fixed8, out: &mut [Self; 8]);
+    unsafe fn store(c: Fixed8, out: &mut [Self; LANES]);
 }
 
 impl Store8 for Vec4 {
     #[inline(always)]
-    unsafe fn store(c: Fixed8, out: &mut [Self; 8]) {
-        store_rgba(c, out)
+    unsafe fn store(c: Fixed8, out: &mut [Self; LANES]) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { store_rgba(c, out) }
     }
 }
 
 impl Store8 for [u8; 4] {
     #[inline(always)]
-    unsafe fn store(c: Fixed8, out: &mut [Self; 8]) {
-        store_rgba8(c, out)
+    unsafe fn store(c: Fixed8, out: &mut [Self; LANES]) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { store_rgba8(c, out) }
     }
 }
 
 /// The loop of [`run`] for one filter (`LINEAR` or NEAREST), one or two levels (`hi` is
 /// `Some` exactly when `TWO`) and one output type.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
-unsafe fn run_loop<S: WrapMode, T: WrapMode, const LINEAR: bool, const TWO: bool, O: Store8>(
-    lo: &Level<S, T>,
-    hi: Option<(&Level<S, T>, f32)>,
+unsafe fn run_loop<W: Wrap8, const LINEAR: bool, const TWO: bool, O: Store8>(
+    lo: &Level<'_, W>,
+    hi: Option<(&Level<'_, W>, f32)>,
     st: &[Vec2],
     out: &mut [O],
 ) {
-    let (st8s, rest) = st.as_chunks::<8>();
-    let (o8s, _) = out.as_chunks_mut::<8>();
+    let (st8s, rest) = st.as_chunks::<LANES>();
+    let (o8s, _) = out.as_chunks_mut::<LANES>();
     // The tail is padded to eight lanes with its last coordinate and goes through the same
     // loop body (one kernel call site), into `tail_out`.
-    let mut tail = [Vec2::ZERO; 8];
+    let mut tail = [Vec2::ZERO; LANES];
     if let Some(last) = rest.last() {
-        tail = [*last; 8];
+        tail = [*last; LANES];
         tail[..rest.len()].copy_from_slice(rest);
     }
-    let mut tail_out = [O::default(); 8];
+    let mut tail_out = [O::default(); LANES];
     let steps = st8s.len() + usize::from(!rest.is_empty());
     // The coordinates stream from memory once; asking for them 4 KiB ahead hides the
     // latency the hardware prefetcher leaves (measured: a fifth of the time otherwise).
     const AHEAD: usize = 64;
-    let w = weights8(_mm256_set1_ps(hi.map_or(0.0, |h| h.1)));
-    for k in 0..steps {
-        if let Some(p) = st8s.get(k + AHEAD) {
-            _mm_prefetch::<_MM_HINT_T0>(p.as_ptr() as *const i8);
-        }
-        let (st8, o8) = match (st8s.get(k), o8s.get_mut(k)) {
-            (Some(st8), Some(o8)) => (st8, o8),
-            _ => (&tail, &mut tail_out),
-        };
-        let (s, t) = load_pairs(st8);
-        let c = if LINEAR {
-            linear8(lo, s, t)
-        } else {
-            nearest8(lo, s, t)
-        };
-        let c = match hi {
-            Some((h, _)) if TWO => {
-                let c1 = if LINEAR {
-                    linear8(h, s, t)
-                } else {
-                    nearest8(h, s, t)
-                };
-                blend_levels(c, c1, w)
+    // SAFETY: this function is compiled for AVX2 and FMA, and its caller guarantees them;
+    // the prefetch is a hint that never faults.
+    unsafe {
+        let w = weights8(_mm256_set1_ps(hi.map_or(0.0, |h| h.1)));
+        for k in 0..steps {
+            if let Some(p) = st8s.get(k + AHEAD) {
+                _mm_prefetch::<_MM_HINT_T0>(p.as_ptr() as *const i8);
             }
-            _ => c,
-        };
-        O::store(c, o8);
+            let (st8, o8) = match (st8s.get(k), o8s.get_mut(k)) {
+                (Some(st8), Some(o8)) => (st8, o8),
+                _ => (&tail, &mut tail_out),
+            };
+            let (s, t) = load_pairs(st8);
+            let c = if LINEAR {
+                linear8(lo, s, t)
+            } else {
+                nearest8(lo, s, t)
+            };
+            let c = match hi {
+                Some((h, _)) if TWO => {
+                    let c1 = if LINEAR {
+                        linear8(h, s, t)
+                    } else {
+                        nearest8(h, s, t)
+                    };
+                    blend_levels(c, c1, w)
+                }
+                _ => c,
+            };
+            O::store(c, o8);
+        }
     }
-    let done = st8s.len() * 8;
+    let done = st8s.len() * LANES;
     out[done..].copy_from_slice(&tail_out[..rest.len()]);
 }
 
@@ -508,6 +713,8 @@ mod tests {
     use crate::sampler::filter::{lerp_fixed, weight_q15};
     use crate::texture::image::to_unorm8x4;
 
+    /// Whether this CPU can run the kernels (the tests exercise them directly, whatever
+    /// `TEXTURA_SIMD` says).
     fn avx2() -> bool {
         is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")
     }
@@ -537,6 +744,62 @@ mod tests {
             let (e, o) = LANE_AT[k / 4];
             raw[e][o + k % 4]
         })
+    }
+
+    #[test]
+    fn vector_wraps_equal_table_8_28() {
+        // Every mode, both kinds, sizes a power of two or not, indices around every edge and
+        // at the extremes: the eight-lane wrap is the scalar `wrap` wherever a kind has a form,
+        // and in range.
+        if !avx2() {
+            return;
+        }
+        let mut idx: Vec<i32> = (-70..70).collect();
+        idx.extend([
+            i32::MIN,
+            i32::MIN + 1,
+            i32::MAX,
+            i32::MAX - 1,
+            -(1 << 30),
+            1 << 30,
+        ]);
+        for mode in Wrap::ALL {
+            for size in [1u32, 2, 3, 4, 5, 8, 16, 24, 64, 1 << 14] {
+                let check = |got: [i32; 8], chunk: &[i32]| {
+                    for (k, &i) in chunk.iter().enumerate() {
+                        let want = crate::sampler::wrap(mode, i, size as i32);
+                        assert_eq!(got[k], want, "{mode:?} size {size} i {i}");
+                    }
+                };
+                for chunk in idx.chunks(8) {
+                    let lanes: [i32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()]);
+                    // SAFETY: AVX2 checked above; register arithmetic and one aligned store.
+                    let run = |f: &dyn Fn(__m256i) -> __m256i| unsafe {
+                        let mut out = [0i32; 8];
+                        let v = _mm256_loadu_si256(lanes.as_ptr() as *const __m256i);
+                        _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, f(v));
+                        out
+                    };
+                    if let Some(a) = AnyWrap::axis(mode, size) {
+                        // SAFETY: AVX2 checked above.
+                        check(run(&|v| unsafe { AnyWrap::wrap(a, v) }), chunk);
+                    }
+                    if let Some(m) = RepeatPow2::axis(mode, size) {
+                        // SAFETY: AVX2 checked above.
+                        check(run(&|v| unsafe { RepeatPow2::wrap(m, v) }), chunk);
+                    }
+                }
+                // Which modes have a form: the border modes never, the repeating ones on
+                // powers of two.
+                let pow2 = size.is_power_of_two();
+                let want = match mode {
+                    Wrap::Repeat | Wrap::MirroredRepeat => pow2,
+                    Wrap::ClampToEdge | Wrap::MirrorClampToEdge => true,
+                    Wrap::ClampToBorder | Wrap::Clamp => false,
+                };
+                assert_eq!(AnyWrap::axis(mode, size).is_some(), want, "{mode:?} {size}");
+            }
+        }
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! Wrap modes: how an integer texel coordinate outside `[0, size)` is brought back
 //! (GL 4.6 section 8.14.2, Table 8.28).
 //!
-//! Each mode is one small type implementing [`WrapMode`], so the sampler's kernels are
-//! compiled once per pair of modes and the per-texel path holds no `match` on the mode.
+//! Each mode is one small type implementing [`WrapMode`], so the scalar level filters are
+//! compiled once per pair of modes (behind function pointers chosen at bind) and the
+//! per-texel path holds no `match` on the mode. The AVX2 kernels have their own eight-lane
+//! forms (`simd::Wrap8`), tested against these.
 //! [`wrap`] is the same rule behind a runtime value, for callers outside the hot path.
 //!
 //! Results in `-1` or `size` stand for the border (only `ClampToBorder` and the legacy
@@ -17,25 +19,8 @@ pub(crate) trait WrapMode {
     const BORDER: bool;
     /// Legacy CLAMP clamps the texel-space coordinate to `[0, size]` before selection (eq. 8.14's u').
     const CLAMP_COORD: bool = false;
-    /// Which eight-lane form of this mode the SIMD kernels have (see `simd::wrap8`).
-    const SIMD: SimdWrap = SimdWrap::None;
     /// Wraps texel index `i` for a dimension of `size` texels (`size >= 1`).
     fn wrap(i: i32, size: i32) -> i32;
-}
-
-/// The eight-lane forms of the wrap modes (the border modes have none).
-#[derive(Clone, Copy, PartialEq, Eq)]
-pub(crate) enum SimdWrap {
-    /// No SIMD form: take the scalar path.
-    None,
-    /// REPEAT for power-of-two sizes (a mask).
-    RepeatPow2,
-    /// CLAMP_TO_EDGE.
-    ClampToEdge,
-    /// MIRRORED_REPEAT for power-of-two sizes.
-    MirroredRepeatPow2,
-    /// MIRROR_CLAMP_TO_EDGE.
-    MirrorClampToEdge,
 }
 
 /// The non-negative modulo the spec's table means by "mod": `i - size*floor(i/size)`.
@@ -63,7 +48,6 @@ fn mirror(a: i32) -> i32 {
 pub(crate) struct Repeat;
 impl WrapMode for Repeat {
     const BORDER: bool = false;
-    const SIMD: SimdWrap = SimdWrap::RepeatPow2;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         modulo(i, size)
@@ -75,7 +59,6 @@ impl WrapMode for Repeat {
 pub(crate) struct MirroredRepeat;
 impl WrapMode for MirroredRepeat {
     const BORDER: bool = false;
-    const SIMD: SimdWrap = SimdWrap::MirroredRepeatPow2;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         // 2*size cannot overflow: sizes are at most 2^16 or so by the decoding limits, and
@@ -89,7 +72,6 @@ impl WrapMode for MirroredRepeat {
 pub(crate) struct ClampToEdge;
 impl WrapMode for ClampToEdge {
     const BORDER: bool = false;
-    const SIMD: SimdWrap = SimdWrap::ClampToEdge;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         i.clamp(0, size - 1)
@@ -111,7 +93,6 @@ impl WrapMode for ClampToBorder {
 pub(crate) struct MirrorClampToEdge;
 impl WrapMode for MirrorClampToEdge {
     const BORDER: bool = false;
-    const SIMD: SimdWrap = SimdWrap::MirrorClampToEdge;
     #[inline(always)]
     fn wrap(i: i32, size: i32) -> i32 {
         mirror(i).clamp(0, size - 1)

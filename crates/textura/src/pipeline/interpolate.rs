@@ -1,0 +1,83 @@
+//! Interpolation (GL 4.6 section 14.6.1): a block's barycentrics from its edge values, and
+//! its attributes, perspective-correct (eq. 14.9), with window depth linear in window space
+//! (eq. 14.10).
+
+use super::raster::{Setup, LANES};
+use super::vertex::NV;
+use glam::Vec3;
+
+/// A block of eight lanes, interpolated and ready to shade.
+pub(crate) struct Block {
+    /// Each lane's pixel index within the band (meaningful for covered lanes only).
+    pub k: [usize; LANES],
+    /// Window depth.
+    pub z: [f32; LANES],
+    /// Attribute slots (see [`super::vertex`]), lane by lane. Only [`super::fragment::Plan::slots`] are
+    /// interpolated; the others stay zero, which is what they hold at every vertex of such a
+    /// draw (the secondary colour without a separate specular colour, say).
+    pub a: [[f32; LANES]; NV],
+}
+
+impl Default for Block {
+    fn default() -> Self {
+        Block {
+            k: [0; LANES],
+            z: [0.0; LANES],
+            a: [[0.0; LANES]; NV],
+        }
+    }
+}
+
+impl Block {
+    /// Slot `k..k+3` of lane `i`.
+    #[inline(always)]
+    pub(crate) fn vec3(&self, k: usize, i: usize) -> Vec3 {
+        Vec3::new(self.a[k][i], self.a[k + 1][i], self.a[k + 2][i])
+    }
+}
+
+/// A block's barycentric weights, perspective factors and depths, lane by lane.
+pub(crate) struct Bary {
+    /// `lambda_k = e_k / (2 area)` of each lane (window space).
+    pub l: [[f32; LANES]; 3],
+    /// `1 / sum(lambda_k / w_k)`: turns window-space weights into perspective-correct ones.
+    pub r: [f32; LANES],
+    /// Window depth, clamped to [0, 1].
+    pub z: [f32; LANES],
+}
+
+/// The barycentrics of a block from each lane's edge values (which may be negative for helper
+/// pixels: the plane equations extrapolate). The same operations as a pixel at a time, so the
+/// values are identical; the edge values are exact integers below 2^53, so as `f64` too.
+#[inline(always)]
+pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
+    let l: [[f32; LANES]; 3] =
+        std::array::from_fn(|k| std::array::from_fn(|i| (e[k][i] * t.inv_area) as f32));
+    let r = std::array::from_fn(|i| {
+        1.0 / (l[0][i] * t.inv_w[0] + l[1][i] * t.inv_w[1] + l[2][i] * t.inv_w[2])
+    });
+    let z = std::array::from_fn(|i| {
+        (l[0][i] * t.z[0] + l[1][i] * t.z[1] + l[2][i] * t.z[2]).clamp(0.0, 1.0)
+    });
+    Bary { l, r, z }
+}
+
+/// Perspective-correct attribute slots `0..slots` of a block (eq. 14.9), lane by lane
+/// ([`slot8`] each).
+#[inline(always)]
+pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; LANES]; NV]) {
+    for (c, o) in out.iter_mut().enumerate().take(slots) {
+        *o = slot8(t, b, c);
+    }
+}
+
+/// Slot `c` of a block, perspective-correct (eq. 14.9): one vector operation chain. A slot
+/// constant over the triangle is its value.
+#[inline(always)]
+pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
+    if t.constant >> c & 1 == 1 {
+        return [t.flat[c]; LANES];
+    }
+    let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
+    std::array::from_fn(|i| (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i])
+}

@@ -1,0 +1,110 @@
+//! Per-fragment operations (GL 4.6 chapter 17) on a block's covered lanes, in GL's order:
+//! alpha test, depth test, blending with the destination, then the colour writes (GL's unorm
+//! conversion) and the depth writes.
+
+use glam::Vec4;
+
+use super::framebuffer::from_rgba8;
+use super::interpolate::Block;
+use super::raster::LANES;
+use super::state::{CompareFunc, DrawState};
+use super::texenv::{Rgba, F8};
+use crate::sampler::{Rgba8Pairs, PAIR_ORDER};
+use crate::texture::image::to_unorm8x4_lanes;
+
+/// The lanes of a block whose depth passes `f` against the depth buffer (bit `i` for lane
+/// `i`; lanes past the band's end read its last pixel and are never covered).
+#[inline(always)]
+pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
+    let last = depth.len() - 1;
+    let d: [f32; LANES] = std::array::from_fn(|i| depth[b.k[i].min(last)]);
+    let mut pass = 0u8;
+    for i in 0..LANES {
+        pass |= (f.passes(b.z[i], d[i]) as u8) << i;
+    }
+    pass
+}
+
+/// The per-fragment operations of chapter 17 on a block's covered lanes, in GL's order: alpha
+/// test, depth test (unless already made before shading), blending with the destination, then
+/// the colour writes (GL's unorm conversion) and the depth writes.
+#[inline(always)]
+pub(crate) fn write_block(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    c: Rgba<F8>,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+    depth_tested: bool,
+) {
+    let mut bits = bits;
+    if let Some((func, reference)) = state.alpha_test {
+        let r = reference.clamp(0.0, 1.0);
+        for i in 0..LANES {
+            bits &= !((!func.passes(c.a.0[i], r) as u8) << i);
+        }
+    }
+    if !depth_tested {
+        if let Some(f) = state.depth_test {
+            bits &= depth_mask(f, b, depth);
+        }
+    }
+    let mut ch = [c.r.0, c.g.0, c.b.0, c.a.0];
+    if let Some((sf, df)) = state.blend {
+        let mut m = bits;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let s = Vec4::new(ch[0][i], ch[1][i], ch[2][i], ch[3][i]);
+            let d = from_rgba8(color[b.k[i]]);
+            let o = (s * sf.of(s, d) + d * df.of(s, d)).clamp(Vec4::ZERO, Vec4::ONE);
+            (0..4).for_each(|k| ch[k][i] = o[k]);
+        }
+    }
+    let px = to_unorm8x4_lanes(&ch);
+    store_block(
+        state,
+        b,
+        bits,
+        &Rgba8Pairs(PAIR_ORDER.map(|k| px[k])),
+        color,
+        depth,
+    );
+}
+
+/// Writes the pixels `px` and depths of a block's lanes `bits` (colour and depth writes of
+/// section 17.4). The pixels come in [`PAIR_ORDER`], which is the block's top row (lanes
+/// 0, 1, 4, 5) then its bottom row (lanes 2, 3, 6, 7).
+#[inline(always)]
+pub(crate) fn store_block(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    px: &Rgba8Pairs,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
+    let write_depth = state.depth_test.is_some() && state.depth_write;
+    if bits == 0xff {
+        // A whole block: two rows of four pixels.
+        let (k0, k1) = (b.k[0], b.k[2]);
+        color[k0..k0 + 4].copy_from_slice(&px.0[..4]);
+        color[k1..k1 + 4].copy_from_slice(&px.0[4..]);
+        if write_depth {
+            depth[k0..k0 + 4].copy_from_slice(&[b.z[0], b.z[1], b.z[4], b.z[5]]);
+            depth[k1..k1 + 4].copy_from_slice(&[b.z[2], b.z[3], b.z[6], b.z[7]]);
+        }
+        return;
+    }
+    let mut m = bits;
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        m &= m - 1;
+        let k = b.k[i];
+        color[k] = px.0[PAIR_ORDER[i]];
+        if write_depth {
+            depth[k] = b.z[i];
+        }
+    }
+}

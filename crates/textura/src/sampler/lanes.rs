@@ -1,0 +1,123 @@
+//! The data the eight-lane paths move: eight footprints in, eight results out.
+//!
+//! Plain value types only; the code that fills them lives in [`super::batch`] (the eight-lane
+//! and batch lookups) and [`super::simd`] (the AVX2 kernels).
+
+use glam::Vec4;
+
+use super::{Footprint, MagFilter};
+use crate::texture::image::to_unorm8x4;
+use crate::texture::Image;
+
+/// Lookups per step of the eight-lane paths.
+pub(crate) const LANES: usize = 8;
+
+/// Eight footprints in structure-of-arrays form (lane `k` of each array is footprint `k`):
+/// what a rasteriser shading eight pixels at once has in its registers.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Lanes8 {
+    pub(crate) s: [f32; LANES],
+    pub(crate) t: [f32; LANES],
+    pub(crate) ds_dx: [f32; LANES],
+    pub(crate) dt_dx: [f32; LANES],
+    pub(crate) ds_dy: [f32; LANES],
+    pub(crate) dt_dy: [f32; LANES],
+}
+
+impl Lanes8 {
+    /// The lanes of eight footprints.
+    #[inline(always)]
+    pub(crate) fn from_footprints(fps: &[Footprint; LANES]) -> Self {
+        Lanes8 {
+            s: std::array::from_fn(|k| fps[k].st.x),
+            t: std::array::from_fn(|k| fps[k].st.y),
+            ds_dx: std::array::from_fn(|k| fps[k].d_dx.x),
+            dt_dx: std::array::from_fn(|k| fps[k].d_dx.y),
+            ds_dy: std::array::from_fn(|k| fps[k].d_dy.x),
+            dt_dy: std::array::from_fn(|k| fps[k].d_dy.y),
+        }
+    }
+
+    /// Footprint `k`.
+    #[inline(always)]
+    pub(crate) fn footprint(&self, k: usize) -> Footprint {
+        Footprint::new(
+            self.s[k],
+            self.t[k],
+            self.ds_dx[k],
+            self.dt_dx[k],
+            self.ds_dy[k],
+            self.dt_dy[k],
+        )
+    }
+}
+
+/// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.
+pub(crate) type Texels8 = [[f32; LANES]; 4];
+
+/// Where lane `k` sits in [`Rgba8Pairs`]: lanes 0, 1, 4, 5, then 2, 3, 6, 7 (a permutation
+/// that is its own inverse).
+pub(crate) const PAIR_ORDER: [usize; LANES] = [0, 1, 4, 5, 2, 3, 6, 7];
+
+/// Eight RGBA8 results (GL's unorm conversion of each colour, [`to_unorm8x4`]) in
+/// [`PAIR_ORDER`]: the order in which the fixed-point kernels hold their lanes, and the two
+/// pixel rows of a rasteriser's block of two 2x2 quads side by side (what it writes straight
+/// to the framebuffer when the texel is the fragment's colour). Each row is then one aligned
+/// half of the 32-byte store, which a 16-byte load reads back without stalling.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[repr(C, align(32))]
+pub(crate) struct Rgba8Pairs(pub(crate) [[u8; 4]; LANES]);
+
+/// Where a run of lookups writes its results.
+pub(crate) enum Out<'a> {
+    /// Linear RGBA as `Vec4`.
+    Rgba(&'a mut [Vec4]),
+    /// RGBA8 texels (GL's unorm conversion of the `Vec4`).
+    Rgba8(&'a mut [[u8; 4]]),
+}
+
+impl Out<'_> {
+    /// The number of results it holds.
+    pub(crate) fn len(&self) -> usize {
+        match self {
+            Out::Rgba(o) => o.len(),
+            Out::Rgba8(o) => o.len(),
+        }
+    }
+
+    /// The first `n` results (`n <= len`).
+    pub(crate) fn take(self, n: usize) -> Self {
+        match self {
+            Out::Rgba(o) => Out::Rgba(&mut o[..n]),
+            Out::Rgba8(o) => Out::Rgba8(&mut o[..n]),
+        }
+    }
+
+    /// The same slice, borrowed again.
+    pub(crate) fn reborrow(&mut self) -> Out<'_> {
+        match self {
+            Out::Rgba(o) => Out::Rgba(o),
+            Out::Rgba8(o) => Out::Rgba8(o),
+        }
+    }
+
+    /// Stores result `k`.
+    #[inline(always)]
+    pub(crate) fn put(&mut self, k: usize, c: Vec4) {
+        match self {
+            Out::Rgba(o) => o[k] = c,
+            Out::Rgba8(o) => o[k] = to_unorm8x4(c),
+        }
+    }
+}
+
+/// What a run of lookups sharing one level of detail reads: one level with `filter`, or two
+/// levels blended by `frac` (eq. 8.17).
+pub(crate) struct RunLevels<'a> {
+    /// The level, or the first of the two.
+    pub(crate) lo: &'a Image,
+    /// The second level and the blend weight, for the `*_MIPMAP_LINEAR` filters.
+    pub(crate) hi: Option<(&'a Image, f32)>,
+    /// The texel filter within each level.
+    pub(crate) filter: MagFilter,
+}
