@@ -106,11 +106,12 @@ pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
     times.sort_by(f64::total_cmp);
     let median = times[times.len() / 2];
     println!(
-        "{}x{}  frames: {}  threads: {threads}  min: {:.3} ms",
+        "{}x{}  frames: {}  threads: {threads}  min: {:.3} ms  paths: {}",
         prepared.width,
         prepared.height,
         times.len(),
-        times[0] * 1e3
+        times[0] * 1e3,
+        textura::cpu::describe()
     );
     println!("{:.3} ms/frame", median * 1e3);
     Ok(())

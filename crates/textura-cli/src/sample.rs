@@ -407,9 +407,10 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
         (false, _) => "cube directions".to_string(),
     };
     println!(
-        "samples: {count} ({how}, output {})  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}",
+        "samples: {count} ({how}, output {})  threads: {threads}  median: {:.3} ms  checksum: {checksum:.3}  paths: {}",
         a.output,
-        median * 1e3
+        median * 1e3,
+        textura::cpu::describe()
     );
     println!("{:.1} Msamples/s", count as f64 / median / 1e6);
     Ok(())

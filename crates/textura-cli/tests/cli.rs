@@ -338,6 +338,36 @@ fn bench_commands_print_their_rate_last() {
 }
 
 #[test]
+fn simd_override_takes_the_baseline_paths_with_the_same_pixels() {
+    // TEXTURA_SIMD=off: the bench reports the baseline forms, and a render through every
+    // kind of lookup the gallery's quad uses is byte for byte the default run's.
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(dir.path(), "s.toml", QUAD);
+    let render = |simd: Option<&str>, out: &Path| {
+        let mut c = bin();
+        c.args(["render", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+        c.args(["--set", "texture.0.min_filter=\"linear_mipmap_linear\""]);
+        c.args(["--set", "output.width=61", "--set", "output.height=47"]);
+        match simd {
+            Some(v) => c.env("TEXTURA_SIMD", v),
+            None => c.env_remove("TEXTURA_SIMD"),
+        };
+        assert!(c.status().unwrap().success());
+        std::fs::read(out).unwrap()
+    };
+    let a = render(None, &dir.path().join("a.png"));
+    let b = render(Some("off"), &dir.path().join("b.png"));
+    assert_eq!(a, b, "the baseline paths change no pixel");
+    let o = bin()
+        .args(["bench", "render", s.to_str().unwrap(), "--frames", "1"])
+        .env("TEXTURA_SIMD", "off")
+        .output()
+        .unwrap();
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(out.contains("paths: baseline (TEXTURA_SIMD=off)"), "{out}");
+}
+
+#[test]
 fn info_and_mipmaps() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("t.png");

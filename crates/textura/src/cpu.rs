@@ -19,6 +19,17 @@ pub fn simd() -> bool {
     *SIMD.get_or_init(|| !disabled_by_env() && has_avx2_fma())
 }
 
+/// Which forms run, in words, for benchmark reports: `avx2+fma`, or `baseline` with the
+/// reason.
+#[must_use]
+pub fn describe() -> &'static str {
+    match (simd(), disabled_by_env()) {
+        (true, _) => "avx2+fma",
+        (false, true) => "baseline (TEXTURA_SIMD=off)",
+        (false, false) => "baseline (the CPU has no AVX2+FMA)",
+    }
+}
+
 /// Whether `TEXTURA_SIMD` asks for the baseline forms.
 fn disabled_by_env() -> bool {
     std::env::var("TEXTURA_SIMD").is_ok_and(|v| {
