@@ -82,7 +82,7 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
     let jobs: Vec<&Entry> = m.section.iter().flat_map(|s| s.image.iter()).collect();
     let bar = crate::progress(jobs.len() as u64, "rendering the gallery");
     let t0 = Instant::now();
-    let results: Vec<Result<Vec<String>>> = jobs
+    let results: Vec<Result<Vec<textura::Warning>>> = jobs
         .par_iter()
         .map(|e| {
             let png = a.out.join(e.scene.replace(".toml", ".png"));

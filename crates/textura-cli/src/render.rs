@@ -69,7 +69,11 @@ pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
         .build()?)
 }
 
-pub(crate) fn render_to(scene_path: &Path, out: &Path, set: &[String]) -> Result<Vec<String>> {
+pub(crate) fn render_to(
+    scene_path: &Path,
+    out: &Path,
+    set: &[String],
+) -> Result<Vec<textura::Warning>> {
     let prepared = scene::load(scene_path, set)?;
     let (fb, warnings) = prepared.render()?;
     fb.save_png(out)?;

@@ -57,10 +57,12 @@
 
 pub mod cpu;
 pub mod error;
+pub mod names;
 pub mod pipeline;
 pub mod sampler;
 pub mod scene;
 pub mod texture;
 
-pub use error::{Error, Result};
+pub use error::{Error, Location, Result, Warning};
 pub use glam;
+pub use names::Named;

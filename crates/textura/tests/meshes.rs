@@ -120,7 +120,9 @@ fn gltf_nodes_samplers_and_texture_transform() {
     );
     // The normal texture is reported, not silently dropped.
     assert!(
-        l.warnings.iter().any(|w| w.contains("normalTexture")),
+        l.warnings
+            .iter()
+            .any(|w| w.to_string().contains("normalTexture")),
         "{:?}",
         l.warnings
     );

@@ -371,10 +371,14 @@ fn incomplete_texture_disables_its_unit_with_a_warning() {
         "the unit passes the colour through"
     );
     assert!(
-        r.warnings[0].contains("unit 0") && r.warnings[0].contains("incomplete"),
+        matches!(
+            &r.warnings[..],
+            [textura::Warning::IncompleteTexture { unit: 0, .. }]
+        ),
         "{:?}",
         r.warnings
     );
+    assert!(r.warnings[0].to_string().contains("incomplete"));
 }
 
 fn floor_scene(fb: &mut Framebuffer, tex: &Texture) {

@@ -7,6 +7,7 @@ use proptest::prelude::*;
 use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState, Wrap};
 use textura::texture::image::to_unorm8x4;
 use textura::texture::{procedural::Procedural, BaseFormat, Encoding, Image, Texture};
+use textura::Named;
 
 // ---------------------------------------------------------------- the reference, in f64
 

@@ -41,7 +41,7 @@ pub use transform::Viewport;
 
 use rayon::prelude::*;
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Warning};
 use fragment::Plan;
 use interpolate::Block;
 use raster::{Band, Setup};
@@ -53,7 +53,7 @@ pub const BAND_ROWS: usize = 16;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DrawReport {
     /// Warnings the caller should show (incomplete textures, which GL silently ignores).
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     /// Triangles that reached rasterisation (after clipping, culling and degenerate removal).
     pub triangles: usize,
 }
@@ -83,7 +83,10 @@ fn check(mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
     let mut report = DrawReport::default();
     for (u, unit) in state.units.iter().enumerate() {
         if let Some(i) = unit.texture.incomplete() {
-            report.warnings.push(format!("texture unit {u}: {i}"));
+            report.warnings.push(Warning::IncompleteTexture {
+                unit: u,
+                reason: i.clone(),
+            });
         }
         if unit.texcoord >= geometry::MAX_TEXCOORDS {
             return Err(Error::invalid(

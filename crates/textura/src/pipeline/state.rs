@@ -59,6 +59,12 @@ pub enum Shading {
     Phong,
 }
 
+crate::names::named!(Shading, "shading", {
+    Flat => "flat",
+    Gouraud => "gouraud",
+    Phong => "phong",
+});
+
 /// glCullFace with GL_CULL_FACE enabled or not.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Cull {
@@ -70,6 +76,12 @@ pub enum Cull {
     /// Cull front faces.
     Front,
 }
+
+crate::names::named!(Cull, "cull mode", {
+    None => "none",
+    Back => "back",
+    Front => "front",
+});
 
 /// glDepthFunc / glAlphaFunc comparisons.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -110,6 +122,17 @@ impl CompareFunc {
         }
     }
 }
+
+crate::names::named!(CompareFunc, "comparison", {
+    Never => "never",
+    Less => "less",
+    Equal => "equal",
+    LEqual => "lequal",
+    Greater => "greater",
+    NotEqual => "notequal",
+    GEqual => "gequal",
+    Always => "always",
+});
 
 /// glBlendFunc factors (equation FUNC_ADD).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -155,6 +178,19 @@ impl BlendFactor {
         }
     }
 }
+
+crate::names::named!(BlendFactor, "blend factor", {
+    Zero => "zero",
+    One => "one",
+    SrcColor => "src_color",
+    OneMinusSrcColor => "one_minus_src_color",
+    DstColor => "dst_color",
+    OneMinusDstColor => "one_minus_dst_color",
+    SrcAlpha => "src_alpha",
+    OneMinusSrcAlpha => "one_minus_src_alpha",
+    DstAlpha => "dst_alpha",
+    OneMinusDstAlpha => "one_minus_dst_alpha",
+});
 
 /// Everything a draw needs besides the mesh. Build it with [`DrawState::new`] and set fields.
 #[derive(Clone)]

@@ -53,6 +53,17 @@ pub enum CombineFn {
     Dot3Rgba,
 }
 
+crate::names::named!(CombineFn, "combine function", {
+    Replace => "replace",
+    Modulate => "modulate",
+    Add => "add",
+    AddSigned => "add_signed",
+    Interpolate => "interpolate",
+    Subtract => "subtract",
+    Dot3Rgb => "dot3_rgb",
+    Dot3Rgba => "dot3_rgba",
+});
+
 /// SRCn_RGB / SRCn_ALPHA (Tables 16.5, 16.6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Source {
@@ -80,6 +91,13 @@ pub enum Operand {
     /// ONE_MINUS_SRC_ALPHA.
     OneMinusSrcAlpha,
 }
+
+crate::names::named!(Operand, "operand", {
+    SrcColor => "src_color",
+    OneMinusSrcColor => "one_minus_src_color",
+    SrcAlpha => "src_alpha",
+    OneMinusSrcAlpha => "one_minus_src_alpha",
+});
 
 /// GL_COMBINE state. Defaults are GL's: MODULATE for both, sources (TEXTURE, PREVIOUS,
 /// CONSTANT), RGB operands (SRC_COLOR, SRC_COLOR, SRC_ALPHA), alpha operands SRC_ALPHA, scales 1.
@@ -562,6 +580,7 @@ fn combine<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>) -> Rgba<C> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::names::Named;
     use BaseFormat::*;
 
     const CP: Vec4 = Vec4::new(0.5, 0.25, 1.0, 0.5);
@@ -697,7 +716,7 @@ mod tests {
             a: F8(std::array::from_fn(|i| v(k + 3, i))),
         };
         for mode in modes {
-            for fmt in BaseFormat::ALL {
+            for &fmt in BaseFormat::ALL {
                 let cb = match mode {
                     EnvMode::Combine(cb) => cb,
                     _ => Combine::default(),

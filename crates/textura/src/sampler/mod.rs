@@ -77,36 +77,14 @@ pub enum Wrap {
     Clamp,
 }
 
-impl Wrap {
-    /// Every mode.
-    pub const ALL: [Wrap; 6] = [
-        Wrap::Repeat,
-        Wrap::MirroredRepeat,
-        Wrap::ClampToEdge,
-        Wrap::ClampToBorder,
-        Wrap::MirrorClampToEdge,
-        Wrap::Clamp,
-    ];
-
-    /// GL's name in lower snake case (`clamp_to_border`).
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            Wrap::Repeat => "repeat",
-            Wrap::MirroredRepeat => "mirrored_repeat",
-            Wrap::ClampToEdge => "clamp_to_edge",
-            Wrap::ClampToBorder => "clamp_to_border",
-            Wrap::MirrorClampToEdge => "mirror_clamp_to_edge",
-            Wrap::Clamp => "clamp",
-        }
-    }
-
-    /// Parses GL's name in lower snake case.
-    #[must_use]
-    pub fn from_name(s: &str) -> Option<Self> {
-        Wrap::ALL.into_iter().find(|w| w.name() == s)
-    }
-}
+crate::names::named!(Wrap, "wrap mode", {
+    Repeat => "repeat",
+    MirroredRepeat => "mirrored_repeat",
+    ClampToEdge => "clamp_to_edge",
+    ClampToBorder => "clamp_to_border",
+    MirrorClampToEdge => "mirror_clamp_to_edge",
+    Clamp => "clamp",
+});
 
 /// The magnification filter (TEXTURE_MAG_FILTER), section 8.15.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -118,24 +96,10 @@ pub enum MagFilter {
     Linear,
 }
 
-impl MagFilter {
-    /// GL's name in lower snake case.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            MagFilter::Nearest => "nearest",
-            MagFilter::Linear => "linear",
-        }
-    }
-
-    /// Parses GL's name in lower snake case.
-    #[must_use]
-    pub fn from_name(s: &str) -> Option<Self> {
-        [MagFilter::Nearest, MagFilter::Linear]
-            .into_iter()
-            .find(|f| f.name() == s)
-    }
-}
+crate::names::named!(MagFilter, "magnification filter", {
+    Nearest => "nearest",
+    Linear => "linear",
+});
 
 /// The minification filter (TEXTURE_MIN_FILTER), section 8.14.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -156,16 +120,6 @@ pub enum MinFilter {
 }
 
 impl MinFilter {
-    /// Every filter.
-    pub const ALL: [MinFilter; 6] = [
-        MinFilter::Nearest,
-        MinFilter::Linear,
-        MinFilter::NearestMipmapNearest,
-        MinFilter::LinearMipmapNearest,
-        MinFilter::NearestMipmapLinear,
-        MinFilter::LinearMipmapLinear,
-    ];
-
     /// Whether the filter reads mipmap levels (and so needs a mipmap-complete texture).
     #[must_use]
     pub fn uses_mipmaps(self) -> bool {
@@ -182,26 +136,16 @@ impl MinFilter {
             _ => MagFilter::Linear,
         }
     }
-
-    /// GL's name in lower snake case (`linear_mipmap_linear`).
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            MinFilter::Nearest => "nearest",
-            MinFilter::Linear => "linear",
-            MinFilter::NearestMipmapNearest => "nearest_mipmap_nearest",
-            MinFilter::LinearMipmapNearest => "linear_mipmap_nearest",
-            MinFilter::NearestMipmapLinear => "nearest_mipmap_linear",
-            MinFilter::LinearMipmapLinear => "linear_mipmap_linear",
-        }
-    }
-
-    /// Parses GL's name in lower snake case.
-    #[must_use]
-    pub fn from_name(s: &str) -> Option<Self> {
-        MinFilter::ALL.into_iter().find(|f| f.name() == s)
-    }
 }
+
+crate::names::named!(MinFilter, "minification filter", {
+    Nearest => "nearest",
+    Linear => "linear",
+    NearestMipmapNearest => "nearest_mipmap_nearest",
+    LinearMipmapNearest => "linear_mipmap_nearest",
+    NearestMipmapLinear => "nearest_mipmap_linear",
+    LinearMipmapLinear => "linear_mipmap_linear",
+});
 
 /// GL's MAX_TEXTURE_LOD_BIAS: the summed bias is clamped to +-this (eq. 8.9).
 pub const MAX_TEXTURE_LOD_BIAS: f32 = 16.0;

@@ -710,6 +710,7 @@ unsafe fn run_loop<W: Wrap8, const LINEAR: bool, const TWO: bool, O: Store8>(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::names::Named;
     use crate::sampler::filter::{lerp_fixed, weight_q15};
     use crate::texture::image::to_unorm8x4;
 
@@ -763,7 +764,7 @@ mod tests {
             -(1 << 30),
             1 << 30,
         ]);
-        for mode in Wrap::ALL {
+        for &mode in Wrap::ALL {
             for size in [1u32, 2, 3, 4, 5, 8, 16, 24, 64, 1 << 14] {
                 let check = |got: [i32; 8], chunk: &[i32]| {
                     for (k, &i) in chunk.iter().enumerate() {

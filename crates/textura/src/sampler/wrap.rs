@@ -172,6 +172,7 @@ pub fn clamps_coordinate(mode: Wrap) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::names::Named;
 
     /// The spec's table, written out plainly for sizes 1..6 and indices -20..20.
     fn reference(mode: Wrap, i: i64, size: i64) -> i64 {
@@ -188,7 +189,7 @@ mod tests {
 
     #[test]
     fn every_mode_matches_table_8_28() {
-        for mode in Wrap::ALL {
+        for &mode in Wrap::ALL {
             for size in 1..7 {
                 for i in -20..20 {
                     assert_eq!(
@@ -203,7 +204,7 @@ mod tests {
 
     #[test]
     fn extreme_indices_stay_in_range() {
-        for mode in Wrap::ALL {
+        for &mode in Wrap::ALL {
             for i in [i32::MIN, i32::MIN + 1, i32::MAX, i32::MAX - 1] {
                 for size in [1, 3, 4, 1000] {
                     let r = wrap(mode, i, size);

@@ -1,7 +1,274 @@
 //! The scene file's schema: every table and key, with its default (GL's where GL has one).
 //! Parsing is strict: unknown keys are errors (see [`super::parse`]).
+//!
+//! Enumerated keys are typed: GL's own enumerations ([`Wrap`], [`MinFilter`], [`CompareFunc`],
+//! ...) read by their GL names ([`Named`]), and the scene's own choices (a projection, a
+//! procedural kind, ...) as enumerations of this module with name tables of their own. A
+//! default is the enumeration's `Default`, which is GL's initial value where GL has one.
 
-use serde::Deserialize;
+use serde::de::Error as _;
+use serde::{Deserialize, Deserializer};
+
+use crate::names::{named, Named};
+use crate::pipeline::{Combine, CombineFn, CompareFunc, Cull, Operand, Shading, Source};
+use crate::sampler::{MagFilter, MinFilter, Wrap};
+use crate::texture::BaseFormat;
+
+/// Reads each type by its name ([`Named::from_name`]); anything else is an error that lists
+/// the names.
+macro_rules! deserialize_by_name {
+    ($($t:ty),+ $(,)?) => {$(
+        impl<'de> Deserialize<'de> for $t {
+            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let s = String::deserialize(d)?;
+                <$t as Named>::from_name(&s).ok_or_else(|| {
+                    D::Error::custom(format!(
+                        "unknown value \"{s}\" (use one of: {})",
+                        <$t as Named>::choices()
+                    ))
+                })
+            }
+        }
+    )+};
+}
+
+deserialize_by_name!(
+    Wrap,
+    MinFilter,
+    MagFilter,
+    BaseFormat,
+    Shading,
+    Cull,
+    CompareFunc,
+    CombineFn,
+    Operand,
+    Projection,
+    Mipmaps,
+    ProceduralKind,
+    PrimitiveKind,
+    GenMode,
+    EnvName,
+    BlendCfg,
+);
+
+/// `[camera] projection`: gluPerspective or glOrtho.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Projection {
+    /// gluPerspective(fovy, aspect, near, far) (default).
+    #[default]
+    Perspective,
+    /// glOrtho(left, right, bottom, top, near, far).
+    Ortho,
+}
+named!(Projection, "projection", {
+    Perspective => "perspective",
+    Ortho => "ortho",
+});
+
+/// `[[texture]] mipmaps`: whether the levels are generated (glGenerateMipmap).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mipmaps {
+    /// Generate levels 1.. from level 0 (the default when the min filter needs them).
+    Generate,
+    /// Level 0 only (the default otherwise).
+    None,
+}
+named!(Mipmaps, "mipmap option", {
+    Generate => "generate",
+    None => "none",
+});
+
+/// `procedural.kind`: which generator of [`crate::texture::procedural`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum ProceduralKind {
+    /// The lecture's random texels (`seed`).
+    Random,
+    /// A checkerboard (`checks`, `color_a`, `color_b`) (default).
+    #[default]
+    Checker,
+    /// Stripes (`count`, `color_a`, `color_b`).
+    Stripes,
+    /// A ramp from `color_a` to `color_b` (`vertical`).
+    Gradient,
+    /// A numbered UV grid (`cells`).
+    UvGrid,
+    /// Bricks (`rows`, `columns`, `mortar`, `color_a`, `color_b`, `seed`).
+    Bricks,
+    /// Value noise (`frequency`, `octaves`, `seed`).
+    ValueNoise,
+    /// Perlin noise (`frequency`, `octaves`, `seed`).
+    Perlin,
+    /// A light spot (`color_a`, `color_b`, `radius`, `center`).
+    Spot,
+    /// The benchmark pattern (`seed`).
+    Bench,
+}
+named!(ProceduralKind, "procedural kind", {
+    Random => "random",
+    Checker => "checker",
+    Stripes => "stripes",
+    Gradient => "gradient",
+    UvGrid => "uv_grid",
+    Bricks => "bricks",
+    ValueNoise => "value_noise",
+    Perlin => "perlin",
+    Spot => "spot",
+    Bench => "bench",
+});
+
+/// `primitive.kind`: which built-in mesh of [`super::primitives`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PrimitiveKind {
+    /// A square in the xy plane (default).
+    #[default]
+    Quad,
+    /// A square in the xz plane, its texture repeated.
+    Plane,
+    /// A cube.
+    Cube,
+    /// A UV sphere.
+    Sphere,
+    /// A capped cylinder.
+    Cylinder,
+    /// A cone.
+    Cone,
+    /// A torus.
+    Torus,
+    /// Newell's teapot.
+    Teapot,
+}
+named!(PrimitiveKind, "primitive", {
+    Quad => "quad",
+    Plane => "plane",
+    Cube => "cube",
+    Sphere => "sphere",
+    Cylinder => "cylinder",
+    Cone => "cone",
+    Torus => "torus",
+    Teapot => "teapot",
+});
+
+/// `texgen.s.mode` (TEXTURE_GEN_MODE, section 12.1.3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum GenMode {
+    /// OBJECT_LINEAR: the plane in object coordinates.
+    ObjectLinear,
+    /// EYE_LINEAR (GL's default): the plane in eye coordinates.
+    #[default]
+    EyeLinear,
+    /// SPHERE_MAP.
+    SphereMap,
+    /// REFLECTION_MAP.
+    ReflectionMap,
+    /// NORMAL_MAP.
+    NormalMap,
+}
+named!(GenMode, "texgen mode", {
+    ObjectLinear => "object_linear",
+    EyeLinear => "eye_linear",
+    SphereMap => "sphere_map",
+    ReflectionMap => "reflection_map",
+    NormalMap => "normal_map",
+});
+
+/// `[[object.unit]] env` (TEXTURE_ENV_MODE).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum EnvName {
+    /// REPLACE.
+    Replace,
+    /// MODULATE (GL's default).
+    #[default]
+    Modulate,
+    /// DECAL.
+    Decal,
+    /// BLEND.
+    Blend,
+    /// ADD.
+    Add,
+    /// COMBINE, with the unit's `combine_*`, `sources*`, `operands*` and scales.
+    Combine,
+}
+named!(EnvName, "texture environment", {
+    Replace => "replace",
+    Modulate => "modulate",
+    Decal => "decal",
+    Blend => "blend",
+    Add => "add",
+    Combine => "combine",
+});
+
+/// `[[object]] blend`: glBlendFunc presets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum BlendCfg {
+    /// Blending disabled (default).
+    #[default]
+    None,
+    /// SRC_ALPHA, ONE_MINUS_SRC_ALPHA: transparency.
+    Alpha,
+    /// ONE, ONE: additive.
+    Add,
+    /// DST_COLOR, ZERO: multiplicative (a light map's second pass).
+    Multiply,
+}
+named!(BlendCfg, "blend mode", {
+    None => "none",
+    Alpha => "alpha",
+    Add => "add",
+    Multiply => "multiply",
+});
+
+/// `[[object]] depth_test`: a comparison (glDepthFunc), or `"none"` for GL_DEPTH_TEST
+/// disabled. Default `less`, GL's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DepthTestCfg(pub Option<CompareFunc>);
+
+impl Default for DepthTestCfg {
+    fn default() -> Self {
+        DepthTestCfg(Some(CompareFunc::default()))
+    }
+}
+
+impl<'de> Deserialize<'de> for DepthTestCfg {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        if s == "none" {
+            return Ok(DepthTestCfg(None));
+        }
+        CompareFunc::from_name(&s)
+            .map(|f| DepthTestCfg(Some(f)))
+            .ok_or_else(|| {
+                D::Error::custom(format!(
+                    "unknown value \"{s}\" (use one of: none, {})",
+                    CompareFunc::choices()
+                ))
+            })
+    }
+}
+
+/// A COMBINE source (SRCn_RGB / SRCn_ALPHA, Tables 16.5-16.6): `texture`, `textureN` (the
+/// texture of unit N), `constant`, `primary_color` or `previous`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SourceCfg(pub Source);
+
+impl<'de> Deserialize<'de> for SourceCfg {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let s = String::deserialize(d)?;
+        let unit = s
+            .strip_prefix("texture")
+            .filter(|n| !n.is_empty())
+            .map(|n| n.parse::<usize>());
+        Ok(SourceCfg(match (s.as_str(), unit) {
+            ("texture", _) => Source::Texture,
+            ("constant", _) => Source::Constant,
+            ("primary_color", _) => Source::PrimaryColor,
+            ("previous", _) => Source::Previous,
+            (_, Some(Ok(n))) => Source::TextureUnit(n),
+            _ => return Err(D::Error::custom(format!(
+                "unknown source \"{s}\" (use texture, textureN, constant, primary_color, previous)"
+            ))),
+        }))
+    }
+}
 
 /// A colour or homogeneous vector.
 pub type V4 = [f32; 4];
@@ -52,8 +319,8 @@ impl Default for Output {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Camera {
-    /// "perspective" (default) or "ortho".
-    pub projection: String,
+    /// perspective (default) | ortho.
+    pub projection: Projection,
     /// Vertical field of view in degrees (default 60).
     pub fovy: f32,
     /// Aspect ratio (default width/height).
@@ -85,7 +352,7 @@ pub struct Camera {
 impl Default for Camera {
     fn default() -> Self {
         Camera {
-            projection: "perspective".into(),
+            projection: Projection::default(),
             fovy: 60.0,
             aspect: None,
             near: 0.1,
@@ -175,8 +442,9 @@ impl Default for LightCfg {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProceduralCfg {
-    /// random | checker | stripes | gradient | uv_grid | bricks | value_noise | perlin | spot | bench.
-    pub kind: String,
+    /// random | checker (default) | stripes | gradient | uv_grid | bricks | value_noise |
+    /// perlin | spot | bench.
+    pub kind: ProceduralKind,
     /// Width and height (default 256).
     pub size: i64,
     /// Width, overriding size.
@@ -216,7 +484,7 @@ pub struct ProceduralCfg {
 impl Default for ProceduralCfg {
     fn default() -> Self {
         ProceduralCfg {
-            kind: "checker".into(),
+            kind: ProceduralKind::default(),
             size: 256,
             width: None,
             height: None,
@@ -300,25 +568,25 @@ pub struct TextureCfg {
     pub cube: Option<CubeCfg>,
     /// glCopyTexImage2D from another scene.
     pub copy: Option<CopyCfg>,
-    /// "generate" (default when the min filter needs them) or "none".
-    pub mipmaps: Option<String>,
+    /// generate (default when the min filter needs them) | none.
+    pub mipmaps: Option<Mipmaps>,
     /// Base internal format (default rgba).
-    pub format: String,
+    pub format: BaseFormat,
     /// sRGB-encoded file (default false).
     pub srgb: bool,
     /// Make the picture's bottom row t = 0 (default false: its top row, the file's first, is
     /// t = 0; for `copy`, true keeps glCopyTexImage2D's own bottom-up order).
     pub flip_y: bool,
-    /// TEXTURE_WRAP_S.
-    pub wrap_s: String,
-    /// TEXTURE_WRAP_T.
-    pub wrap_t: String,
-    /// TEXTURE_WRAP_R.
-    pub wrap_r: String,
-    /// TEXTURE_MIN_FILTER (default linear_mipmap_linear).
-    pub min_filter: String,
-    /// TEXTURE_MAG_FILTER (default linear).
-    pub mag_filter: String,
+    /// TEXTURE_WRAP_S (default repeat, GL's).
+    pub wrap_s: Wrap,
+    /// TEXTURE_WRAP_T (default repeat).
+    pub wrap_t: Wrap,
+    /// TEXTURE_WRAP_R (default repeat).
+    pub wrap_r: Wrap,
+    /// TEXTURE_MIN_FILTER (default nearest_mipmap_linear, GL's).
+    pub min_filter: MinFilter,
+    /// TEXTURE_MAG_FILTER (default linear, GL's).
+    pub mag_filter: MagFilter,
     /// TEXTURE_BORDER_COLOR.
     pub border_color: V4,
     /// TEXTURE_MAX_ANISOTROPY.
@@ -347,14 +615,14 @@ impl Default for TextureCfg {
             cube: None,
             copy: None,
             mipmaps: None,
-            format: "rgba".into(),
+            format: BaseFormat::default(),
             srgb: false,
             flip_y: false,
-            wrap_s: "repeat".into(),
-            wrap_t: "repeat".into(),
-            wrap_r: "repeat".into(),
-            min_filter: "linear_mipmap_linear".into(),
-            mag_filter: "linear".into(),
+            wrap_s: Wrap::default(),
+            wrap_t: Wrap::default(),
+            wrap_r: Wrap::default(),
+            min_filter: MinFilter::default(),
+            mag_filter: MagFilter::default(),
             border_color: [0.0; 4],
             max_anisotropy: 1.0,
             lod_bias: 0.0,
@@ -371,8 +639,8 @@ impl Default for TextureCfg {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct PrimitiveCfg {
-    /// quad | plane | cube | sphere | cylinder | cone | torus | teapot.
-    pub kind: String,
+    /// quad (default) | plane | cube | sphere | cylinder | cone | torus | teapot.
+    pub kind: PrimitiveKind,
     /// Segments around (default 48).
     pub slices: u32,
     /// Segments along (default 24).
@@ -392,7 +660,7 @@ pub struct PrimitiveCfg {
 impl Default for PrimitiveCfg {
     fn default() -> Self {
         PrimitiveCfg {
-            kind: "quad".into(),
+            kind: PrimitiveKind::default(),
             slices: 48,
             stacks: 24,
             repeat: 1.0,
@@ -458,22 +726,13 @@ impl Default for MaterialCfg {
 }
 
 /// One texgen coordinate: `{ mode = "object_linear", plane = [a, b, c, d] }`.
-#[derive(Clone, Debug, Deserialize)]
+#[derive(Clone, Debug, Deserialize, Default)]
 #[serde(default, deny_unknown_fields)]
 pub struct GenCfg {
-    /// object_linear | eye_linear | sphere_map | reflection_map | normal_map.
-    pub mode: String,
+    /// object_linear | eye_linear (default, GL's) | sphere_map | reflection_map | normal_map.
+    pub mode: GenMode,
     /// The plane for the linear modes.
     pub plane: Option<V4>,
-}
-
-impl Default for GenCfg {
-    fn default() -> Self {
-        GenCfg {
-            mode: "eye_linear".into(),
-            plane: None,
-        }
-    }
 }
 
 /// `texgen = { s = ..., t = ..., r = ..., q = ... }`.
@@ -496,8 +755,8 @@ pub struct TexGenCfg {
 pub struct UnitCfg {
     /// The texture's name.
     pub texture: String,
-    /// replace | modulate | decal | blend | add | combine.
-    pub env: String,
+    /// replace | modulate (default, GL's) | decal | blend | add | combine.
+    pub env: EnvName,
     /// TEXTURE_ENV_COLOR.
     pub env_color: V4,
     /// Which vertex texcoord set feeds this unit.
@@ -508,18 +767,20 @@ pub struct UnitCfg {
     pub texture_matrix: Option<Vec<f32>>,
     /// The unit's LOD bias (TEXTURE_FILTER_CONTROL).
     pub lod_bias: f32,
-    /// COMBINE_RGB.
-    pub combine_rgb: String,
-    /// COMBINE_ALPHA.
-    pub combine_alpha: String,
-    /// SRC0..2_RGB: texture | textureN | constant | primary_color | previous.
-    pub sources: Vec<String>,
-    /// SRC0..2_ALPHA.
-    pub sources_alpha: Vec<String>,
-    /// OPERAND0..2_RGB: src_color | one_minus_src_color | src_alpha | one_minus_src_alpha.
-    pub operands: Vec<String>,
-    /// OPERAND0..2_ALPHA.
-    pub operands_alpha: Vec<String>,
+    /// COMBINE_RGB (default modulate).
+    pub combine_rgb: CombineFn,
+    /// COMBINE_ALPHA (default modulate; not the dot3 functions).
+    pub combine_alpha: CombineFn,
+    /// SRC0..2_RGB: texture | textureN | constant | primary_color | previous (default
+    /// texture, previous, constant).
+    pub sources: Vec<SourceCfg>,
+    /// SRC0..2_ALPHA (default texture, previous, constant).
+    pub sources_alpha: Vec<SourceCfg>,
+    /// OPERAND0..2_RGB: src_color | one_minus_src_color | src_alpha | one_minus_src_alpha
+    /// (default src_color, src_color, src_alpha).
+    pub operands: Vec<Operand>,
+    /// OPERAND0..2_ALPHA: src_alpha | one_minus_src_alpha (default src_alpha three times).
+    pub operands_alpha: Vec<Operand>,
     /// RGB_SCALE (1, 2, 4).
     pub rgb_scale: f32,
     /// ALPHA_SCALE (1, 2, 4).
@@ -530,18 +791,18 @@ impl Default for UnitCfg {
     fn default() -> Self {
         UnitCfg {
             texture: String::new(),
-            env: "modulate".into(),
+            env: EnvName::default(),
             env_color: [0.0; 4],
             texcoord: 0,
             texgen: None,
             texture_matrix: None,
             lod_bias: 0.0,
-            combine_rgb: "modulate".into(),
-            combine_alpha: "modulate".into(),
-            sources: vec!["texture".into(), "previous".into(), "constant".into()],
-            sources_alpha: vec!["texture".into(), "previous".into(), "constant".into()],
-            operands: vec!["src_color".into(), "src_color".into(), "src_alpha".into()],
-            operands_alpha: vec!["src_alpha".into(), "src_alpha".into(), "src_alpha".into()],
+            combine_rgb: Combine::default().rgb,
+            combine_alpha: Combine::default().alpha,
+            sources: Combine::default().src_rgb.map(SourceCfg).to_vec(),
+            sources_alpha: Combine::default().src_alpha.map(SourceCfg).to_vec(),
+            operands: Combine::default().op_rgb.to_vec(),
+            operands_alpha: Combine::default().op_alpha.to_vec(),
             rgb_scale: 1.0,
             alpha_scale: 1.0,
         }
@@ -552,8 +813,8 @@ impl Default for UnitCfg {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct AlphaTestCfg {
-    /// The comparison.
-    pub func: String,
+    /// The comparison (glAlphaFunc).
+    pub func: CompareFunc,
     /// The reference value.
     #[serde(rename = "ref")]
     pub reference: f32,
@@ -573,18 +834,19 @@ pub struct ObjectCfg {
     pub transform: TransformCfg,
     /// GL_LIGHTING (default true).
     pub lighting: bool,
-    /// flat | gouraud | phong.
-    pub shading: String,
+    /// flat | gouraud (default, GL's smooth) | phong.
+    pub shading: Shading,
     /// Primary colour when lighting is off.
     pub color: V4,
     /// The material.
     pub material: MaterialCfg,
-    /// none | back | front.
-    pub cull: String,
-    /// none | alpha (SRC_ALPHA, ONE_MINUS_SRC_ALPHA) | add (ONE, ONE) | multiply (DST_COLOR, ZERO).
-    pub blend: String,
-    /// A depth function, or "none" to disable the test.
-    pub depth_test: String,
+    /// none (default) | back | front.
+    pub cull: Cull,
+    /// none (default) | alpha (SRC_ALPHA, ONE_MINUS_SRC_ALPHA) | add (ONE, ONE) | multiply
+    /// (DST_COLOR, ZERO).
+    pub blend: BlendCfg,
+    /// A depth function (default less, GL's), or "none" to disable the test.
+    pub depth_test: DepthTestCfg,
     /// glDepthMask (default true).
     pub depth_write: bool,
     /// The alpha test.
@@ -601,15 +863,94 @@ impl Default for ObjectCfg {
             flip_v: true,
             transform: TransformCfg::default(),
             lighting: true,
-            shading: "gouraud".into(),
+            shading: Shading::default(),
             color: [1.0; 4],
             material: MaterialCfg::default(),
-            cull: "none".into(),
-            blend: "none".into(),
-            depth_test: "less".into(),
+            cull: Cull::default(),
+            blend: BlendCfg::default(),
+            depth_test: DepthTestCfg::default(),
             depth_write: true,
             alpha_test: None,
             unit: Vec::new(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::pipeline::{DrawState, EnvMode};
+    use crate::sampler::SamplerState;
+
+    #[test]
+    fn every_scene_default_is_the_gl_default_it_names() {
+        // Texture parameters: GL's sampler object defaults (Table 23.23).
+        let t = TextureCfg::default();
+        let gl = SamplerState::default();
+        assert_eq!(
+            (t.wrap_s, t.wrap_t, t.wrap_r),
+            (gl.wrap_s, gl.wrap_t, gl.wrap_r)
+        );
+        assert_eq!(t.min_filter, MinFilter::NearestMipmapLinear);
+        assert_eq!((t.min_filter, t.mag_filter), (gl.min_filter, gl.mag_filter));
+        assert_eq!(
+            Vec::from(t.border_color),
+            gl.border_color.to_array().to_vec()
+        );
+        assert_eq!((t.min_lod, t.max_lod), (gl.min_lod, gl.max_lod));
+        assert_eq!(
+            (t.lod_bias, t.max_anisotropy),
+            (gl.lod_bias, gl.max_anisotropy)
+        );
+        assert_eq!((t.base_level, t.max_level), (0, 1000));
+        assert_eq!(t.format, BaseFormat::Rgba);
+        // Texture environment: MODULATE and GL's COMBINE state.
+        let u = UnitCfg::default();
+        assert_eq!(u.env, EnvName::Modulate);
+        let cb = Combine::default();
+        assert_eq!((u.combine_rgb, u.combine_alpha), (cb.rgb, cb.alpha));
+        assert_eq!(
+            u.sources.iter().map(|s| s.0).collect::<Vec<_>>(),
+            cb.src_rgb
+        );
+        assert_eq!(
+            u.sources_alpha.iter().map(|s| s.0).collect::<Vec<_>>(),
+            cb.src_alpha
+        );
+        assert_eq!(u.operands, cb.op_rgb);
+        assert_eq!(u.operands_alpha, cb.op_alpha);
+        assert_eq!((u.rgb_scale, u.alpha_scale), (cb.rgb_scale, cb.alpha_scale));
+        assert_eq!(u.env_color, [0.0; 4]);
+        assert!(matches!(EnvMode::default(), EnvMode::Modulate));
+        // TEXTURE_GEN_MODE's initial value is EYE_LINEAR.
+        assert_eq!(GenCfg::default().mode, GenMode::EyeLinear);
+        // Per-object state: what a fresh GL context has (depth test LESS when enabled,
+        // depth writes on, smooth shading, no culling, no blending).
+        let o = ObjectCfg::default();
+        let st = DrawState::new(1, 1);
+        assert_eq!(o.depth_test.0, Some(CompareFunc::Less));
+        assert_eq!(o.depth_write, st.depth_write);
+        assert_eq!(o.shading, st.shading);
+        assert_eq!(o.cull, st.cull);
+        assert_eq!(o.blend, BlendCfg::None);
+        assert_eq!(st.blend, None);
+        // Material and lights: glMaterial's and light 0's initial values.
+        let m = MaterialCfg::default();
+        assert_eq!(
+            (m.ambient, m.diffuse, m.specular, m.emission, m.shininess),
+            (
+                [0.2, 0.2, 0.2, 1.0],
+                [0.8, 0.8, 0.8, 1.0],
+                [0.0, 0.0, 0.0, 1.0],
+                [0.0, 0.0, 0.0, 1.0],
+                0.0
+            )
+        );
+        let l = LightCfg::default();
+        assert_eq!(
+            (l.spot_cutoff, l.spot_exponent, l.constant_attenuation),
+            (180.0, 0.0, 1.0)
+        );
+        assert_eq!(LightModel::default().global_ambient, [0.2, 0.2, 0.2, 1.0]);
     }
 }

@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, Warning};
 use crate::pipeline::{EnvMode, Material, Mesh, Vertex};
 use crate::sampler::{MagFilter, MinFilter, SamplerState, Wrap};
 use crate::texture::{decode_image, load_image, mipmap, LoadOptions, Texture};
@@ -43,7 +43,15 @@ pub struct Loaded {
     /// The parts.
     pub parts: Vec<Part>,
     /// Features of the file that textura did not apply.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
+}
+
+/// A warning that `path` uses `what`, which textura does not render.
+fn unsupported(path: &Path, what: String) -> Warning {
+    Warning::Unsupported {
+        file: path.to_path_buf(),
+        what,
+    }
 }
 
 fn mesh_err(path: &Path, reason: impl Into<String>) -> Error {
@@ -125,9 +133,9 @@ pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
     let materials = match materials {
         Ok(m) => m,
         Err(e) => {
-            out.warnings.push(format!(
-                "{}: material library not loaded: {e}",
-                path.display()
+            out.warnings.push(unsupported(
+                path,
+                format!("material library not loaded: {e}"),
             ));
             Vec::new()
         }
@@ -280,9 +288,9 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
     let mut out = Loaded::default();
     for ext in doc.extensions_used() {
         if ext != "KHR_texture_transform" {
-            out.warnings.push(format!(
-                "{}: extension {ext} is not supported and was ignored",
-                path.display()
+            out.warnings.push(unsupported(
+                path,
+                format!("extension {ext} is not supported and was ignored"),
             ));
         }
     }
@@ -328,11 +336,13 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
         let nm = Mat3::from_mat4(m).inverse().transpose();
         for prim in gmesh.primitives() {
             if prim.mode() != gltf::mesh::Mode::Triangles {
-                out.warnings.push(format!(
-                    "{}: mesh {} uses {:?} primitives; only triangles are drawn",
-                    path.display(),
-                    gmesh.index(),
-                    prim.mode()
+                out.warnings.push(unsupported(
+                    path,
+                    format!(
+                        "mesh {} uses {:?} primitives; only triangles are drawn",
+                        gmesh.index(),
+                        prim.mode()
+                    ),
                 ));
                 continue;
             }
@@ -431,12 +441,12 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
                 )?;
             }
             if mat.normal_texture().is_some() {
-                out.warnings.push(format!("{}: material {:?} has a normalTexture; normal mapping is not applied by the fixed-function pipeline", path.display(), mat.name().unwrap_or("unnamed")));
+                out.warnings.push(unsupported(path, format!("material {:?} has a normalTexture; normal mapping is not applied by the fixed-function pipeline", mat.name().unwrap_or("unnamed"))));
             }
             if pbr.metallic_roughness_texture().is_some() {
-                out.warnings.push(format!(
-                    "{}: metallicRoughnessTexture has no fixed-function meaning and was ignored",
-                    path.display()
+                out.warnings.push(unsupported(
+                    path,
+                    "metallicRoughnessTexture has no fixed-function meaning and was ignored".into(),
                 ));
             }
             out.parts.push(part);

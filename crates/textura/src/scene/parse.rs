@@ -6,7 +6,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::config::SceneFile;
-use crate::error::{Error, Result};
+use crate::error::{Error, Location, Result};
 
 /// A parsed scene file with what is needed to point at its text.
 #[derive(Clone, Debug)]
@@ -21,10 +21,10 @@ pub struct Parsed {
 }
 
 impl Parsed {
-    /// An error at field `field` (a path such as `object[0].unit[1].texture`), located at the
-    /// field, or the nearest enclosing one present in the file.
+    /// Where field `field` (a path such as `object[0].unit[1].texture`) is: its line and
+    /// column, or the nearest enclosing field's present in the file.
     #[must_use]
-    pub fn error(&self, field: &str, msg: impl std::fmt::Display) -> Error {
+    pub fn location(&self, field: &str) -> Location {
         let mut probe = field.to_string();
         let at = loop {
             if let Some((_, r)) = self.spans.iter().find(|(p, _)| *p == probe) {
@@ -35,11 +35,30 @@ impl Parsed {
                 None => break None,
             }
         };
-        let loc = at
-            .map(|o| line_col(&self.source, o))
-            .map(|(l, c)| format!(":{l}:{c}"))
-            .unwrap_or_default();
-        Error::Scene(format!("{}{loc}: {field}: {msg}", self.path.display()))
+        Location {
+            file: self.path.clone(),
+            line_column: at.map(|o| line_col(&self.source, o)),
+            field: Some(field.to_string()),
+        }
+    }
+
+    /// A scene error at field `field`: what is wrong with its value.
+    #[must_use]
+    pub fn error(&self, field: &str, msg: impl std::fmt::Display) -> Error {
+        Error::Scene {
+            at: Box::new(self.location(field)),
+            reason: msg.to_string(),
+        }
+    }
+
+    /// `e`, met while building what field `field` asks for, located there; `e` keeps its
+    /// class ([`Error::root`]).
+    #[must_use]
+    pub fn at(&self, field: &str, e: Error) -> Error {
+        Error::InScene {
+            at: Box::new(self.location(field)),
+            inner: Box::new(e),
+        }
     }
 
     /// The folder relative paths in the scene are resolved against.
@@ -163,7 +182,14 @@ fn apply_overrides(src: &str, path: &Path, overrides: &[String]) -> Result<Strin
     if overrides.is_empty() {
         return Ok(src.to_string());
     }
-    let bad = |m: String| Error::Scene(format!("{}: {m}", path.display()));
+    let bad = |m: String| Error::Scene {
+        at: Box::new(Location {
+            file: path.to_path_buf(),
+            line_column: None,
+            field: None,
+        }),
+        reason: m,
+    };
     let mut doc: toml_edit::DocumentMut = src
         .parse()
         .map_err(|e: toml_edit::TomlError| bad(e.to_string()))?;
@@ -222,22 +248,13 @@ fn set(
 /// Parses scene text (as if read from `path`) with overrides.
 pub fn parse_str(src: &str, path: &Path, overrides: &[String]) -> Result<Parsed> {
     let src = apply_overrides(src, path, overrides)?;
-    let scene: SceneFile = toml::from_str(&src).map_err(|e| {
-        let loc = e
-            .span()
-            .map(|r| line_col(&src, r.start))
-            .map(|(l, c)| format!(":{l}:{c}"))
-            .unwrap_or_default();
-        let field = e
-            .span()
-            .and_then(|r| field_at(&src, r.start))
-            .map(|f| format!("{f}: "))
-            .unwrap_or_default();
-        Error::Scene(format!(
-            "{}{loc}: {field}{}",
-            path.display(),
-            explain_unknown(e.message())
-        ))
+    let scene: SceneFile = toml::from_str(&src).map_err(|e| Error::Scene {
+        at: Box::new(Location {
+            file: path.to_path_buf(),
+            line_column: e.span().map(|r| line_col(&src, r.start)),
+            field: e.span().and_then(|r| field_at(&src, r.start)),
+        }),
+        reason: explain_unknown(e.message()),
     })?;
     let mut spans = Vec::new();
     if let Ok(doc) = toml_edit::ImDocument::parse(src.clone()) {
@@ -329,7 +346,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(p.scene.output.width, 128);
-        assert_eq!(p.scene.object[0].shading, "phong");
+        assert_eq!(p.scene.object[0].shading, crate::pipeline::Shading::Phong);
         assert_eq!(p.scene.camera.fovy, 45.0);
         let e = p.error("object[0].shading", "bad").to_string();
         assert!(e.starts_with("s.toml:5:1: object[0].shading: bad"), "{e}");

@@ -30,18 +30,6 @@ pub enum BaseFormat {
 }
 
 impl BaseFormat {
-    /// Every base format, in GL's table order.
-    pub const ALL: [BaseFormat; 8] = [
-        BaseFormat::Alpha,
-        BaseFormat::Luminance,
-        BaseFormat::LuminanceAlpha,
-        BaseFormat::Intensity,
-        BaseFormat::Red,
-        BaseFormat::Rg,
-        BaseFormat::Rgb,
-        BaseFormat::Rgba,
-    ];
-
     /// Expands a decoded RGBA colour (as read from a file, or a border colour) to the
     /// texture's components per Table 16.1. Luminance and intensity are taken from red,
     /// as GL does when it converts RGBA pixel data to a LUMINANCE internal format
@@ -59,37 +47,18 @@ impl BaseFormat {
             BaseFormat::Rgba => c,
         }
     }
-
-    /// Parses GL's name in lower snake case (`luminance_alpha`).
-    pub fn from_name(name: &str) -> Option<Self> {
-        Some(match name {
-            "alpha" => BaseFormat::Alpha,
-            "luminance" => BaseFormat::Luminance,
-            "luminance_alpha" => BaseFormat::LuminanceAlpha,
-            "intensity" => BaseFormat::Intensity,
-            "red" => BaseFormat::Red,
-            "rg" => BaseFormat::Rg,
-            "rgb" => BaseFormat::Rgb,
-            "rgba" => BaseFormat::Rgba,
-            _ => return None,
-        })
-    }
-
-    /// GL's name in lower snake case.
-    #[must_use]
-    pub fn name(self) -> &'static str {
-        match self {
-            BaseFormat::Alpha => "alpha",
-            BaseFormat::Luminance => "luminance",
-            BaseFormat::LuminanceAlpha => "luminance_alpha",
-            BaseFormat::Intensity => "intensity",
-            BaseFormat::Red => "red",
-            BaseFormat::Rg => "rg",
-            BaseFormat::Rgb => "rgb",
-            BaseFormat::Rgba => "rgba",
-        }
-    }
 }
+
+crate::names::named!(BaseFormat, "base format", {
+    Alpha => "alpha",
+    Luminance => "luminance",
+    LuminanceAlpha => "luminance_alpha",
+    Intensity => "intensity",
+    Red => "red",
+    Rg => "rg",
+    Rgb => "rgb",
+    Rgba => "rgba",
+});
 
 /// How the texels of a texture are encoded: what GL's sized internal format would be.
 ///

@@ -1,0 +1,182 @@
+//! From a parsed scene file to pixels: textures, meshes and render state are built once
+//! ([`Prepared`]), then [`Prepared::render`] draws every object in order.
+//!
+//! One file per thing built: the camera and the lights ([`camera`]), the textures with their
+//! samplers ([`textures`]), the texture units of an object ([`units`]) and the objects with
+//! their meshes and per-object state ([`objects`]).
+
+mod camera;
+mod objects;
+mod textures;
+mod units;
+
+use std::path::{Path, PathBuf};
+
+use glam::{Mat4, Vec4};
+
+use super::parse::{parse_file, Parsed};
+use crate::error::{Error, Result, Warning};
+use crate::pipeline::{self, Clear, DrawState, Framebuffer, Lighting, TextureUnit};
+
+pub use textures::MAX_OUTPUT;
+
+use objects::PreparedObject;
+
+/// A scene with its files loaded: render it as often as needed.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// Output width.
+    pub width: u32,
+    /// Output height.
+    pub height: u32,
+    background: Vec4,
+    projection: Mat4,
+    view: Mat4,
+    lighting: Lighting,
+    objects: Vec<PreparedObject>,
+    /// Warnings found while loading (unsupported mesh features and such).
+    pub warnings: Vec<Warning>,
+}
+
+/// Loads the scene file at `path` with `--set` overrides and prepares it.
+pub fn load(path: &Path, overrides: &[String]) -> Result<Prepared> {
+    prepare(&parse_file(path, overrides)?, 0)
+}
+
+/// `rel` resolved against the scene file's folder.
+fn file(p: &Parsed, rel: &str) -> PathBuf {
+    let path = Path::new(rel);
+    if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        p.dir().join(path)
+    }
+}
+
+/// The numbers of `v`, if they are all finite.
+fn finite<const N: usize>(p: &Parsed, field: &str, v: [f32; N]) -> Result<[f32; N]> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(v)
+    } else {
+        Err(p.error(field, "must be finite numbers"))
+    }
+}
+
+/// A column-major matrix of 16 finite numbers.
+fn mat16(p: &Parsed, field: &str, m: &[f32]) -> Result<Mat4> {
+    if m.len() != 16 || m.iter().any(|x| !x.is_finite()) {
+        return Err(p.error(
+            field,
+            format!("needs 16 finite numbers (column-major), got {}", m.len()),
+        ));
+    }
+    Ok(Mat4::from_cols_slice(m))
+}
+
+/// Builds everything a render needs; `depth` counts the scenes copied into textures above
+/// this one.
+fn prepare(p: &Parsed, depth: usize) -> Result<Prepared> {
+    let s = &p.scene;
+    for (k, v) in [
+        ("output.width", s.output.width),
+        ("output.height", s.output.height),
+    ] {
+        if !(1..=MAX_OUTPUT).contains(&v) {
+            return Err(p.error(k, format!("{v} is outside 1..={MAX_OUTPUT}")));
+        }
+    }
+    let (width, height) = (s.output.width as u32, s.output.height as u32);
+    let projection = camera::projection(p, width, height)?;
+    let view = camera::view(p)?;
+    let lighting = camera::lighting(p, view)?;
+    let textures = textures::build_all(p, depth)?;
+    let mut warnings = Vec::new();
+    let objects = s
+        .object
+        .iter()
+        .enumerate()
+        .map(|(o, obj)| objects::build(p, o, obj, &textures, &mut warnings))
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Prepared {
+        width,
+        height,
+        background: Vec4::from(finite(p, "output.background", s.output.background)?),
+        projection,
+        view,
+        lighting,
+        objects,
+        warnings,
+    })
+}
+
+impl Prepared {
+    /// Renders the scene: clear, then every object in order. Returns the framebuffer and the
+    /// warnings (incomplete textures, unsupported mesh features).
+    pub fn render(&self) -> Result<(Framebuffer, Vec<Warning>)> {
+        let mut fb = Framebuffer::new(self.width, self.height)?;
+        let warnings = self.render_into(&mut fb)?;
+        Ok((fb, warnings))
+    }
+
+    /// [`Prepared::render`] into an existing framebuffer of the scene's size (as a GL context
+    /// draws every frame into its default framebuffer): glClear, then every object.
+    pub fn render_into(&self, fb: &mut Framebuffer) -> Result<Vec<Warning>> {
+        if (fb.width(), fb.height()) != (self.width, self.height) {
+            return Err(Error::invalid(
+                "framebuffer",
+                format!(
+                    "{}x{} does not match the scene's {}x{}",
+                    fb.width(),
+                    fb.height(),
+                    self.width,
+                    self.height
+                ),
+            ));
+        }
+        // The clear goes with the first draw, band by band (DrawState::clear).
+        let mut clear = Some(Clear {
+            color: self.background,
+            depth: 1.0,
+        });
+        let mut warnings = self.warnings.clone();
+        for (o, obj) in self.objects.iter().enumerate() {
+            for part in &obj.parts {
+                let mut st = DrawState::new(self.width, self.height);
+                st.clip_from_eye = self.projection;
+                st.eye_from_object = self.view * obj.model;
+                st.lighting = obj.lighting.then(|| self.lighting.clone());
+                st.material = part.material;
+                st.shading = obj.shading;
+                st.color = Some(obj.color);
+                st.cull = obj.cull;
+                st.blend = obj.blend;
+                st.depth_test = obj.depth_test;
+                st.depth_write = obj.depth_write;
+                st.alpha_test = obj.alpha_test;
+                st.clear = clear.take();
+                for u in &part.units {
+                    let mut unit = TextureUnit::new(u.sampler.bind(&u.texture)?);
+                    unit.env = u.env;
+                    unit.env_color = u.env_color;
+                    unit.texcoord = u.texcoord;
+                    unit.texgen = u.texgen;
+                    unit.matrix = u.matrix;
+                    unit.lod_bias = u.lod_bias;
+                    st.units.push(unit);
+                }
+                let report = pipeline::draw(fb, &part.mesh, &st)?;
+                warnings.extend(report.warnings.into_iter().map(|w| Warning::Object {
+                    object: o,
+                    warning: Box::new(w),
+                }));
+            }
+        }
+        if let Some(c) = clear {
+            // Nothing was drawn: clear on its own.
+            fb.clear_color(c.color);
+            fb.clear_depth(c.depth);
+        }
+        warnings.dedup();
+        Ok(warnings)
+    }
+}

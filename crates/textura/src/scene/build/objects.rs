@@ -1,0 +1,210 @@
+//! The `[[object]]` tables: each object's meshes (a file's parts, or a built-in primitive),
+//! its material, transform, units and per-object state (lighting, shading, culling, blending,
+//! depth and alpha tests).
+
+use glam::{Mat4, Vec3, Vec4};
+
+use super::textures::Named as NamedTexture;
+use super::units::{self, UnitSpec};
+use super::{file, finite, mat16};
+use crate::error::{Result, Warning};
+use crate::pipeline::{self, BlendFactor, CompareFunc, Cull, Material, Mesh, Shading};
+use crate::scene::config::{BlendCfg, ObjectCfg, PrimitiveCfg, PrimitiveKind};
+use crate::scene::meshes;
+use crate::scene::parse::Parsed;
+use crate::scene::primitives;
+
+/// One drawable piece of an object: a mesh with its material and units.
+#[derive(Clone, Debug)]
+pub(super) struct PreparedPart {
+    pub(super) mesh: Mesh,
+    pub(super) material: Material,
+    pub(super) units: Vec<UnitSpec>,
+}
+
+/// An object ready to draw: its parts and the state they share.
+#[derive(Clone, Debug)]
+pub(super) struct PreparedObject {
+    pub(super) parts: Vec<PreparedPart>,
+    pub(super) model: Mat4,
+    pub(super) lighting: bool,
+    pub(super) shading: Shading,
+    pub(super) color: Vec4,
+    pub(super) cull: Cull,
+    pub(super) blend: Option<(BlendFactor, BlendFactor)>,
+    pub(super) depth_test: Option<CompareFunc>,
+    pub(super) depth_write: bool,
+    pub(super) alpha_test: Option<(CompareFunc, f32)>,
+}
+
+/// The mesh of a built-in primitive.
+fn primitive(p: &Parsed, o: usize, c: &PrimitiveCfg) -> Result<Mesh> {
+    let f = format!("object[{o}].primitive");
+    let size = |d: f32| if c.size > 0.0 { c.size } else { d };
+    if c.slices < 3 || c.stacks < 1 || c.slices > 4096 || c.stacks > 4096 {
+        return Err(p.error(
+            &f,
+            format!(
+                "slices {} / stacks {} out of range (3..=4096 / 1..=4096)",
+                c.slices, c.stacks
+            ),
+        ));
+    }
+    Ok(match c.kind {
+        PrimitiveKind::Quad => primitives::quad(size(2.0)),
+        PrimitiveKind::Plane => primitives::plane(size(2.0), c.repeat),
+        PrimitiveKind::Cube => primitives::cube(size(2.0)),
+        PrimitiveKind::Sphere => primitives::sphere(size(1.0), c.slices, c.stacks),
+        PrimitiveKind::Cylinder => primitives::cylinder(size(1.0), c.height, c.slices),
+        PrimitiveKind::Cone => primitives::cone(size(1.0), c.height, c.slices),
+        PrimitiveKind::Torus => primitives::torus(size(1.0), c.minor_radius, c.slices, c.stacks),
+        PrimitiveKind::Teapot => {
+            primitives::teapot(c.subdivisions.clamp(1, 64)).map_err(|e| p.at(&f, e))?
+        }
+    })
+}
+
+/// The parts of a mesh file, each with the file's units first and the scene's after.
+fn mesh_parts(
+    p: &Parsed,
+    o: usize,
+    obj: &ObjectCfg,
+    rel: &str,
+    material: Material,
+    units: &[UnitSpec],
+    warnings: &mut Vec<Warning>,
+) -> Result<Vec<PreparedPart>> {
+    let field = format!("object[{o}].mesh");
+    let path = file(p, rel);
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let loaded = match ext.as_str() {
+        "obj" => meshes::load_obj(&path, obj.flip_v),
+        "gltf" | "glb" => meshes::load_gltf(&path),
+        _ => {
+            return Err(p.error(
+                &field,
+                format!(
+                    "{}: unknown mesh format (use .obj, .gltf or .glb)",
+                    path.display()
+                ),
+            ))
+        }
+    }
+    .map_err(|e| p.at(&field, e))?;
+    warnings.extend(loaded.warnings);
+    loaded
+        .parts
+        .into_iter()
+        .map(|part| {
+            part.mesh
+                .validate()
+                .map_err(|e| p.error(&field, format!("{}: {e}", path.display())))?;
+            // Scene units come after the file's own (map_Kd, baseColorTexture).
+            let mut us: Vec<UnitSpec> = part.units.iter().map(UnitSpec::from_file).collect();
+            us.extend(units.iter().cloned());
+            us.truncate(pipeline::MAX_UNITS);
+            Ok(PreparedPart {
+                mesh: part.mesh,
+                material: part.material.unwrap_or(material),
+                units: us,
+            })
+        })
+        .collect()
+}
+
+/// The model matrix: glTranslate * glRotate * glScale, or an explicit matrix.
+fn model(p: &Parsed, o: usize, obj: &ObjectCfg) -> Result<Mat4> {
+    let f = |k: &str| format!("object[{o}].{k}");
+    let tr = &obj.transform;
+    if let Some(m) = &tr.matrix {
+        return mat16(p, &f("transform.matrix"), m);
+    }
+    let axis = Vec3::new(tr.rotate[0], tr.rotate[1], tr.rotate[2]);
+    let r = if tr.rotate[3] == 0.0 {
+        Mat4::IDENTITY
+    } else {
+        Mat4::from_axis_angle(
+            axis.try_normalize()
+                .ok_or_else(|| p.error(&f("transform.rotate"), "the rotation axis is zero"))?,
+            tr.rotate[3].to_radians(),
+        )
+    };
+    Ok(Mat4::from_translation(Vec3::from(finite(
+        p,
+        &f("transform.translate"),
+        tr.translate,
+    )?)) * r
+        * Mat4::from_scale(Vec3::from(finite(p, &f("transform.scale"), tr.scale)?)))
+}
+
+/// Object `o`; the warnings of its mesh file go to `warnings`.
+pub(super) fn build(
+    p: &Parsed,
+    o: usize,
+    obj: &ObjectCfg,
+    textures: &[NamedTexture],
+    warnings: &mut Vec<Warning>,
+) -> Result<PreparedObject> {
+    let f = |k: &str| format!("object[{o}].{k}");
+    let material = Material {
+        ambient: Vec4::from(obj.material.ambient),
+        diffuse: Vec4::from(obj.material.diffuse),
+        specular: Vec4::from(obj.material.specular),
+        emission: Vec4::from(obj.material.emission),
+        shininess: obj.material.shininess,
+    };
+    if !(0.0..=128.0).contains(&material.shininess) {
+        return Err(p.error(
+            &f("material.shininess"),
+            format!("{} is outside 0..=128", material.shininess),
+        ));
+    }
+    let units = obj
+        .unit
+        .iter()
+        .enumerate()
+        .map(|(u, c)| units::build(p, o, u, c, textures))
+        .collect::<Result<Vec<_>>>()?;
+    if units.len() > pipeline::MAX_UNITS {
+        return Err(p.error(
+            &f("unit"),
+            format!("{} units, at most {}", units.len(), pipeline::MAX_UNITS),
+        ));
+    }
+    let parts = match (&obj.mesh, &obj.primitive) {
+        (Some(m), None) => mesh_parts(p, o, obj, m, material, &units, warnings)?,
+        (None, Some(pc)) => vec![PreparedPart {
+            mesh: primitive(p, o, pc)?,
+            material,
+            units,
+        }],
+        _ => {
+            return Err(p.error(
+                &format!("object[{o}]"),
+                "give exactly one of mesh or primitive",
+            ))
+        }
+    };
+    let blend = match obj.blend {
+        BlendCfg::None => None,
+        BlendCfg::Alpha => Some((BlendFactor::SrcAlpha, BlendFactor::OneMinusSrcAlpha)),
+        BlendCfg::Add => Some((BlendFactor::One, BlendFactor::One)),
+        BlendCfg::Multiply => Some((BlendFactor::DstColor, BlendFactor::Zero)),
+    };
+    Ok(PreparedObject {
+        parts,
+        model: model(p, o, obj)?,
+        lighting: obj.lighting,
+        shading: obj.shading,
+        color: Vec4::from(finite(p, &f("color"), obj.color)?),
+        cull: obj.cull,
+        blend,
+        depth_test: obj.depth_test.0,
+        depth_write: obj.depth_write,
+        alpha_test: obj.alpha_test.as_ref().map(|a| (a.func, a.reference)),
+    })
+}

@@ -1,0 +1,249 @@
+//! The `[[texture]]` tables: each texture's images (a file, explicit levels, a procedural
+//! pattern, six cube faces, or a copy of another scene's colour buffer), its mipmaps and its
+//! sampler state.
+
+use std::sync::Arc;
+
+use glam::Vec4;
+
+use super::{file, finite, prepare};
+use crate::error::Result;
+use crate::sampler::SamplerState;
+use crate::scene::config::{FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TextureCfg};
+use crate::scene::parse::{parse_file, Parsed};
+use crate::texture::{self, procedural::Procedural, Encoding, Image, LoadOptions, Texture};
+
+/// Largest output side, and largest side of a procedural texture.
+pub const MAX_OUTPUT: i64 = 16384;
+
+/// Scenes copied into textures nest at most this deep.
+const MAX_COPY_DEPTH: usize = 4;
+
+/// A named texture with the sampler state its table gives.
+pub(super) struct Named {
+    pub(super) name: String,
+    pub(super) texture: Arc<Texture>,
+    pub(super) sampler: SamplerState,
+}
+
+/// Every texture of the scene, in order, names checked.
+pub(super) fn build_all(p: &Parsed, depth: usize) -> Result<Vec<Named>> {
+    let mut textures: Vec<Named> = Vec::new();
+    for (i, t) in p.scene.texture.iter().enumerate() {
+        if t.name.is_empty() {
+            return Err(p.error(&format!("texture[{i}].name"), "every texture needs a name"));
+        }
+        if textures.iter().any(|n| n.name == t.name) {
+            return Err(p.error(
+                &format!("texture[{i}].name"),
+                format!("\"{}\" is used twice", t.name),
+            ));
+        }
+        let (texture, sampler) = build(p, i, t, depth)?;
+        textures.push(Named {
+            name: t.name.clone(),
+            texture,
+            sampler,
+        });
+    }
+    Ok(textures)
+}
+
+/// The image of a procedural table.
+fn procedural(p: &Parsed, field: &str, c: &ProceduralCfg) -> Result<Image> {
+    let a = Vec4::from(finite(p, &format!("{field}.color_a"), c.color_a)?);
+    let b = Vec4::from(finite(p, &format!("{field}.color_b"), c.color_b)?);
+    let proc = match c.kind {
+        ProceduralKind::Random => Procedural::Random { seed: c.seed },
+        ProceduralKind::Checker => Procedural::Checker {
+            checks: c.checks,
+            a,
+            b,
+        },
+        ProceduralKind::Stripes => Procedural::Stripes {
+            count: c.count,
+            a,
+            b,
+        },
+        ProceduralKind::Gradient => Procedural::Gradient {
+            a,
+            b,
+            vertical: c.vertical,
+        },
+        ProceduralKind::UvGrid => Procedural::UvGrid { cells: c.cells },
+        ProceduralKind::Bricks => Procedural::Bricks {
+            rows: c.rows,
+            columns: c.columns,
+            mortar: c.mortar,
+            brick: a,
+            mortar_color: b,
+            seed: c.seed,
+        },
+        ProceduralKind::ValueNoise => Procedural::ValueNoise {
+            frequency: c.frequency,
+            octaves: c.octaves,
+            seed: c.seed,
+        },
+        ProceduralKind::Perlin => Procedural::Perlin {
+            frequency: c.frequency,
+            octaves: c.octaves,
+            seed: c.seed,
+        },
+        ProceduralKind::Spot => Procedural::Spot {
+            a,
+            b,
+            radius: c.radius,
+            center: c.center,
+        },
+        ProceduralKind::Bench => Procedural::BenchPattern { seed: c.seed },
+    };
+    let w = c.width.unwrap_or(c.size);
+    let h = c.height.unwrap_or(c.size);
+    if !(1..=MAX_OUTPUT).contains(&w) || !(1..=MAX_OUTPUT).contains(&h) {
+        return Err(p.error(
+            &format!("{field}.size"),
+            format!("{w}x{h} is outside 1..={MAX_OUTPUT}"),
+        ));
+    }
+    proc.generate(w as u32, h as u32)
+        .map_err(|e| p.at(field, e))
+}
+
+/// Texture `i`: its levels in its format and encoding, and its sampler state.
+fn build(
+    p: &Parsed,
+    i: usize,
+    t: &TextureCfg,
+    depth: usize,
+) -> Result<(Arc<Texture>, SamplerState)> {
+    let f = |k: &str| format!("texture[{i}].{k}");
+    let here = format!("texture[{i}]");
+    let sampler = SamplerState {
+        wrap_s: t.wrap_s,
+        wrap_t: t.wrap_t,
+        wrap_r: t.wrap_r,
+        min_filter: t.min_filter,
+        mag_filter: t.mag_filter,
+        border_color: Vec4::from(finite(p, &f("border_color"), t.border_color)?),
+        min_lod: t.min_lod,
+        max_lod: t.max_lod,
+        lod_bias: t.lod_bias,
+        max_anisotropy: t.max_anisotropy,
+        cube_seamless: t.seamless,
+    };
+    sampler.validate().map_err(|e| p.at(&here, e))?;
+    let format = t.format;
+    let mipmaps = match t.mipmaps {
+        None => t.min_filter.uses_mipmaps(),
+        Some(Mipmaps::Generate) => true,
+        Some(Mipmaps::None) => false,
+    };
+    let opts = LoadOptions {
+        srgb: t.srgb,
+        flip_y: t.flip_y,
+        base_format: Some(format),
+        ..LoadOptions::default()
+    };
+    let sources = [
+        t.image.is_some(),
+        t.procedural.is_some(),
+        t.levels.is_some(),
+        t.cube.is_some(),
+        t.copy.is_some(),
+    ]
+    .iter()
+    .filter(|&&b| b)
+    .count();
+    if sources != 1 {
+        return Err(p.error(
+            &here,
+            "give exactly one of image, procedural, levels, cube, copy",
+        ));
+    }
+    let expand = |img: Image| {
+        Image::from_fn(img.width(), img.height(), |x, y| {
+            format.expand(img.texel(x, y))
+        })
+        .map_err(|e| p.at(&here, e))
+    };
+    let chain = |img: Image, enc: Encoding| {
+        if mipmaps {
+            texture::mipmap::generate(img, enc)
+        } else {
+            vec![img]
+        }
+    };
+    let mut tex = if let Some(img) = &t.image {
+        texture::load_texture(&texture::Source::Image(file(p, img)), &opts, mipmaps)
+            .map_err(|e| p.at(&f("image"), e))?
+    } else if let Some(levels) = &t.levels {
+        texture::load_texture(
+            &texture::Source::Levels(levels.iter().map(|l| file(p, l)).collect()),
+            &opts,
+            false,
+        )
+        .map_err(|e| p.at(&f("levels"), e))?
+    } else if let Some(c) = &t.procedural {
+        let img = expand(procedural(p, &f("procedural"), c)?)?;
+        Texture::new_2d(chain(img, Encoding::Unorm8), format, Encoding::Unorm8)
+            .map_err(|e| p.at(&here, e))?
+    } else if let Some(c) = &t.cube {
+        let faces = [
+            ("px", &c.px),
+            ("nx", &c.nx),
+            ("py", &c.py),
+            ("ny", &c.ny),
+            ("pz", &c.pz),
+            ("nz", &c.nz),
+        ];
+        let mut chains = Vec::new();
+        let mut enc = Encoding::Unorm8;
+        for (name, face) in faces {
+            let field = f(&format!("cube.{name}"));
+            let (img, e) = match face {
+                FaceCfg::File(path) => {
+                    let l =
+                        texture::load_image(&file(p, path), &opts).map_err(|e| p.at(&field, e))?;
+                    (l.image, l.encoding)
+                }
+                FaceCfg::Procedural(c) => (expand(procedural(p, &field, c)?)?, Encoding::Unorm8),
+            };
+            enc = e;
+            chains.push(chain(img, e));
+        }
+        let chains: [Vec<Image>; 6] = chains
+            .try_into()
+            .map_err(|_| p.error(&f("cube"), "needs six faces"))?;
+        Texture::new_cube(chains, format, enc).map_err(|e| p.at(&f("cube"), e))?
+    } else {
+        let c = t.copy.as_ref().ok_or_else(|| p.error(&here, "no source"))?;
+        if depth >= MAX_COPY_DEPTH {
+            return Err(p.error(
+                &f("copy.scene"),
+                format!(
+                    "scenes copied into textures nest more than {MAX_COPY_DEPTH} deep (a cycle?)"
+                ),
+            ));
+        }
+        let inner = parse_file(&file(p, &c.scene), &[]).map_err(|e| p.at(&f("copy.scene"), e))?;
+        let (fb, _) = prepare(&inner, depth + 1)?.render()?;
+        let (w, h) = (
+            c.width.unwrap_or(fb.width()),
+            c.height.unwrap_or(fb.height()),
+        );
+        let img = fb
+            .copy_to_image(c.x, c.y, w, h)
+            .map_err(|e| p.at(&f("copy"), e))?;
+        // glCopyTexImage2D puts the bottom row at t = 0; textura's convention for every source
+        // is t = 0 at the picture's top unless flip_y, so the copy is flipped by default.
+        let img = if t.flip_y { img } else { img.flipped_rows() };
+        Texture::new_2d(
+            chain(expand(img)?, Encoding::Unorm8),
+            format,
+            Encoding::Unorm8,
+        )
+        .map_err(|e| p.at(&here, e))?
+    };
+    tex.set_level_range(t.base_level, t.max_level);
+    Ok((Arc::new(tex), sampler))
+}

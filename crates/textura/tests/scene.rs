@@ -1,0 +1,70 @@
+//! Scene files end to end: typed keys, located errors that keep their class.
+
+use std::path::Path;
+
+use textura::pipeline::CompareFunc;
+use textura::sampler::Wrap;
+use textura::scene;
+use textura::Error;
+
+#[test]
+fn a_missing_image_stays_an_io_error_with_its_path_under_the_scene_location() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = dir.path().join("s.toml");
+    std::fs::write(
+        &s,
+        "[[texture]]\nname = \"t\"\nimage = \"nowhere.png\"\n\n[[object]]\nprimitive = { kind = \"quad\" }\n",
+    )
+    .unwrap();
+    let e = scene::load(&s, &[]).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.starts_with(&format!("{}:3:1: texture[0].image: ", s.display())),
+        "{msg}"
+    );
+    assert!(matches!(e, Error::InScene { .. }), "{e:?}");
+    match e.root() {
+        Error::Io { path, .. } => assert_eq!(path, &dir.path().join("nowhere.png")),
+        other => panic!("expected an I/O error underneath, got {other:?}"),
+    }
+}
+
+#[test]
+fn enumerated_keys_are_typed_and_bad_names_list_the_choices() {
+    let p = scene::parse_str(
+        "[[texture]]\nname = \"t\"\nprocedural = {}\nwrap_s = \"clamp_to_border\"\n\n[[object]]\ndepth_test = \"none\"\nprimitive = { kind = \"quad\" }\n[object.alpha_test]\nfunc = \"gequal\"\nref = 0.5\n",
+        Path::new("s.toml"),
+        &[],
+    )
+    .unwrap();
+    assert_eq!(p.scene.texture[0].wrap_s, Wrap::ClampToBorder);
+    assert_eq!(p.scene.object[0].depth_test.0, None);
+    assert_eq!(
+        p.scene.object[0].alpha_test.as_ref().unwrap().func,
+        CompareFunc::GEqual
+    );
+    let e = scene::parse_str(
+        "[[texture]]\nname = \"t\"\nwrap_s = \"clamp_to_egde\"\n",
+        Path::new("s.toml"),
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.starts_with("s.toml:3:10: texture[0].wrap_s: unknown value \"clamp_to_egde\" (use one of: repeat, mirrored_repeat, clamp_to_edge, clamp_to_border, mirror_clamp_to_edge, clamp)"),
+        "{e}"
+    );
+    let e = scene::parse_str(
+        "[[object]]\ndepth_test = \"sometimes\"\n",
+        Path::new("s.toml"),
+        &[],
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains(
+            "object[0].depth_test: unknown value \"sometimes\" (use one of: none, never, less,"
+        ),
+        "{e}"
+    );
+}
