@@ -95,57 +95,40 @@ impl Sink8 for Rgba8Pairs {
 }
 
 /// Which level filter the eight-lane step uses: the binding's scalar kernels lane by lane
-/// (`Plain`, the baseline build), or the AVX2 kernels of one kind of wrap where a level has
-/// an eight-lane form.
+/// (`Plain`, the baseline build, which keeps the defaults), or the AVX2 kernels of one kind
+/// of wrap where a level has an eight-lane form.
 trait Kernels {
     /// Filters `img` at the eight lanes into `out`, or returns `false` (nothing written) if
     /// this is not possible with these kernels.
+    #[inline(always)]
     fn level(
-        b: &BoundTexture<'_>,
-        img: &Image,
-        f: MagFilter,
-        s: &[f32; LANES],
-        t: &[f32; LANES],
-        out: &mut impl Sink8,
-    ) -> bool;
+        _b: &BoundTexture<'_>,
+        _img: &Image,
+        _f: MagFilter,
+        _s: &[f32; LANES],
+        _t: &[f32; LANES],
+        _out: &mut impl Sink8,
+    ) -> bool {
+        false
+    }
     /// The two levels blended by `frac` (per lane), or `false` as [`Kernels::level`].
+    #[inline(always)]
     fn two_levels(
-        b: &BoundTexture<'_>,
-        imgs: (&Image, &Image),
-        f: MagFilter,
-        st: (&[f32; LANES], &[f32; LANES]),
-        frac: &[f32; LANES],
-        out: &mut impl Sink8,
-    ) -> bool;
+        _b: &BoundTexture<'_>,
+        _imgs: (&Image, &Image),
+        _f: MagFilter,
+        _st: (&[f32; LANES], &[f32; LANES]),
+        _frac: &[f32; LANES],
+        _out: &mut impl Sink8,
+    ) -> bool {
+        false
+    }
 }
 
 /// The binding's scalar kernels only.
 struct Plain;
 
-impl Kernels for Plain {
-    #[inline(always)]
-    fn level(
-        _: &BoundTexture<'_>,
-        _: &Image,
-        _: MagFilter,
-        _: &[f32; LANES],
-        _: &[f32; LANES],
-        _: &mut impl Sink8,
-    ) -> bool {
-        false
-    }
-    #[inline(always)]
-    fn two_levels(
-        _: &BoundTexture<'_>,
-        _: (&Image, &Image),
-        _: MagFilter,
-        _: (&[f32; LANES], &[f32; LANES]),
-        _: &[f32; LANES],
-        _: &mut impl Sink8,
-    ) -> bool {
-        false
-    }
-}
+impl Kernels for Plain {}
 
 /// The AVX2 kernels with wraps of kind `W`. Only used in functions compiled for AVX2 and
 /// FMA, chosen where the CPU has them ([`crate::cpu::simd`]).

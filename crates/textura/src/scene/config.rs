@@ -263,9 +263,11 @@ impl<'de> Deserialize<'de> for SourceCfg {
             ("primary_color", _) => Source::PrimaryColor,
             ("previous", _) => Source::Previous,
             (_, Some(Ok(n))) => Source::TextureUnit(n),
-            _ => return Err(D::Error::custom(format!(
+            _ => {
+                return Err(D::Error::custom(format!(
                 "unknown source \"{s}\" (use texture, textureN, constant, primary_color, previous)"
-            ))),
+            )))
+            }
         }))
     }
 }
