@@ -275,6 +275,15 @@ fn khr_matrix(t: Option<gltf::texture::TextureTransform<'_>>) -> (Mat4, Option<u
     (m4, t.tex_coord())
 }
 
+/// The bytes of a `data:` URI (RFC 2397) holding base64 data, as glTF embeds images.
+fn data_uri(uri: &str) -> std::result::Result<Vec<u8>, String> {
+    let (head, data) = uri.split_once(',').ok_or("a data: URI without a comma")?;
+    if !head.ends_with(";base64") {
+        return Err(format!("the data: URI \"{head}\" is not base64"));
+    }
+    base64::decode(data.trim()).map_err(|e| format!("the data: URI's base64 is invalid: {e}"))
+}
+
 /// Loads a glTF 2.0 file (.gltf or .glb): meshes under the default scene's node transforms,
 /// TEXCOORD_0/1, baseColorFactor and baseColorTexture (MODULATE), occlusionTexture (MODULATE),
 /// emissiveTexture (ADD), each with its sampler and KHR_texture_transform. What textura's
@@ -285,6 +294,8 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
     let buffers = gltf::import_buffers(&gltf.document, Some(dir), gltf.blob.clone())
         .map_err(|e| mesh_err(path, e.to_string()))?;
     let doc = &gltf.document;
+    let lens: Vec<u64> = buffers.iter().map(|b| b.0.len() as u64).collect();
+    super::gltf_check::check(doc.as_json(), &lens).map_err(|e| mesh_err(path, e))?;
     let mut out = Loaded::default();
     for ext in doc.extensions_used() {
         if ext != "KHR_texture_transform" {
@@ -304,6 +315,14 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
             ..LoadOptions::default()
         };
         let l = match img.source() {
+            gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
+                let name = path.join(format!("#image{}", img.index()));
+                decode_image(
+                    &data_uri(uri).map_err(|e| mesh_err(&name, e))?,
+                    &name,
+                    &opts,
+                )?
+            }
             gltf::image::Source::Uri { uri, .. } => load_image(&dir.join(uri), &opts)?,
             gltf::image::Source::View { view, .. } => {
                 let buf = &buffers[view.buffer().index()];
@@ -384,6 +403,17 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
                 Some(i) => i.into_u32().collect(),
                 None => (0..mesh.vertices.len() as u32).collect(),
             };
+            let n = mesh.vertices.len();
+            if let Some(&bad) = idx.iter().find(|&&i| i as usize >= n) {
+                return Err(mesh_err(
+                    path,
+                    format!(
+                        "meshes[{}].primitives[{}].indices: index {bad} is past the {n} vertices",
+                        gmesh.index(),
+                        prim.index()
+                    ),
+                ));
+            }
             mesh.triangles = idx.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
             if mesh.triangles.is_empty() {
                 continue;

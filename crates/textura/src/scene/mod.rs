@@ -8,6 +8,7 @@
 
 pub mod build;
 pub mod config;
+mod gltf_check;
 pub mod meshes;
 pub mod parse;
 pub mod primitives;
