@@ -86,8 +86,13 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
         .par_iter()
         .map(|e| {
             let png = a.out.join(e.scene.replace(".toml", ".png"));
-            let r = crate::render::render_to(&scenes_dir.join(&e.scene), &png, &[])
-                .with_context(|| format!("gallery image {}", e.scene));
+            let r = crate::render::render_to(
+                &scenes_dir.join(&e.scene),
+                &png,
+                &[],
+                &textura::scene::Budget::default(),
+            )
+            .with_context(|| format!("gallery image {}", e.scene));
             bar.inc(1);
             r
         })

@@ -76,6 +76,71 @@ enum BenchCommand {
     Render(render::BenchRenderArgs),
 }
 
+/// `--threads`: 1 to 256 worker threads (more only adds start-up time; the image is the same).
+pub(crate) fn threads() -> clap::builder::RangedI64ValueParser<u16> {
+    clap::value_parser!(u16).range(1..=256)
+}
+
+/// `--frames`, `--reps`: 1 to 100000 timed repetitions.
+pub(crate) fn count() -> clap::builder::RangedI64ValueParser<u32> {
+    clap::value_parser!(u32).range(1..=100_000)
+}
+
+/// `--max-memory`: a size in bytes with an optional binary suffix (`512M`, `8G`, `1T`).
+pub(crate) fn bytes(s: &str) -> Result<u64, String> {
+    let t = s.trim();
+    let (num, scale) = match t.char_indices().last() {
+        Some((i, c)) if c.is_ascii_alphabetic() => {
+            let k: u32 = match c.to_ascii_uppercase() {
+                'K' => 10,
+                'M' => 20,
+                'G' => 30,
+                'T' => 40,
+                _ => {
+                    return Err(format!(
+                        "'{s}': use a number of bytes, or one with K, M, G or T"
+                    ))
+                }
+            };
+            (&t[..i], 1u64 << k)
+        }
+        _ => (t, 1),
+    };
+    let n: u64 = num
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}': use a number of bytes, or one with K, M, G or T"))?;
+    n.checked_mul(scale)
+        .filter(|&b| b > 0)
+        .ok_or_else(|| format!("'{s}' is not a size from 1 byte to 16 EiB"))
+}
+
+/// The scene budget of `--max-memory`, or the default.
+pub(crate) fn budget(max_memory: Option<u64>) -> textura::scene::Budget {
+    let mut b = textura::scene::Budget::default();
+    if let Some(m) = max_memory {
+        b.max_bytes = m;
+    }
+    b
+}
+
+/// Refuses an output that would overwrite one of the command's inputs.
+pub(crate) fn not_an_input<'a>(
+    out: &std::path::Path,
+    inputs: impl IntoIterator<Item = &'a std::path::Path>,
+) -> anyhow::Result<()> {
+    for i in inputs {
+        if textura::texture::io::same_file(out, i) {
+            anyhow::bail!(
+                "{}: refusing to write the output over an input ({}); choose another output",
+                out.display(),
+                i.display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// A progress bar on stderr when it is a terminal and the work is long enough to want one;
 /// hidden otherwise (pipes, CI).
 pub(crate) fn progress(len: u64, msg: &'static str) -> indicatif::ProgressBar {

@@ -19,9 +19,13 @@ pub struct RenderArgs {
     /// Override a scalar of the scene: --set output.width=1024 --set object.0.shading=phong
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Worker threads (default: all cores). The image is the same for any count.
-    #[arg(long)]
-    threads: Option<usize>,
+    /// Worker threads, 1 to 256 (default: all cores). The image is the same for any count.
+    #[arg(long, value_parser = crate::threads())]
+    threads: Option<u16>,
+    /// The most memory the scene may make textura allocate (textures, meshes, copies,
+    /// output), checked before allocating: bytes, or with K, M, G (default 4G).
+    #[arg(long, value_parser = crate::bytes, value_name = "SIZE")]
+    max_memory: Option<u64>,
 }
 
 /// `textura bench render`.
@@ -29,15 +33,18 @@ pub struct RenderArgs {
 pub struct BenchRenderArgs {
     /// The scene file.
     scene: PathBuf,
-    /// Frames to time after one warm-up frame.
-    #[arg(long, default_value_t = 20)]
-    frames: usize,
-    /// Worker threads.
-    #[arg(long)]
-    threads: Option<usize>,
+    /// Frames to time after one warm-up frame (1 to 100000).
+    #[arg(long, default_value_t = 20, value_parser = crate::count())]
+    frames: u32,
+    /// Worker threads, 1 to 256 (default: all cores).
+    #[arg(long, value_parser = crate::threads())]
+    threads: Option<u16>,
     /// Scene overrides, as for render.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// The scene's memory budget, as for render.
+    #[arg(long, value_parser = crate::bytes, value_name = "SIZE")]
+    max_memory: Option<u64>,
 }
 
 /// `textura info`.
@@ -45,8 +52,9 @@ pub struct BenchRenderArgs {
 pub struct InfoArgs {
     /// An image file.
     image: PathBuf,
-    /// Allow images up to this many texels on a side (default 16384).
-    #[arg(long)]
+    /// Accept headers declaring up to this many texels on a side (default 16384; only the
+    /// header is read, so any size is safe to ask about).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
     max_image_size: Option<u32>,
 }
 
@@ -63,9 +71,9 @@ pub struct MipmapsArgs {
     srgb: bool,
 }
 
-pub(crate) fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool> {
+pub(crate) fn pool(threads: Option<u16>) -> Result<rayon::ThreadPool> {
     Ok(rayon::ThreadPoolBuilder::new()
-        .num_threads(threads.unwrap_or(0))
+        .num_threads(threads.map_or(0, usize::from))
         .build()?)
 }
 
@@ -73,8 +81,10 @@ pub(crate) fn render_to(
     scene_path: &Path,
     out: &Path,
     set: &[String],
+    budget: &scene::Budget,
 ) -> Result<Vec<textura::Warning>> {
-    let prepared = scene::load(scene_path, set)?;
+    let prepared = scene::load_with(scene_path, set, budget)?;
+    crate::not_an_input(out, prepared.inputs.iter().map(|p| p.as_path()))?;
     let (fb, warnings) = prepared.render()?;
     fb.save_png(out)?;
     Ok(warnings)
@@ -82,7 +92,8 @@ pub(crate) fn render_to(
 
 /// `textura render`.
 pub fn render(a: &RenderArgs) -> Result<()> {
-    let warnings = pool(a.threads)?.install(|| render_to(&a.scene, &a.out, &a.set))?;
+    let warnings = pool(a.threads)?
+        .install(|| render_to(&a.scene, &a.out, &a.set, &crate::budget(a.max_memory)))?;
     for w in warnings {
         eprintln!("warning: {w}");
     }
@@ -91,15 +102,15 @@ pub fn render(a: &RenderArgs) -> Result<()> {
 
 /// `textura bench render`: median frame time, file loading excluded.
 pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
-    let prepared = scene::load(&a.scene, &a.set)?;
+    let prepared = scene::load_with(&a.scene, &a.set, &crate::budget(a.max_memory))?;
     let pool = pool(a.threads)?;
     let threads = pool.current_num_threads();
     let mut times = pool.install(|| -> Result<Vec<f64>> {
         // One framebuffer for every frame, cleared and drawn each time (glClear + draw +
         // glFinish, what the llvmpipe comparison times); the warm-up allocates it.
         let (mut fb, _) = prepared.render()?;
-        let mut t = Vec::with_capacity(a.frames.max(1));
-        for _ in 0..a.frames.max(1) {
+        let mut t = Vec::with_capacity(a.frames as usize);
+        for _ in 0..a.frames {
             let t0 = Instant::now();
             prepared.render_into(&mut fb)?;
             t.push(t0.elapsed().as_secs_f64());
@@ -121,23 +132,24 @@ pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
     Ok(())
 }
 
-/// `textura info`.
+/// `textura info`: from the file's header alone, so a huge declared size costs nothing.
 pub fn info(a: &InfoArgs) -> Result<()> {
     let mut limits = Limits::default();
     if let Some(m) = a.max_image_size {
+        // Only the sides: the header is all that is read, whatever size it declares.
         limits.max_width = m;
         limits.max_height = m;
-        limits.max_alloc = (m as u64 * m as u64 * 16).max(limits.max_alloc);
+        limits.max_alloc = u64::MAX;
     }
-    let l = texture::load_image(
+    let p = texture::probe_image(
         &a.image,
         &LoadOptions {
             limits,
             ..LoadOptions::default()
         },
     )?;
-    let (w, h) = (l.image.width(), l.image.height());
-    println!("{}: {w}x{h}, {:?} texels", a.image.display(), l.encoding);
+    let (w, h) = (p.width, p.height);
+    println!("{}: {w}x{h}, {:?} texels", a.image.display(), p.encoding);
     let n = mipmap::level_count(w, h);
     println!("mipmap levels: {n}");
     let mut total = 0u64;
@@ -165,9 +177,22 @@ pub fn mipmaps(a: &MipmapsArgs) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create the folder", a.out.display()))?;
     let levels = mipmap::generate(l.image, l.encoding);
-    for (k, img) in levels.iter().enumerate() {
-        let p = a.out.join(format!("level{k}.png"));
-        texture::save_png(&p, img, l.encoding)?;
+    let paths: Vec<PathBuf> = (0..levels.len())
+        .map(|k| a.out.join(format!("level{k}.png")))
+        .collect();
+    for p in &paths {
+        crate::not_an_input(p, [a.image.as_path()])?;
+    }
+    // All the levels or none: a failure part-way removes the levels already written.
+    for (k, (img, p)) in levels.iter().zip(&paths).enumerate() {
+        if let Err(e) = texture::save_png(p, img, l.encoding) {
+            for q in &paths[..k] {
+                let _ = std::fs::remove_file(q);
+            }
+            return Err(e.into());
+        }
+    }
+    for (img, p) in levels.iter().zip(&paths) {
         println!("{}: {}x{}", p.display(), img.width(), img.height());
     }
     if levels.is_empty() {

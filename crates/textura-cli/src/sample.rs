@@ -79,12 +79,12 @@ pub struct SampleArgs {
 pub struct BenchSampleArgs {
     #[command(flatten)]
     tex: TextureArgs,
-    /// Worker threads (default: all cores).
-    #[arg(long)]
-    threads: Option<usize>,
-    /// Timed repetitions (the median is reported).
-    #[arg(long, default_value_t = 7)]
-    reps: usize,
+    /// Worker threads, 1 to 256 (default: all cores).
+    #[arg(long, value_parser = crate::threads())]
+    threads: Option<u16>,
+    /// Timed repetitions, 1 to 100000 (the median is reported).
+    #[arg(long, default_value_t = 7, value_parser = crate::count())]
+    reps: u32,
     /// What each result is stored as: `rgba8` (GL's unorm conversion, what a colour buffer
     /// or `cv2.remap` of an RGBA8 texture stores) or `f32` (four floats, as `sample` writes).
     #[arg(long, default_value = "rgba8", value_parser = ["rgba8", "f32"])]
@@ -264,6 +264,13 @@ fn v3(r: &[f32]) -> Vec3 {
 
 /// `textura sample`.
 pub fn run(a: &SampleArgs) -> Result<()> {
+    let inputs = a
+        .tex
+        .texture
+        .iter()
+        .chain(a.tex.cube.iter().flatten())
+        .chain([&a.tex.coords]);
+    crate::not_an_input(&a.out, inputs.map(|p| p.as_path()))?;
     let tex = a.tex.load()?;
     let bound = a.tex.bind(&tex)?;
     let n = a.tex.record_len();
@@ -305,9 +312,7 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
     if count == 0 {
         bail!("{}: no records", a.tex.coords.display());
     }
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(a.threads.unwrap_or(0))
-        .build()?;
+    let pool = crate::render::pool(a.threads)?;
     let threads = pool.current_num_threads();
     // The inputs in the form each path reads (built before timing, like cv2's maps).
     let planar = n == 6;
@@ -380,8 +385,8 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
         })
     };
     run_once(); // warm-up
-    let mut times = Vec::with_capacity(a.reps.max(1));
-    for _ in 0..a.reps.max(1) {
+    let mut times = Vec::with_capacity(a.reps as usize);
+    for _ in 0..a.reps {
         let t0 = Instant::now();
         run_once();
         times.push(t0.elapsed().as_secs_f64());

@@ -63,13 +63,28 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     let mut report = check(mesh, state)?;
     // 1. Vertex stage.
     let processed = vertex_stage(mesh, state);
-    // 2-3. Clip, set up and cull, in submission order.
-    let tris = setup_stage(mesh, state, &processed, fb.width(), fb.height());
-    report.triangles = tris.len();
-    // 4-7. Rasterise, interpolate, shade and write, one band of rows per task.
-    raster_stage(fb, state, &tris);
+    // 2-7, a chunk of triangles at a time, so that a draw's working memory does not grow
+    // with the mesh: clip, set up and cull in submission order (2-3), then rasterise,
+    // interpolate, shade and write, one band of rows per task (4-7). Every band sees the
+    // chunks in order, so the image is the one an unchunked draw makes.
+    let plan = Plan::new(state);
+    let mut clear = state.clear;
+    for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
+        let tris = setup_stage(chunk, state, &processed, fb.width(), fb.height());
+        report.triangles += tris.len();
+        raster_stage(fb, state, &plan, clear.take(), &tris);
+    }
+    if let Some(c) = clear {
+        // No triangle: the clear on its own.
+        fb.clear_color(c.color);
+        fb.clear_depth(c.depth);
+    }
     Ok(report)
 }
+
+/// Triangles set up at once (about 1 KiB each): a bound on a draw's working memory beyond
+/// its vertices, whatever the mesh.
+pub const TRIANGLE_CHUNK: usize = 1 << 16;
 
 /// Validates the draw's inputs; the report holds the warnings about its units.
 fn check(mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
@@ -113,7 +128,7 @@ fn vertex_stage(mesh: &Mesh, state: &DrawState<'_>) -> Vec<vertex::Processed> {
 
 /// Stages 2-3: each triangle clipped, its pieces set up, culled or kept, in submission order.
 fn setup_stage(
-    mesh: &Mesh,
+    triangles: &[[u32; 3]],
     state: &DrawState<'_>,
     processed: &[vertex::Processed],
     w: u32,
@@ -123,9 +138,9 @@ fn setup_stage(
     // fragment with the facing it has, in `fragment::shade_block`).
     let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
         && matches!(state.shading, Shading::Flat | Shading::Gouraud);
-    let mut tris = Vec::with_capacity(mesh.triangles.len());
+    let mut tris = Vec::with_capacity(triangles.len());
     let mut poly = Vec::with_capacity(9);
-    for t in &mesh.triangles {
+    for t in triangles {
         let v = t.map(|i| processed[i as usize]);
         let provoking = v[2];
         clip::clip_triangle(v, &mut poly);
@@ -157,9 +172,14 @@ fn setup_stage(
 
 /// Stages 4-7 over bands of [`BAND_ROWS`] rows, one task each: every band sees the
 /// triangles in submission order (so the image does not depend on the thread count), and
-/// clears itself first when the draw carries the clear.
-fn raster_stage(fb: &mut Framebuffer, state: &DrawState<'_>, tris: &[Setup]) {
-    let plan = Plan::new(state);
+/// clears itself first when given the draw's clear.
+fn raster_stage(
+    fb: &mut Framebuffer,
+    state: &DrawState<'_>,
+    plan: &Plan,
+    clear: Option<Clear>,
+    tris: &[Setup],
+) {
     let wu = fb.width() as usize;
     let bands = fb
         .color
@@ -170,7 +190,7 @@ fn raster_stage(fb: &mut Framebuffer, state: &DrawState<'_>, tris: &[Setup]) {
         .for_each_init(Block::default, |block, (b, (color, depth))| {
             let y0 = (b * BAND_ROWS) as i64;
             let y1 = y0 + (color.len() / wu) as i64;
-            if let Some(c) = state.clear {
+            if let Some(c) = clear {
                 color.fill(framebuffer::clear_value_color(c.color));
                 depth.fill(framebuffer::clear_value_depth(c.depth));
             }
@@ -185,7 +205,7 @@ fn raster_stage(fb: &mut Framebuffer, state: &DrawState<'_>, tris: &[Setup]) {
                     color: &mut *color,
                     depth: &mut *depth,
                 };
-                raster::rasterize(state, &plan, t, band, block);
+                raster::rasterize(state, plan, t, band, block);
             }
         });
 }

@@ -51,6 +51,20 @@ deserialize_by_name!(
     BlendCfg,
 );
 
+/// A fixed-length array of numbers, exactly `N` of them: serde's arrays would take the first
+/// `N` of a longer list and drop the rest without a word.
+fn exact<'de, D: Deserializer<'de>, const N: usize>(d: D) -> Result<[f32; N], D::Error> {
+    let v: Vec<f32> = Vec::deserialize(d)?;
+    let n = v.len();
+    v.try_into()
+        .map_err(|_| D::Error::custom(format!("needs exactly {N} numbers, got {n}")))
+}
+
+/// [`exact`] for an optional array.
+fn exact_opt<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f32; 4]>, D::Error> {
+    exact::<D, 4>(d).map(Some)
+}
+
 /// `[camera] projection`: gluPerspective or glOrtho.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Projection {
@@ -304,6 +318,7 @@ pub struct Output {
     /// Height in pixels (default 512).
     pub height: i64,
     /// glClearColor (default opaque black).
+    #[serde(deserialize_with = "exact")]
     pub background: V4,
 }
 
@@ -340,10 +355,13 @@ pub struct Camera {
     /// glOrtho top (default 1).
     pub top: f32,
     /// Eye position (default (0, 0, 3): on +z looking at the origin).
+    #[serde(deserialize_with = "exact")]
     pub eye: V3,
     /// Look-at point (default origin).
+    #[serde(deserialize_with = "exact")]
     pub center: V3,
     /// Up vector (default +y).
+    #[serde(deserialize_with = "exact")]
     pub up: V3,
     /// A column-major projection matrix (glLoadMatrixf), replacing the above.
     pub projection_matrix: Option<Vec<f32>>,
@@ -377,6 +395,7 @@ impl Default for Camera {
 #[serde(default, deny_unknown_fields)]
 pub struct LightModel {
     /// LIGHT_MODEL_AMBIENT (default (0.2, 0.2, 0.2, 1)).
+    #[serde(deserialize_with = "exact")]
     pub global_ambient: V4,
     /// LIGHT_MODEL_LOCAL_VIEWER (default false).
     pub local_viewer: bool,
@@ -402,14 +421,19 @@ impl Default for LightModel {
 #[serde(default, deny_unknown_fields)]
 pub struct LightCfg {
     /// Position (default (0, 0, 1, 0)).
+    #[serde(deserialize_with = "exact")]
     pub position: V4,
     /// Ambient (default (0,0,0,1)).
+    #[serde(deserialize_with = "exact")]
     pub ambient: V4,
     /// Diffuse (default white).
+    #[serde(deserialize_with = "exact")]
     pub diffuse: V4,
     /// Specular (default white).
+    #[serde(deserialize_with = "exact")]
     pub specular: V4,
     /// Spot direction in world space (default (0,0,-1)).
+    #[serde(deserialize_with = "exact")]
     pub spot_direction: V3,
     /// Spot exponent (default 0).
     pub spot_exponent: f32,
@@ -472,14 +496,17 @@ pub struct ProceduralCfg {
     /// Seed (default 1).
     pub seed: u32,
     /// First colour (default white).
+    #[serde(deserialize_with = "exact")]
     pub color_a: V4,
     /// Second colour (default black).
+    #[serde(deserialize_with = "exact")]
     pub color_b: V4,
     /// Gradient along t.
     pub vertical: bool,
     /// Spot radius as a fraction of the width (default 0.5).
     pub radius: f32,
     /// Spot centre (s, t) (default the middle).
+    #[serde(deserialize_with = "exact")]
     pub center: [f32; 2],
 }
 
@@ -590,6 +617,7 @@ pub struct TextureCfg {
     /// TEXTURE_MAG_FILTER (default linear, GL's).
     pub mag_filter: MagFilter,
     /// TEXTURE_BORDER_COLOR.
+    #[serde(deserialize_with = "exact")]
     pub border_color: V4,
     /// TEXTURE_MAX_ANISOTROPY.
     pub max_anisotropy: f32,
@@ -679,10 +707,13 @@ impl Default for PrimitiveCfg {
 #[serde(default, deny_unknown_fields)]
 pub struct TransformCfg {
     /// glTranslate.
+    #[serde(deserialize_with = "exact")]
     pub translate: V3,
     /// glRotate(angle, x, y, z) as [x, y, z, degrees].
+    #[serde(deserialize_with = "exact")]
     pub rotate: V4,
     /// glScale.
+    #[serde(deserialize_with = "exact")]
     pub scale: V3,
     /// A column-major matrix, replacing the above.
     pub matrix: Option<Vec<f32>>,
@@ -704,12 +735,16 @@ impl Default for TransformCfg {
 #[serde(default, deny_unknown_fields)]
 pub struct MaterialCfg {
     /// Ambient (default (0.2, 0.2, 0.2, 1)).
+    #[serde(deserialize_with = "exact")]
     pub ambient: V4,
     /// Diffuse (default (0.8, 0.8, 0.8, 1)).
+    #[serde(deserialize_with = "exact")]
     pub diffuse: V4,
     /// Specular (default (0,0,0,1)).
+    #[serde(deserialize_with = "exact")]
     pub specular: V4,
     /// Emission (default (0,0,0,1)).
+    #[serde(deserialize_with = "exact")]
     pub emission: V4,
     /// Shininess 0..128 (default 0).
     pub shininess: f32,
@@ -734,6 +769,7 @@ pub struct GenCfg {
     /// object_linear | eye_linear (default, GL's) | sphere_map | reflection_map | normal_map.
     pub mode: GenMode,
     /// The plane for the linear modes.
+    #[serde(default, deserialize_with = "exact_opt")]
     pub plane: Option<V4>,
 }
 
@@ -760,6 +796,7 @@ pub struct UnitCfg {
     /// replace | modulate (default, GL's) | decal | blend | add | combine.
     pub env: EnvName,
     /// TEXTURE_ENV_COLOR.
+    #[serde(deserialize_with = "exact")]
     pub env_color: V4,
     /// Which vertex texcoord set feeds this unit.
     pub texcoord: i64,
@@ -839,6 +876,7 @@ pub struct ObjectCfg {
     /// flat | gouraud (default, GL's smooth) | phong.
     pub shading: Shading,
     /// Primary colour when lighting is off.
+    #[serde(deserialize_with = "exact")]
     pub color: V4,
     /// The material.
     pub material: MaterialCfg,

@@ -64,6 +64,12 @@ fn mesh_err(path: &Path, reason: impl Into<String>) -> Error {
 /// Smooth normals for a mesh without them: area-weighted face normals averaged over the
 /// faces whose normal is within `max_angle_degrees` of the vertex's own face (vertices on
 /// sharper creases are split).
+///
+/// Each corner compares its face with the faces around its vertex, which is quadratic in
+/// their number; a vertex with more than [`MANY_FACES`] faces around it (a fan of a 100,000
+/// triangles, say) compares with their distinct normals instead, grouped, and one whose
+/// faces have more than [`MANY_FACES`] distinct normals takes the average of all of them.
+/// The work is then linear in the faces, whatever the file.
 pub fn compute_normals(mesh: &mut Mesh, max_angle_degrees: f32) {
     let cos_limit = max_angle_degrees.to_radians().cos();
     let face_n: Vec<Vec3> = mesh
@@ -80,18 +86,38 @@ pub fn compute_normals(mesh: &mut Mesh, max_angle_degrees: f32) {
             around[i as usize].push(f);
         }
     }
+    // For the crowded vertices: their faces' distinct unit normals with the summed face
+    // normals of each, or, when there are too many to compare, the sum of them all.
+    let crowds: Vec<Crowd> = around
+        .iter()
+        .map(|fs| {
+            if fs.len() <= MANY_FACES {
+                Crowd::Few
+            } else {
+                match normal_groups(fs, &face_n) {
+                    Some(g) => Crowd::Groups(g),
+                    None => Crowd::All(fs.iter().fold(Vec3::ZERO, |n, &g| n + face_n[g])),
+                }
+            }
+        })
+        .collect();
     let mut vertices = Vec::with_capacity(mesh.triangles.len() * 3);
     let mut triangles = Vec::with_capacity(mesh.triangles.len());
     for (f, t) in mesh.triangles.iter().enumerate() {
         let own = face_n[f].normalize_or_zero();
         let mut tri = [0u32; 3];
         for (k, &i) in t.iter().enumerate() {
-            let mut n = Vec3::ZERO;
-            for &g in &around[i as usize] {
-                if face_n[g].normalize_or_zero().dot(own) >= cos_limit {
-                    n += face_n[g];
-                }
-            }
+            let n = match &crowds[i as usize] {
+                Crowd::Few => around[i as usize]
+                    .iter()
+                    .filter(|&&g| face_n[g].normalize_or_zero().dot(own) >= cos_limit)
+                    .fold(Vec3::ZERO, |n, &g| n + face_n[g]),
+                Crowd::Groups(gs) => gs
+                    .iter()
+                    .filter(|(u, _)| u.dot(own) >= cos_limit)
+                    .fold(Vec3::ZERO, |n, (_, sum)| n + *sum),
+                Crowd::All(sum) => *sum,
+            };
             let mut v = mesh.vertices[i as usize];
             v.normal = n.normalize_or(own);
             tri[k] = vertices.len() as u32;
@@ -101,6 +127,50 @@ pub fn compute_normals(mesh: &mut Mesh, max_angle_degrees: f32) {
     }
     mesh.vertices = vertices;
     mesh.triangles = triangles;
+}
+
+/// The faces around one vertex, as [`compute_normals`] compares them.
+enum Crowd {
+    /// At most [`MANY_FACES`]: each one.
+    Few,
+    /// Their distinct unit normals, each with the sum of its faces' normals.
+    Groups(Vec<(Vec3, Vec3)>),
+    /// Too many distinct normals: the sum of all.
+    All(Vec3),
+}
+
+/// Faces around one vertex past which [`compute_normals`] groups them by normal.
+pub const MANY_FACES: usize = 512;
+
+/// The distinct unit normals of faces `fs` with the sum of their face normals, or `None` if
+/// there are more than [`MANY_FACES`] of them.
+fn normal_groups(fs: &[usize], face_n: &[Vec3]) -> Option<Vec<(Vec3, Vec3)>> {
+    let mut keyed: Vec<([u32; 3], Vec3)> = fs
+        .iter()
+        .map(|&g| {
+            (
+                face_n[g].normalize_or_zero().to_array().map(f32::to_bits),
+                face_n[g],
+            )
+        })
+        .collect();
+    keyed.sort_by_key(|(k, _)| *k);
+    let mut out: Vec<(Vec3, Vec3)> = Vec::new();
+    let mut last = None;
+    for (k, n) in keyed {
+        if last == Some(k) {
+            if let Some(g) = out.last_mut() {
+                g.1 += n;
+            }
+            continue;
+        }
+        if out.len() == MANY_FACES {
+            return None;
+        }
+        out.push((Vec3::from_array(k.map(f32::from_bits)), n));
+        last = Some(k);
+    }
+    Some(out)
 }
 
 fn texture_from(path: &Path, srgb: bool) -> Result<Arc<Texture>> {

@@ -13,5 +13,5 @@ pub mod meshes;
 pub mod parse;
 pub mod primitives;
 
-pub use build::{load, Prepared};
+pub use build::{load, load_with, Budget, Prepared};
 pub use parse::{parse_file, parse_str, Parsed};

@@ -10,6 +10,24 @@ use glam::{Vec2, Vec3};
 
 use crate::error::{Error, Result};
 use crate::pipeline::{Mesh, Vertex};
+use crate::scene::config::PrimitiveKind;
+
+/// Upper bounds of the vertices and triangles a primitive of `kind` makes with these
+/// parameters, known before it is made (for the scene's memory budget).
+#[must_use]
+pub fn estimate(kind: PrimitiveKind, slices: u32, stacks: u32, subdivisions: u32) -> (u64, u64) {
+    let grid = |nu: u64, nv: u64| ((nu + 1) * (nv + 1), 2 * nu * nv);
+    let (s, t, d) = (slices as u64, stacks as u64, subdivisions as u64);
+    let (v, tr) = match kind {
+        PrimitiveKind::Quad | PrimitiveKind::Plane => grid(1, 1),
+        PrimitiveKind::Cube => (24, 12),
+        PrimitiveKind::Sphere | PrimitiveKind::Torus => grid(s, t),
+        PrimitiveKind::Cylinder => (3 * grid(s, 1).0, 3 * grid(s, 1).1),
+        PrimitiveKind::Cone => (grid(s, 8).0 + grid(s, 1).0, grid(s, 8).1 + grid(s, 1).1),
+        PrimitiveKind::Teapot => (32 * grid(d, d).0, 32 * grid(d, d).1),
+    };
+    (v, tr)
+}
 
 /// A `(nu+1) x (nv+1)` grid of vertices from `f(u, v) -> (position, normal, st)`, split into
 /// triangles wound so that each faces the way its vertex normals point.

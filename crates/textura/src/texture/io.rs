@@ -66,6 +66,66 @@ fn decode_error(path: &Path, e: impl std::fmt::Display) -> Error {
     }
 }
 
+/// What an image file holds, read from its header alone (no texel is decoded).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Probe {
+    /// Width in texels.
+    pub width: u32,
+    /// Height in texels.
+    pub height: u32,
+    /// The encoding [`load_image`] would give it with these options.
+    pub encoding: Encoding,
+}
+
+/// Reads an image file's size and kind without decoding it (what `textura info` shows), so a
+/// small file declaring a huge image costs nothing; the size is checked against the limits.
+pub fn probe_image(path: &Path, opts: &LoadOptions) -> Result<Probe> {
+    use image::ImageDecoder;
+    let reader = image::ImageReader::open(path)
+        .and_then(|r| r.with_guessed_format())
+        .map_err(|reason| Error::Io {
+            path: path.to_path_buf(),
+            reason,
+        })?;
+    if reader.format().is_none() {
+        return Err(decode_error(path, "unknown or unsupported image format"));
+    }
+    let decoder = reader.into_decoder().map_err(|e| decode_error(path, e))?;
+    let (width, height) = decoder.dimensions();
+    check_size(path, width, height, &opts.limits)?;
+    let encoding = match decoder.color_type() {
+        image::ColorType::Rgb32F | image::ColorType::Rgba32F => Encoding::Float32,
+        _ if opts.srgb => Encoding::Srgb8,
+        _ => Encoding::Unorm8,
+    };
+    Ok(Probe {
+        width,
+        height,
+        encoding,
+    })
+}
+
+/// The limits' sides, and the 16 bytes per texel the decoded image takes against their bytes.
+fn check_size(path: &Path, w: u32, h: u32, lim: &Limits) -> Result<()> {
+    if w > lim.max_width || h > lim.max_height {
+        return Err(Error::Limits {
+            path: path.to_path_buf(),
+            width: w,
+            height: h,
+            limit: format!("at most {}x{}", lim.max_width, lim.max_height),
+        });
+    }
+    if w as u64 * h as u64 * 16 > lim.max_alloc {
+        return Err(Error::Limits {
+            path: path.to_path_buf(),
+            width: w,
+            height: h,
+            limit: format!("at most {} bytes of texels", lim.max_alloc),
+        });
+    }
+    Ok(())
+}
+
 /// Loads PNG, JPEG, BMP, TGA, GIF (first frame), Radiance HDR or OpenEXR.
 ///
 /// Errors name the path: [`Error::Io`] if it cannot be opened, [`Error::Limits`] if it is
@@ -97,22 +157,7 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
         .into_dimensions()
         .map_err(|e| decode_error(path, e))?;
     let lim = opts.limits;
-    if w > lim.max_width || h > lim.max_height {
-        return Err(Error::Limits {
-            path: path.to_path_buf(),
-            width: w,
-            height: h,
-            limit: format!("at most {}x{}", lim.max_width, lim.max_height),
-        });
-    }
-    if w as u64 * h as u64 * 16 > lim.max_alloc {
-        return Err(Error::Limits {
-            path: path.to_path_buf(),
-            width: w,
-            height: h,
-            limit: format!("at most {} bytes of texels", lim.max_alloc),
-        });
-    }
+    check_size(path, w, h, &lim)?;
     let mut reader = open()?;
     let mut il = image::Limits::default();
     il.max_image_width = Some(lim.max_width);
@@ -180,8 +225,14 @@ pub fn decode_image(bytes: &[u8], path: &Path, opts: &LoadOptions) -> Result<Loa
     })
 }
 
-/// Writes `bytes` to `path` through a temporary file in the same folder and a rename, so a
-/// failure never leaves a half-written file behind.
+/// Writes a file so that nothing is lost: the output goes to a temporary file in the same
+/// folder, which is renamed over `path` only once it is complete, so a failure never leaves a
+/// half-written file (nor the temporary one) behind.
+///
+/// - `-` writes to standard output.
+/// - A symbolic link is followed: its target is replaced, the link stays.
+/// - A special file (`/dev/null`, a FIFO, a terminal) is written directly, never replaced.
+/// - A folder (`out/`, `.`, `/`) is an error naming it, before anything is written.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
@@ -190,11 +241,38 @@ pub fn write_atomically(
         path: path.to_path_buf(),
         reason,
     };
-    let dir = match path.parent() {
+    if path.as_os_str() == "-" {
+        let stdout = std::io::stdout();
+        let mut w = std::io::BufWriter::new(stdout.lock());
+        return write(&mut w).and_then(|()| w.flush()).map_err(io);
+    }
+    let ends_in_separator = path
+        .as_os_str()
+        .to_string_lossy()
+        .ends_with(std::path::MAIN_SEPARATOR);
+    if ends_in_separator {
+        return Err(io(std::io::Error::other("is a folder, not a file name")));
+    }
+    let target = follow_links(path);
+    if let Ok(meta) = std::fs::metadata(&target) {
+        if meta.is_dir() {
+            return Err(io(std::io::Error::other("is a folder, not a file name")));
+        }
+        if !meta.is_file() {
+            // A device or a FIFO: write into it; renaming over it would replace it.
+            let f = std::fs::OpenOptions::new()
+                .write(true)
+                .open(&target)
+                .map_err(io)?;
+            let mut w = std::io::BufWriter::new(f);
+            return write(&mut w).and_then(|()| w.flush()).map_err(io);
+        }
+    }
+    let dir = match target.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
         _ => PathBuf::from("."),
     };
-    let name = path
+    let name = target
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
@@ -202,14 +280,39 @@ pub fn write_atomically(
     let result = (|| {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
         write(&mut f)?;
-        f.into_inner().map_err(|e| e.into_error())?.sync_all()
+        f.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, &target)
     })();
-    match result {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(io),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(io(e))
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io(e)
+    })
+}
+
+/// `path` with its symbolic links followed, also a dangling one (whose target is then the
+/// file to create); a loop of links is left as it is (and fails to open).
+fn follow_links(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.file_type().is_symlink() => match std::fs::read_link(&p) {
+                Ok(t) if t.is_absolute() => p = t,
+                Ok(t) => p = p.parent().map_or(t.clone(), |d| d.join(&t)),
+                Err(_) => return p,
+            },
+            _ => return p,
         }
+    }
+    p
+}
+
+/// Whether `out` names the same file as `input` (after links; a file that does not exist yet
+/// is no input): an output that would overwrite what it is made from is refused.
+#[must_use]
+pub fn same_file(out: &Path, input: &Path) -> bool {
+    match (std::fs::canonicalize(out), std::fs::canonicalize(input)) {
+        (Ok(a), Ok(b)) => a == b && std::fs::metadata(&a).is_ok_and(|m| m.is_file()),
+        _ => false,
     }
 }
 

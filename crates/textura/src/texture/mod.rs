@@ -16,7 +16,9 @@ pub mod srgb;
 pub use cube::CubeFace;
 pub use format::{BaseFormat, Encoding};
 pub use image::Image;
-pub use io::{decode_image, load_image, save_exr, save_png, Limits, LoadOptions};
+pub use io::{
+    decode_image, load_image, probe_image, save_exr, save_png, Limits, LoadOptions, Probe,
+};
 pub use source::{load_texture, Source};
 
 use crate::error::{Error, Result};

@@ -139,6 +139,9 @@ const DIGITS: [[u8; 5]; 10] = [
     [7, 5, 7, 1, 7],
 ];
 
+/// Most octaves of the noise generators.
+pub const MAX_OCTAVES: u32 = 16;
+
 fn fade(t: f32) -> f32 {
     t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
 }
@@ -300,6 +303,12 @@ impl Procedural {
             } => {
                 positive("frequency", *frequency)?;
                 positive("octaves", *octaves)?;
+                if *octaves > MAX_OCTAVES {
+                    return Err(Error::invalid(
+                        "octaves",
+                        format!("{octaves} is more than {MAX_OCTAVES} (each octave halves the amplitude: past {MAX_OCTAVES} they add nothing an RGBA8 texel can hold)"),
+                    ));
+                }
                 let perlin = matches!(self, Procedural::Perlin { .. });
                 let s = lowbias32(*seed);
                 Image::from_fn(w, h, |i, j| {

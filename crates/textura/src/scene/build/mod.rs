@@ -22,6 +22,64 @@ pub use textures::MAX_OUTPUT;
 
 use objects::PreparedObject;
 
+/// What a scene may make textura allocate and compute, checked before allocating: a byte
+/// budget for everything it builds (output, textures, meshes, the scenes copied into its
+/// textures) and a bound on the copies' total work.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// Bytes (default 4 GiB; the CLI's `--max-memory`).
+    pub max_bytes: u64,
+    /// Scenes rendered for `copy` textures, counted over every level of nesting (default 64).
+    pub max_copies: usize,
+}
+
+impl Default for Budget {
+    fn default() -> Self {
+        Budget {
+            max_bytes: 4 << 30,
+            max_copies: 64,
+        }
+    }
+}
+
+/// What building a scene has used of its [`Budget`], shared with the scenes it copies.
+struct Ctx {
+    budget: Budget,
+    used: u64,
+    copies: usize,
+    depth: usize,
+    inputs: Vec<PathBuf>,
+}
+
+impl Ctx {
+    /// Counts `bytes` for `what` (at `field`), or refuses them if they would go over the
+    /// budget.
+    fn charge(&mut self, p: &Parsed, field: &str, what: &str, bytes: u64) -> Result<()> {
+        let total = self.used.saturating_add(bytes);
+        if total > self.budget.max_bytes {
+            let mib = |b: u64| b.div_ceil(1 << 20);
+            return Err(p.error(
+                field,
+                format!(
+                    "{what} would take {} MiB, which with the {} MiB already used is over the memory budget of {} MiB (raise it with --max-memory)",
+                    mib(bytes),
+                    mib(self.used),
+                    mib(self.budget.max_bytes)
+                ),
+            ));
+        }
+        self.used = total;
+        Ok(())
+    }
+
+    /// Notes a file the scene reads (so an output can be refused if it is one of them).
+    fn input(&mut self, path: PathBuf) {
+        if !self.inputs.contains(&path) {
+            self.inputs.push(path);
+        }
+    }
+}
+
 /// A scene with its files loaded: render it as often as needed.
 #[derive(Clone, Debug)]
 pub struct Prepared {
@@ -36,11 +94,31 @@ pub struct Prepared {
     objects: Vec<PreparedObject>,
     /// Warnings found while loading (unsupported mesh features and such).
     pub warnings: Vec<Warning>,
+    /// Every file the scene read: itself, its images and meshes, the scenes it copies.
+    pub inputs: Vec<PathBuf>,
+    /// The bytes it was charged against its [`Budget`].
+    pub bytes: u64,
 }
 
-/// Loads the scene file at `path` with `--set` overrides and prepares it.
+/// Loads the scene file at `path` with `--set` overrides and prepares it, within the default
+/// [`Budget`].
 pub fn load(path: &Path, overrides: &[String]) -> Result<Prepared> {
-    prepare(&parse_file(path, overrides)?, 0)
+    load_with(path, overrides, &Budget::default())
+}
+
+/// [`load`] within `budget`.
+pub fn load_with(path: &Path, overrides: &[String], budget: &Budget) -> Result<Prepared> {
+    let mut ctx = Ctx {
+        budget: *budget,
+        used: 0,
+        copies: 0,
+        depth: 0,
+        inputs: Vec::new(),
+    };
+    let mut prepared = prepare(&parse_file(path, overrides)?, &mut ctx)?;
+    prepared.inputs = ctx.inputs;
+    prepared.bytes = ctx.used;
+    Ok(prepared)
 }
 
 /// `rel` resolved against the scene file's folder.
@@ -73,9 +151,10 @@ fn mat16(p: &Parsed, field: &str, m: &[f32]) -> Result<Mat4> {
     Ok(Mat4::from_cols_slice(m))
 }
 
-/// Builds everything a render needs; `depth` counts the scenes copied into textures above
-/// this one.
-fn prepare(p: &Parsed, depth: usize) -> Result<Prepared> {
+/// Builds everything a render needs, charging `ctx` (whose depth counts the scenes copied
+/// into textures above this one).
+fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
+    ctx.input(p.path.clone());
     let s = &p.scene;
     for (k, v) in [
         ("output.width", s.output.width),
@@ -86,16 +165,18 @@ fn prepare(p: &Parsed, depth: usize) -> Result<Prepared> {
         }
     }
     let (width, height) = (s.output.width as u32, s.output.height as u32);
+    // The framebuffer (RGBA8 and depth) and the PNG bytes written from it.
+    ctx.charge(p, "output", "the output", width as u64 * height as u64 * 12)?;
     let projection = camera::projection(p, width, height)?;
     let view = camera::view(p)?;
     let lighting = camera::lighting(p, view)?;
-    let textures = textures::build_all(p, depth)?;
+    let textures = textures::build_all(p, ctx)?;
     let mut warnings = Vec::new();
     let objects = s
         .object
         .iter()
         .enumerate()
-        .map(|(o, obj)| objects::build(p, o, obj, &textures, &mut warnings))
+        .map(|(o, obj)| objects::build(p, o, obj, &textures, &mut warnings, ctx))
         .collect::<Result<Vec<_>>>()?;
     Ok(Prepared {
         width,
@@ -106,6 +187,8 @@ fn prepare(p: &Parsed, depth: usize) -> Result<Prepared> {
         lighting,
         objects,
         warnings,
+        inputs: Vec::new(),
+        bytes: 0,
     })
 }
 

@@ -6,8 +6,9 @@ use glam::{Mat4, Vec3, Vec4};
 
 use super::textures::Named as NamedTexture;
 use super::units::{self, UnitSpec};
-use super::{file, finite, mat16};
+use super::{file, finite, mat16, Ctx};
 use crate::error::{Result, Warning};
+use crate::names::Named;
 use crate::pipeline::{self, BlendFactor, CompareFunc, Cull, Material, Mesh, Shading};
 use crate::scene::config::{BlendCfg, ObjectCfg, PrimitiveCfg, PrimitiveKind};
 use crate::scene::meshes;
@@ -37,8 +38,19 @@ pub(super) struct PreparedObject {
     pub(super) alpha_test: Option<(CompareFunc, f32)>,
 }
 
-/// The mesh of a built-in primitive.
-fn primitive(p: &Parsed, o: usize, c: &PrimitiveCfg) -> Result<Mesh> {
+/// The bytes a mesh of `vertices` and `triangles` takes, stored and drawn: each vertex and
+/// its transformed form (the draw's vertex stage), each triangle's indices. (A draw sets up
+/// its triangles a bounded chunk at a time, `pipeline::TRIANGLE_CHUNK`.)
+fn mesh_bytes(vertices: u64, triangles: u64) -> u64 {
+    let per_vertex = (std::mem::size_of::<crate::pipeline::Vertex>()
+        + std::mem::size_of::<crate::pipeline::vertex::Processed>()) as u64;
+    vertices
+        .saturating_mul(per_vertex)
+        .saturating_add(triangles.saturating_mul(12))
+}
+
+/// The mesh of a built-in primitive, its size charged to `ctx` before it is made.
+fn primitive(p: &Parsed, o: usize, c: &PrimitiveCfg, ctx: &mut Ctx) -> Result<Mesh> {
     let f = format!("object[{o}].primitive");
     let size = |d: f32| if c.size > 0.0 { c.size } else { d };
     if c.slices < 3 || c.stacks < 1 || c.slices > 4096 || c.stacks > 4096 {
@@ -50,6 +62,22 @@ fn primitive(p: &Parsed, o: usize, c: &PrimitiveCfg) -> Result<Mesh> {
             ),
         ));
     }
+    for (k, v) in [
+        ("size", c.size),
+        ("height", c.height),
+        ("minor_radius", c.minor_radius),
+        ("repeat", c.repeat),
+    ] {
+        finite(p, &format!("{f}.{k}"), [v])?;
+    }
+    let sub = c.subdivisions.clamp(1, 64);
+    let (v, t) = primitives::estimate(c.kind, c.slices, c.stacks, sub);
+    ctx.charge(
+        p,
+        &f,
+        &format!("a {} of {v} vertices and {t} triangles", c.kind.name()),
+        mesh_bytes(v, t),
+    )?;
     Ok(match c.kind {
         PrimitiveKind::Quad => primitives::quad(size(2.0)),
         PrimitiveKind::Plane => primitives::plane(size(2.0), c.repeat),
@@ -58,9 +86,7 @@ fn primitive(p: &Parsed, o: usize, c: &PrimitiveCfg) -> Result<Mesh> {
         PrimitiveKind::Cylinder => primitives::cylinder(size(1.0), c.height, c.slices),
         PrimitiveKind::Cone => primitives::cone(size(1.0), c.height, c.slices),
         PrimitiveKind::Torus => primitives::torus(size(1.0), c.minor_radius, c.slices, c.stacks),
-        PrimitiveKind::Teapot => {
-            primitives::teapot(c.subdivisions.clamp(1, 64)).map_err(|e| p.at(&f, e))?
-        }
+        PrimitiveKind::Teapot => primitives::teapot(sub).map_err(|e| p.at(&f, e))?,
     })
 }
 
@@ -73,9 +99,11 @@ fn mesh_parts(
     material: Material,
     units: &[UnitSpec],
     warnings: &mut Vec<Warning>,
+    ctx: &mut Ctx,
 ) -> Result<Vec<PreparedPart>> {
     let field = format!("object[{o}].mesh");
     let path = file(p, rel);
+    ctx.input(path.clone());
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -95,6 +123,18 @@ fn mesh_parts(
         }
     }
     .map_err(|e| p.at(&field, e))?;
+    let (v, t) = loaded.parts.iter().fold((0u64, 0u64), |(v, t), part| {
+        (
+            v + part.mesh.vertices.len() as u64,
+            t + part.mesh.triangles.len() as u64,
+        )
+    });
+    ctx.charge(
+        p,
+        &field,
+        &format!("{}: {v} vertices and {t} triangles", path.display()),
+        mesh_bytes(v, t),
+    )?;
     warnings.extend(loaded.warnings);
     loaded
         .parts
@@ -105,8 +145,19 @@ fn mesh_parts(
                 .map_err(|e| p.error(&field, format!("{}: {e}", path.display())))?;
             // Scene units come after the file's own (map_Kd, baseColorTexture).
             let mut us: Vec<UnitSpec> = part.units.iter().map(UnitSpec::from_file).collect();
+            if us.len() + units.len() > pipeline::MAX_UNITS {
+                return Err(p.error(
+                    &format!("object[{o}].unit"),
+                    format!(
+                        "{}: its material uses {} texture units, and with the scene's {} that is more than {}",
+                        path.display(),
+                        us.len(),
+                        units.len(),
+                        pipeline::MAX_UNITS
+                    ),
+                ));
+            }
             us.extend(units.iter().cloned());
-            us.truncate(pipeline::MAX_UNITS);
             Ok(PreparedPart {
                 mesh: part.mesh,
                 material: part.material.unwrap_or(material),
@@ -123,14 +174,15 @@ fn model(p: &Parsed, o: usize, obj: &ObjectCfg) -> Result<Mat4> {
     if let Some(m) = &tr.matrix {
         return mat16(p, &f("transform.matrix"), m);
     }
-    let axis = Vec3::new(tr.rotate[0], tr.rotate[1], tr.rotate[2]);
-    let r = if tr.rotate[3] == 0.0 {
+    let rotate = finite(p, &f("transform.rotate"), tr.rotate)?;
+    let axis = Vec3::new(rotate[0], rotate[1], rotate[2]);
+    let r = if rotate[3] == 0.0 {
         Mat4::IDENTITY
     } else {
         Mat4::from_axis_angle(
             axis.try_normalize()
                 .ok_or_else(|| p.error(&f("transform.rotate"), "the rotation axis is zero"))?,
-            tr.rotate[3].to_radians(),
+            rotate[3].to_radians(),
         )
     };
     Ok(Mat4::from_translation(Vec3::from(finite(
@@ -148,14 +200,16 @@ pub(super) fn build(
     obj: &ObjectCfg,
     textures: &[NamedTexture],
     warnings: &mut Vec<Warning>,
+    ctx: &mut Ctx,
 ) -> Result<PreparedObject> {
     let f = |k: &str| format!("object[{o}].{k}");
+    let m = &obj.material;
     let material = Material {
-        ambient: Vec4::from(obj.material.ambient),
-        diffuse: Vec4::from(obj.material.diffuse),
-        specular: Vec4::from(obj.material.specular),
-        emission: Vec4::from(obj.material.emission),
-        shininess: obj.material.shininess,
+        ambient: Vec4::from(finite(p, &f("material.ambient"), m.ambient)?),
+        diffuse: Vec4::from(finite(p, &f("material.diffuse"), m.diffuse)?),
+        specular: Vec4::from(finite(p, &f("material.specular"), m.specular)?),
+        emission: Vec4::from(finite(p, &f("material.emission"), m.emission)?),
+        shininess: m.shininess,
     };
     if !(0.0..=128.0).contains(&material.shininess) {
         return Err(p.error(
@@ -176,9 +230,9 @@ pub(super) fn build(
         ));
     }
     let parts = match (&obj.mesh, &obj.primitive) {
-        (Some(m), None) => mesh_parts(p, o, obj, m, material, &units, warnings)?,
+        (Some(m), None) => mesh_parts(p, o, obj, m, material, &units, warnings, ctx)?,
         (None, Some(pc)) => vec![PreparedPart {
-            mesh: primitive(p, o, pc)?,
+            mesh: primitive(p, o, pc, ctx)?,
             material,
             units,
         }],

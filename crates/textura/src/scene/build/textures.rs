@@ -6,7 +6,7 @@ use std::sync::Arc;
 
 use glam::Vec4;
 
-use super::{file, finite, prepare};
+use super::{file, finite, prepare, Ctx};
 use crate::error::Result;
 use crate::sampler::SamplerState;
 use crate::scene::config::{FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TextureCfg};
@@ -19,6 +19,11 @@ pub const MAX_OUTPUT: i64 = 16384;
 /// Scenes copied into textures nest at most this deep.
 const MAX_COPY_DEPTH: usize = 4;
 
+/// Bytes per texel that building a texture takes at its peak: the decoded or generated
+/// linear image (16), its expansion to the base format (16), the stored chain of levels
+/// (up to 16 x 4/3 for float textures).
+const TEXEL_BYTES: u64 = 56;
+
 /// A named texture with the sampler state its table gives.
 pub(super) struct Named {
     pub(super) name: String,
@@ -27,7 +32,7 @@ pub(super) struct Named {
 }
 
 /// Every texture of the scene, in order, names checked.
-pub(super) fn build_all(p: &Parsed, depth: usize) -> Result<Vec<Named>> {
+pub(super) fn build_all(p: &Parsed, ctx: &mut Ctx) -> Result<Vec<Named>> {
     let mut textures: Vec<Named> = Vec::new();
     for (i, t) in p.scene.texture.iter().enumerate() {
         if t.name.is_empty() {
@@ -39,7 +44,7 @@ pub(super) fn build_all(p: &Parsed, depth: usize) -> Result<Vec<Named>> {
                 format!("\"{}\" is used twice", t.name),
             ));
         }
-        let (texture, sampler) = build(p, i, t, depth)?;
+        let (texture, sampler) = build(p, i, t, ctx)?;
         textures.push(Named {
             name: t.name.clone(),
             texture,
@@ -49,8 +54,31 @@ pub(super) fn build_all(p: &Parsed, depth: usize) -> Result<Vec<Named>> {
     Ok(textures)
 }
 
+/// Charges `ctx` for a `w x h` texture named at `field`.
+fn charge(p: &Parsed, ctx: &mut Ctx, field: &str, w: u64, h: u64) -> Result<()> {
+    ctx.charge(
+        p,
+        field,
+        &format!("a {w}x{h} texture"),
+        w.saturating_mul(h).saturating_mul(TEXEL_BYTES),
+    )
+}
+
+/// Reads an image file's header, notes it as an input and charges its texels.
+fn probe(
+    p: &Parsed,
+    ctx: &mut Ctx,
+    field: &str,
+    path: &std::path::Path,
+    opts: &LoadOptions,
+) -> Result<()> {
+    let pr = texture::probe_image(path, opts).map_err(|e| p.at(field, e))?;
+    ctx.input(path.to_path_buf());
+    charge(p, ctx, field, pr.width as u64, pr.height as u64)
+}
+
 /// The image of a procedural table.
-fn procedural(p: &Parsed, field: &str, c: &ProceduralCfg) -> Result<Image> {
+fn procedural(p: &Parsed, ctx: &mut Ctx, field: &str, c: &ProceduralCfg) -> Result<Image> {
     let a = Vec4::from(finite(p, &format!("{field}.color_a"), c.color_a)?);
     let b = Vec4::from(finite(p, &format!("{field}.color_b"), c.color_b)?);
     let proc = match c.kind {
@@ -105,6 +133,7 @@ fn procedural(p: &Parsed, field: &str, c: &ProceduralCfg) -> Result<Image> {
             format!("{w}x{h} is outside 1..={MAX_OUTPUT}"),
         ));
     }
+    charge(p, ctx, field, w as u64, h as u64)?;
     proc.generate(w as u32, h as u32)
         .map_err(|e| p.at(field, e))
 }
@@ -114,7 +143,7 @@ fn build(
     p: &Parsed,
     i: usize,
     t: &TextureCfg,
-    depth: usize,
+    ctx: &mut Ctx,
 ) -> Result<(Arc<Texture>, SamplerState)> {
     let f = |k: &str| format!("texture[{i}].{k}");
     let here = format!("texture[{i}]");
@@ -174,17 +203,19 @@ fn build(
         }
     };
     let mut tex = if let Some(img) = &t.image {
-        texture::load_texture(&texture::Source::Image(file(p, img)), &opts, mipmaps)
+        let path = file(p, img);
+        probe(p, ctx, &f("image"), &path, &opts)?;
+        texture::load_texture(&texture::Source::Image(path), &opts, mipmaps)
             .map_err(|e| p.at(&f("image"), e))?
     } else if let Some(levels) = &t.levels {
-        texture::load_texture(
-            &texture::Source::Levels(levels.iter().map(|l| file(p, l)).collect()),
-            &opts,
-            false,
-        )
-        .map_err(|e| p.at(&f("levels"), e))?
+        let paths: Vec<_> = levels.iter().map(|l| file(p, l)).collect();
+        for (k, path) in paths.iter().enumerate() {
+            probe(p, ctx, &f(&format!("levels[{k}]")), path, &opts)?;
+        }
+        texture::load_texture(&texture::Source::Levels(paths), &opts, false)
+            .map_err(|e| p.at(&f("levels"), e))?
     } else if let Some(c) = &t.procedural {
-        let img = expand(procedural(p, &f("procedural"), c)?)?;
+        let img = expand(procedural(p, ctx, &f("procedural"), c)?)?;
         Texture::new_2d(chain(img, Encoding::Unorm8), format, Encoding::Unorm8)
             .map_err(|e| p.at(&here, e))?
     } else if let Some(c) = &t.cube {
@@ -202,12 +233,23 @@ fn build(
             let field = f(&format!("cube.{name}"));
             let (img, e) = match face {
                 FaceCfg::File(path) => {
-                    let l =
-                        texture::load_image(&file(p, path), &opts).map_err(|e| p.at(&field, e))?;
+                    let path = file(p, path);
+                    probe(p, ctx, &field, &path, &opts)?;
+                    let l = texture::load_image(&path, &opts).map_err(|e| p.at(&field, e))?;
                     (l.image, l.encoding)
                 }
-                FaceCfg::Procedural(c) => (expand(procedural(p, &field, c)?)?, Encoding::Unorm8),
+                FaceCfg::Procedural(c) => {
+                    (expand(procedural(p, ctx, &field, c)?)?, Encoding::Unorm8)
+                }
             };
+            if !chains.is_empty() && e != enc {
+                return Err(p.error(
+                    &field,
+                    format!(
+                        "is {e:?} but the faces before it are {enc:?}: a cube map's faces share one format"
+                    ),
+                ));
+            }
             enc = e;
             chains.push(chain(img, e));
         }
@@ -217,7 +259,7 @@ fn build(
         Texture::new_cube(chains, format, enc).map_err(|e| p.at(&f("cube"), e))?
     } else {
         let c = t.copy.as_ref().ok_or_else(|| p.error(&here, "no source"))?;
-        if depth >= MAX_COPY_DEPTH {
+        if ctx.depth >= MAX_COPY_DEPTH {
             return Err(p.error(
                 &f("copy.scene"),
                 format!(
@@ -225,8 +267,22 @@ fn build(
                 ),
             ));
         }
+        ctx.copies += 1;
+        if ctx.copies > ctx.budget.max_copies {
+            return Err(p.error(
+                &f("copy.scene"),
+                format!(
+                    "more than {} scenes rendered for copy textures in all (nested copies multiply)",
+                    ctx.budget.max_copies
+                ),
+            ));
+        }
         let inner = parse_file(&file(p, &c.scene), &[]).map_err(|e| p.at(&f("copy.scene"), e))?;
-        let (fb, _) = prepare(&inner, depth + 1)?.render()?;
+        ctx.depth += 1;
+        let prepared = prepare(&inner, ctx);
+        ctx.depth -= 1;
+        let (fb, _) = prepared?.render()?;
+        charge(p, ctx, &f("copy"), fb.width() as u64, fb.height() as u64)?;
         let (w, h) = (
             c.width.unwrap_or(fb.width()),
             c.height.unwrap_or(fb.height()),
