@@ -42,7 +42,7 @@ fn base64(bytes: &[u8]) -> String {
 /// A 2x2 PNG as a data URI.
 fn png_uri() -> String {
     let mut png = Vec::new();
-    image::RgbaImage::from_raw(2, 2, vec![255, 0, 0, 255].repeat(4))
+    image::RgbaImage::from_raw(2, 2, [255, 0, 0, 255].repeat(4))
         .unwrap()
         .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
         .unwrap();
