@@ -11,7 +11,8 @@ use textura::texture::{self, mipmap, Limits, LoadOptions};
 /// `textura render`.
 #[derive(Args, Debug)]
 pub struct RenderArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML), or a mesh file (.obj, .gltf, .glb) to show on its own, framed
+    /// by a camera (or its own) and lit by a headlight.
     scene: PathBuf,
     /// Output PNG (written through a temporary file, so a failure leaves nothing behind).
     #[arg(short, long)]
@@ -77,13 +78,26 @@ pub(crate) fn pool(threads: Option<u16>) -> Result<rayon::ThreadPool> {
         .build()?)
 }
 
+/// A scene file, or a mesh file shown on its own (by its extension: .obj, .gltf, .glb).
+fn load(path: &Path, set: &[String], budget: &scene::Budget) -> Result<scene::Prepared> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    Ok(match ext.as_str() {
+        "obj" | "gltf" | "glb" => scene::load_mesh(path, set, budget)?,
+        _ => scene::load_with(path, set, budget)?,
+    })
+}
+
 pub(crate) fn render_to(
     scene_path: &Path,
     out: &Path,
     set: &[String],
     budget: &scene::Budget,
 ) -> Result<Vec<textura::Warning>> {
-    let prepared = scene::load_with(scene_path, set, budget)?;
+    let prepared = load(scene_path, set, budget)?;
     crate::not_an_input(out, prepared.inputs.iter().map(|p| p.as_path()))?;
     let (fb, warnings) = prepared.render()?;
     fb.save_png(out)?;
@@ -102,7 +116,7 @@ pub fn render(a: &RenderArgs) -> Result<()> {
 
 /// `textura bench render`: median frame time, file loading excluded.
 pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
-    let prepared = scene::load_with(&a.scene, &a.set, &crate::budget(a.max_memory))?;
+    let prepared = load(&a.scene, &a.set, &crate::budget(a.max_memory))?;
     let pool = pool(a.threads)?;
     let threads = pool.current_num_threads();
     let mut times = pool.install(|| -> Result<Vec<f64>> {

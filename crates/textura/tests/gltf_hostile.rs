@@ -197,3 +197,52 @@ fn malformed_documents_are_errors_that_name_the_file_and_the_place() {
         .to_string();
     assert!(e.contains("index 7 is past the 3 vertices"), "{e}");
 }
+
+/// Renders the one-triangle document with `double_sided` seen from `eye_z` (+3: its front,
+/// -3: its back) under a headlight; returns the brightest red and how many pixels are not the
+/// background.
+fn seen(double_sided: Option<bool>, eye_z: f32) -> (u8, usize) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut d = document([0, 1, 2]);
+    d["materials"][0] = match double_sided {
+        Some(b) => json!({ "doubleSided": b }),
+        None => json!({}),
+    };
+    write(dir.path(), "tri.gltf", &d);
+    let scene = dir.path().join("s.toml");
+    std::fs::write(
+        &scene,
+        format!(
+            "[output]\nwidth = 32\nheight = 32\nbackground = [0.0, 0.0, 1.0, 1.0]\n[camera]\nprojection = \"ortho\"\nnear = 0.1\nfar = 10.0\neye = [0.0, 0.0, {eye_z:?}]\n[lighting]\nglobal_ambient = [0.0, 0.0, 0.0, 1.0]\n[[light]]\nposition = [0.0, 0.0, {:?}, 0.0]\n[[object]]\nmesh = \"tri.gltf\"\n",
+            eye_z.signum()
+        ),
+    )
+    .unwrap();
+    let (fb, _) = textura::scene::load(&scene, &[]).unwrap().render().unwrap();
+    let mut brightest = 0u8;
+    let mut drawn = 0;
+    for y in 0..32 {
+        for x in 0..32 {
+            let p = fb.pixel(x, y);
+            if p != [0, 0, 255, 255] {
+                drawn += 1;
+                brightest = brightest.max(p[0]);
+            }
+        }
+    }
+    (brightest, drawn)
+}
+
+#[test]
+fn double_sided_materials_have_a_lit_back_and_single_sided_ones_none() {
+    // The front: drawn and lit either way (N.L = 1: the material's diffuse 1 x light 1).
+    let (front, n) = seen(Some(false), 3.0);
+    assert!(n > 50 && front == 255, "{front} {n}");
+    assert_eq!(seen(Some(true), 3.0).0, 255);
+    // The back of a single-sided material (glTF's default) is culled.
+    assert_eq!(seen(Some(false), -3.0).1, 0);
+    assert_eq!(seen(None, -3.0).1, 0);
+    // The back of a double-sided one is drawn and lit with the normal reversed.
+    let (back, n) = seen(Some(true), -3.0);
+    assert!(n > 50 && back == 255, "{back} {n}");
+}

@@ -35,6 +35,22 @@ pub struct Part {
     pub material: Option<Material>,
     /// The units, in order.
     pub units: Vec<FileUnit>,
+    /// glTF's `doubleSided`: `Some(false)` (glTF's default) culls back faces, `Some(true)`
+    /// draws both sides and lights the back with the normal reversed (GL's
+    /// LIGHT_MODEL_TWO_SIDE); `None` (OBJ) leaves it to the scene.
+    pub double_sided: Option<bool>,
+}
+
+/// A camera a mesh file defines (glTF's first camera in its default scene).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FileCamera {
+    /// The view matrix (the inverse of the camera node's world transform).
+    pub view: Mat4,
+    /// The projection matrix (glTF 3.10.3's perspective or orthographic matrix; an infinite
+    /// far plane is given a finite one, 1000 x near, as GL's depth buffer needs).
+    pub projection: Mat4,
+    /// The aspect ratio it was made for (glTF's `aspectRatio`), if the file says.
+    pub aspect: Option<f32>,
 }
 
 /// A loaded mesh file and what could not be honoured.
@@ -44,6 +60,8 @@ pub struct Loaded {
     pub parts: Vec<Part>,
     /// Features of the file that textura did not apply.
     pub warnings: Vec<Warning>,
+    /// The file's own camera, if it has one.
+    pub camera: Option<FileCamera>,
 }
 
 /// A warning that `path` uses `what`, which textura does not render.
@@ -254,6 +272,7 @@ pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
             mesh,
             material: None,
             units: Vec::new(),
+            double_sided: None,
         };
         if let Some(mat) = mm.material_id.and_then(|k| materials.get(k)) {
             let kd = mat.diffuse.unwrap_or([0.8; 3]);
@@ -345,6 +364,28 @@ fn khr_matrix(t: Option<gltf::texture::TextureTransform<'_>>) -> (Mat4, Option<u
     (m4, t.tex_coord())
 }
 
+/// glTF 3.10.3's projection matrices (the same as gluPerspective and glOrtho for a finite
+/// far plane).
+fn camera_projection(cam: &gltf::Camera<'_>) -> Mat4 {
+    match cam.projection() {
+        gltf::camera::Projection::Perspective(p) => {
+            let near = p.znear().max(1e-6);
+            let far = p.zfar().unwrap_or(near * 1000.0).max(near * (1.0 + 1e-3));
+            crate::pipeline::transform::perspective(
+                p.yfov().to_degrees().clamp(1e-3, 179.0),
+                p.aspect_ratio().unwrap_or(1.0).max(1e-6),
+                near,
+                far,
+            )
+        }
+        gltf::camera::Projection::Orthographic(o) => {
+            let (x, y) = (o.xmag().abs().max(1e-6), o.ymag().abs().max(1e-6));
+            let (near, far) = (o.znear(), o.zfar().max(o.znear() + 1e-3));
+            crate::pipeline::transform::ortho(-x, x, -y, y, near, far)
+        }
+    }
+}
+
 /// The bytes of a `data:` URI (RFC 2397) holding base64 data, as glTF embeds images.
 fn data_uri(uri: &str) -> std::result::Result<Vec<u8>, String> {
     let (head, data) = uri.split_once(',').ok_or("a data: URI without a comma")?;
@@ -420,6 +461,16 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
         let m = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
         for c in node.children() {
             stack.push((c, m));
+        }
+        if let (None, Some(cam)) = (&out.camera, node.camera()) {
+            out.camera = Some(FileCamera {
+                view: m.inverse(),
+                projection: camera_projection(&cam),
+                aspect: match cam.projection() {
+                    gltf::camera::Projection::Perspective(p) => p.aspect_ratio(),
+                    gltf::camera::Projection::Orthographic(o) => Some(o.xmag() / o.ymag()),
+                },
+            });
         }
         let Some(gmesh) = node.mesh() else { continue };
         let nm = Mat3::from_mat4(m).inverse().transpose();
@@ -502,6 +553,7 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
                     ..Material::default()
                 }),
                 units: Vec::new(),
+                double_sided: Some(mat.double_sided()),
             };
             let mut add_unit = |info_tex: gltf::texture::Texture<'_>,
                                 set: u32,

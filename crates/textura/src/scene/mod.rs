@@ -9,9 +9,10 @@
 pub mod build;
 pub mod config;
 mod gltf_check;
+pub mod mesh_view;
 pub mod meshes;
 pub mod parse;
 pub mod primitives;
 
-pub use build::{load, load_with, Budget, Prepared};
+pub use build::{load, load_mesh, load_with, Budget, Prepared};
 pub use parse::{parse_file, parse_str, Parsed};

@@ -16,7 +16,7 @@ use glam::{Mat4, Vec4};
 
 use super::parse::{parse_file, Parsed};
 use crate::error::{Error, Result, Warning};
-use crate::pipeline::{self, Clear, DrawState, Framebuffer, Lighting, TextureUnit};
+use crate::pipeline::{self, Clear, Cull, DrawState, Framebuffer, Lighting, TextureUnit};
 
 pub use textures::MAX_OUTPUT;
 
@@ -106,8 +106,21 @@ pub fn load(path: &Path, overrides: &[String]) -> Result<Prepared> {
     load_with(path, overrides, &Budget::default())
 }
 
+/// A mesh file (OBJ, glTF, GLB) shown on its own ([`super::mesh_view`]), with `--set`
+/// overrides, within `budget`.
+pub fn load_mesh(path: &Path, overrides: &[String], budget: &Budget) -> Result<Prepared> {
+    let text = super::mesh_view::mesh_scene(path)?;
+    let parsed = super::parse::parse_str(&text, path, overrides)?;
+    prepared_within(&parsed, budget)
+}
+
 /// [`load`] within `budget`.
 pub fn load_with(path: &Path, overrides: &[String], budget: &Budget) -> Result<Prepared> {
+    prepared_within(&parse_file(path, overrides)?, budget)
+}
+
+/// A parsed scene prepared within `budget`, with its inputs and bytes noted.
+fn prepared_within(p: &Parsed, budget: &Budget) -> Result<Prepared> {
     let mut ctx = Ctx {
         budget: *budget,
         used: 0,
@@ -115,7 +128,7 @@ pub fn load_with(path: &Path, overrides: &[String], budget: &Budget) -> Result<P
         depth: 0,
         inputs: Vec::new(),
     };
-    let mut prepared = prepare(&parse_file(path, overrides)?, &mut ctx)?;
+    let mut prepared = prepare(p, &mut ctx)?;
     prepared.inputs = ctx.inputs;
     prepared.bytes = ctx.used;
     Ok(prepared)
@@ -232,6 +245,19 @@ impl Prepared {
                 st.shading = obj.shading;
                 st.color = Some(obj.color);
                 st.cull = obj.cull;
+                // glTF materials say whether they have a back (3.9.6): a single-sided one is
+                // culled unless the scene culls otherwise; a double-sided one is drawn and
+                // lit from both sides.
+                match part.double_sided {
+                    Some(false) if obj.cull == Cull::None => st.cull = Cull::Back,
+                    Some(true) => {
+                        st.cull = Cull::None;
+                        if let Some(l) = st.lighting.as_mut() {
+                            l.two_side = true;
+                        }
+                    }
+                    _ => {}
+                }
                 st.blend = obj.blend;
                 st.depth_test = obj.depth_test;
                 st.depth_write = obj.depth_write;

@@ -21,6 +21,8 @@ pub(super) struct PreparedPart {
     pub(super) mesh: Mesh,
     pub(super) material: Material,
     pub(super) units: Vec<UnitSpec>,
+    /// The file's `doubleSided`, if it has one (see [`meshes::Part::double_sided`]).
+    pub(super) double_sided: Option<bool>,
 }
 
 /// An object ready to draw: its parts and the state they share.
@@ -162,6 +164,7 @@ fn mesh_parts(
                 mesh: part.mesh,
                 material: part.material.unwrap_or(material),
                 units: us,
+                double_sided: part.double_sided,
             })
         })
         .collect()
@@ -235,6 +238,7 @@ pub(super) fn build(
             mesh: primitive(p, o, pc, ctx)?,
             material,
             units,
+            double_sided: None,
         }],
         _ => {
             return Err(p.error(
