@@ -400,13 +400,21 @@ fn data_uri(uri: &str) -> std::result::Result<Vec<u8>, String> {
 /// emissiveTexture (ADD), each with its sampler and KHR_texture_transform. What textura's
 /// fixed-function pipeline cannot apply is listed in the warnings, never dropped silently.
 pub fn load_gltf(path: &Path) -> Result<Loaded> {
-    let gltf = gltf::Gltf::open(path).map_err(|e| mesh_err(path, e.to_string()))?;
-    let dir = path.parent().unwrap_or(Path::new(""));
-    let buffers = gltf::import_buffers(&gltf.document, Some(dir), gltf.blob.clone())
+    let bytes = std::fs::read(path).map_err(|reason| Error::Io {
+        path: path.to_path_buf(),
+        reason,
+    })?;
+    // textura's checks come first: the gltf crate's own validation indexes the POSITION
+    // accessor without checking it exists, and its readers assume the rest.
+    let raw = gltf::Gltf::from_slice_without_validation(&bytes)
         .map_err(|e| mesh_err(path, e.to_string()))?;
-    let doc = &gltf.document;
+    let dir = path.parent().unwrap_or(Path::new(""));
+    let buffers = gltf::import_buffers(&raw.document, Some(dir), raw.blob.clone())
+        .map_err(|e| mesh_err(path, e.to_string()))?;
     let lens: Vec<u64> = buffers.iter().map(|b| b.0.len() as u64).collect();
-    super::gltf_check::check(doc.as_json(), &lens).map_err(|e| mesh_err(path, e))?;
+    super::gltf_check::check(raw.document.as_json(), &lens).map_err(|e| mesh_err(path, e))?;
+    let gltf = gltf::Gltf::from_slice(&bytes).map_err(|e| mesh_err(path, e.to_string()))?;
+    let doc = &gltf.document;
     let mut out = Loaded::default();
     for ext in doc.extensions_used() {
         if ext != "KHR_texture_transform" {

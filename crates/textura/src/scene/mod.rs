@@ -14,5 +14,5 @@ pub mod meshes;
 pub mod parse;
 pub mod primitives;
 
-pub use build::{load, load_mesh, load_with, Budget, Prepared};
+pub use build::{load, load_mesh, load_str, load_with, Budget, Prepared};
 pub use parse::{parse_file, parse_str, Parsed};

@@ -114,6 +114,12 @@ pub fn load_mesh(path: &Path, overrides: &[String], budget: &Budget) -> Result<P
     prepared_within(&parsed, budget)
 }
 
+/// Scene text (as if read from `path`, against whose folder relative paths resolve) with
+/// overrides, prepared within `budget`.
+pub fn load_str(src: &str, path: &Path, overrides: &[String], budget: &Budget) -> Result<Prepared> {
+    prepared_within(&super::parse::parse_str(src, path, overrides)?, budget)
+}
+
 /// [`load`] within `budget`.
 pub fn load_with(path: &Path, overrides: &[String], budget: &Budget) -> Result<Prepared> {
     prepared_within(&parse_file(path, overrides)?, budget)
