@@ -145,3 +145,52 @@ fn base64(data: &[u8]) -> String {
     }
     out
 }
+
+#[test]
+fn normals_around_a_crowded_vertex_are_linear_work_and_right() {
+    use textura::glam::Vec3;
+    use textura::pipeline::{Mesh, Vertex};
+    use textura::scene::meshes::{compute_normals, MANY_FACES};
+    // A flat fan: every face normal is +z, however many faces share the centre (grouped).
+    // A cone fan with more distinct normals than MANY_FACES: the centre takes the average of
+    // all (the axis), the rim vertices their own two faces (the per-face rule).
+    for (k, height) in [
+        (100usize, 0.0f32),
+        (4 * MANY_FACES, 0.0),
+        (4 * MANY_FACES, 0.5),
+    ] {
+        let mut m = Mesh::default();
+        m.vertices.push(Vertex {
+            position: Vec3::new(0.0, 0.0, height),
+            ..Vertex::default()
+        });
+        for i in 0..=k {
+            let a = std::f32::consts::TAU * i as f32 / k as f32;
+            m.vertices.push(Vertex {
+                position: Vec3::new(a.cos(), a.sin(), 0.0),
+                ..Vertex::default()
+            });
+        }
+        m.triangles = (0..k as u32).map(|i| [0, i + 1, i + 2]).collect();
+        compute_normals(&mut m, 60.0);
+        for (t, tri) in m.triangles.iter().enumerate() {
+            let centre = m.vertices[tri[0] as usize].normal;
+            if height == 0.0 {
+                assert!(
+                    (centre - Vec3::Z).length() < 1e-5,
+                    "{k}: face {t}: {centre}"
+                );
+            } else {
+                assert!(
+                    centre.z > 0.999,
+                    "{k}: the cone's apex takes the axis: {centre}"
+                );
+                let rim = m.vertices[tri[1] as usize].normal;
+                assert!(
+                    rim.z < 0.95 && rim.z > 0.8,
+                    "{k}: a rim vertex keeps its slope: {rim}"
+                );
+            }
+        }
+    }
+}

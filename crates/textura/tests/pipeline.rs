@@ -546,3 +546,53 @@ fn two_sided_lighting_lights_back_faces_with_the_reversed_normal() {
         }
     }
 }
+
+#[test]
+fn a_draw_larger_than_one_chunk_keeps_submission_order_and_clears_once() {
+    // More triangles than one set-up chunk: a red quad drawn again and again over the whole
+    // window, then (in the second chunk) a small blue triangle in one corner, with a clear
+    // riding on the draw. The blue must end on top, and the red must stay elsewhere (a clear
+    // per chunk would erase it).
+    let (w, h) = (16u32, 16u32);
+    let mut mesh = Mesh::default();
+    let red = |x: f32, y: f32| {
+        let mut v = vtx(x, y, 0.0, 0.0, 0.0);
+        v.color = Vec4::new(1.0, 0.0, 0.0, 1.0);
+        v
+    };
+    for (x, y) in [(0.0, 0.0), (16.0, 0.0), (16.0, 16.0), (0.0, 16.0)] {
+        mesh.vertices.push(red(x, y));
+    }
+    let n = textura::pipeline::TRIANGLE_CHUNK + 2;
+    while mesh.triangles.len() < n {
+        mesh.triangles.push([0, 1, 2]);
+        mesh.triangles.push([0, 2, 3]);
+    }
+    let base = mesh.vertices.len() as u32;
+    for (x, y) in [(0.0, 0.0), (6.0, 0.0), (0.0, 6.0)] {
+        let mut v = vtx(x, y, 0.0, 0.0, 0.0);
+        v.color = Vec4::new(0.0, 0.0, 1.0, 1.0);
+        mesh.vertices.push(v);
+    }
+    mesh.triangles.push([base, base + 1, base + 2]);
+    assert!(mesh.triangles.len() > textura::pipeline::TRIANGLE_CHUNK + 1);
+    let mut st = pixel_state(w, h);
+    st.depth_test = None;
+    st.clear = Some(textura::pipeline::Clear {
+        color: Vec4::new(0.0, 1.0, 0.0, 1.0),
+        depth: 1.0,
+    });
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    let r = pipeline::draw(&mut fb, &mesh, &st).unwrap();
+    assert_eq!(r.triangles, mesh.triangles.len());
+    assert_eq!(
+        fb.pixel(1, 1),
+        [0, 0, 255, 255],
+        "the last triangle is on top"
+    );
+    assert_eq!(
+        fb.pixel(12, 12),
+        [255, 0, 0, 255],
+        "the first chunk's pixels stay"
+    );
+}
