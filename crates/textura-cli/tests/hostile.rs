@@ -83,6 +83,12 @@ fn scene_values_out_of_range_are_located_errors() {
         };
         refused(&scene, &[], want);
     }
+    // A bad value given by --set is located at the --set, not at a line of the rewritten text.
+    refused(
+        SMALL,
+        &["--set", "camera.aspect=0.0"],
+        "s.toml: camera.aspect (from --set camera.aspect=0.0): 0 is not a positive finite number",
+    );
 }
 
 #[test]

@@ -15,9 +15,12 @@ pub struct Parsed {
     pub scene: SceneFile,
     /// The file it came from (for messages and relative paths).
     pub path: PathBuf,
-    /// Field paths and the byte ranges of their keys and values.
+    /// Field paths and the byte ranges of their keys and values, in the file's own text
+    /// (before `--set`), so that locations are lines of the file the user has.
     spans: Vec<(String, Range<usize>)>,
     source: String,
+    /// The fields `--set` gave, as field paths (`object[0].shading`), with the override.
+    overridden: Vec<(String, String)>,
 }
 
 impl Parsed {
@@ -25,6 +28,16 @@ impl Parsed {
     /// column, or the nearest enclosing field's present in the file.
     #[must_use]
     pub fn location(&self, field: &str) -> Location {
+        // A value that --set gave is located at the --set, not at a line of the file.
+        if let Some((_, o)) = self.overridden.iter().find(|(f, _)| {
+            field == f || field.starts_with(&format!("{f}.")) || field.starts_with(&format!("{f}["))
+        }) {
+            return Location {
+                file: self.path.clone(),
+                line_column: None,
+                field: Some(format!("{field} (from --set {o})")),
+            };
+        }
         let mut probe = field.to_string();
         let at = loop {
             if let Some((_, r)) = self.spans.iter().find(|(p, _)| *p == probe) {
@@ -247,25 +260,58 @@ fn set(
 
 /// Parses scene text (as if read from `path`) with overrides.
 pub fn parse_str(src: &str, path: &Path, overrides: &[String]) -> Result<Parsed> {
-    let src = apply_overrides(src, path, overrides)?;
-    let scene: SceneFile = toml::from_str(&src).map_err(|e| Error::Scene {
-        at: Box::new(Location {
-            file: path.to_path_buf(),
-            line_column: e.span().map(|r| line_col(&src, r.start)),
-            field: e.span().and_then(|r| field_at(&src, r.start)),
-        }),
-        reason: explain_unknown(e.message()),
-    })?;
+    let rewritten = apply_overrides(src, path, overrides)?;
     let mut spans = Vec::new();
-    if let Ok(doc) = toml_edit::ImDocument::parse(src.clone()) {
+    if let Ok(doc) = toml_edit::ImDocument::parse(src.to_string()) {
         collect(doc.as_item(), "", None, &mut spans);
     }
-    Ok(Parsed {
-        scene,
+    let overridden = overrides
+        .iter()
+        .filter_map(|o| {
+            let key = o.split_once('=')?.0.trim();
+            Some((field_path(key), o.clone()))
+        })
+        .collect();
+    let parsed = Parsed {
+        scene: SceneFile::default(),
         path: path.to_path_buf(),
         spans,
-        source: src,
-    })
+        source: src.to_string(),
+        overridden,
+    };
+    let scene: SceneFile = toml::from_str(&rewritten).map_err(|e| {
+        let field = e.span().and_then(|r| field_at(&rewritten, r.start));
+        let reason = explain_unknown(e.message());
+        match (&field, overrides.is_empty()) {
+            // The rewritten text's lines are the file's when nothing was overridden.
+            (_, true) | (None, _) => Error::Scene {
+                at: Box::new(Location {
+                    file: path.to_path_buf(),
+                    line_column: e.span().map(|r| line_col(&rewritten, r.start)),
+                    field,
+                }),
+                reason,
+            },
+            (Some(f), false) => parsed.error(f, reason),
+        }
+    })?;
+    Ok(Parsed { scene, ..parsed })
+}
+
+/// The field path of a `--set` key: `object.0.unit.1.env` is `object[0].unit[1].env`.
+fn field_path(key: &str) -> String {
+    let mut out = String::new();
+    for part in key.split('.') {
+        if part.parse::<usize>().is_ok() {
+            out += &format!("[{part}]");
+        } else {
+            if !out.is_empty() {
+                out.push('.');
+            }
+            out += part;
+        }
+    }
+    out
 }
 
 /// The innermost field whose text contains `offset`.
@@ -348,8 +394,17 @@ mod tests {
         assert_eq!(p.scene.output.width, 128);
         assert_eq!(p.scene.object[0].shading, crate::pipeline::Shading::Phong);
         assert_eq!(p.scene.camera.fovy, 45.0);
+        // A value --set gave is located at the --set; the others at the file's own lines.
         let e = p.error("object[0].shading", "bad").to_string();
-        assert!(e.starts_with("s.toml:5:1: object[0].shading: bad"), "{e}");
+        assert!(
+            e.starts_with("s.toml: object[0].shading (from --set object.0.shading=\"phong\"): bad"),
+            "{e}"
+        );
+        let e = p.error("output.height", "bad").to_string();
+        assert!(
+            e.starts_with("s.toml:1:") && e.contains(": output.height: bad"),
+            "{e}"
+        );
         let e = p.error("object[0].unit[3].env", "nope").to_string();
         assert!(e.starts_with("s.toml:4:"), "{e}");
         assert!(parse_str(src, Path::new("s.toml"), &["object.5.shading=1".into()]).is_err());
