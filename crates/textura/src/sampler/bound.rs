@@ -49,6 +49,15 @@ impl Observer for NoTrace {
     }
 }
 
+impl SamplerState {
+    /// Pairs this state with a texture for sampling (step 2 of the module documentation):
+    /// the state is checked, then bound.
+    pub fn bind<'a>(&self, texture: &'a Texture) -> crate::Result<BoundTexture<'a>> {
+        self.validate()?;
+        Ok(BoundTexture::new(*self, texture))
+    }
+}
+
 /// A [`SamplerState`] paired with a [`Texture`] (GL's texture unit binding): completeness is
 /// known, the border colour is in the texture's format and the kernels are chosen.
 #[derive(Clone)]
@@ -66,7 +75,7 @@ pub struct BoundTexture<'a> {
 }
 
 impl<'a> BoundTexture<'a> {
-    pub(super) fn new(state: SamplerState, texture: &'a Texture) -> Self {
+    fn new(state: SamplerState, texture: &'a Texture) -> Self {
         let needs = state.min_filter.uses_mipmaps();
         let incomplete = texture.completeness(needs).err();
         let seamless = texture.target() == Target::CubeMap && state.cube_seamless;

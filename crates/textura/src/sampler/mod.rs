@@ -56,7 +56,6 @@ pub use wrap::{clamps_coordinate, wrap};
 use glam::{Vec2, Vec4};
 
 use crate::error::{Error, Result};
-use crate::texture::Texture;
 
 /// A wrap mode (TEXTURE_WRAP_S/T/R), Table 8.28. Documented with 4 texels (`size = 4`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -253,11 +252,6 @@ impl SamplerState {
         Ok(())
     }
 
-    /// Pairs this state with a texture for sampling (step 2 of the module documentation).
-    pub fn bind<'a>(&self, texture: &'a Texture) -> Result<BoundTexture<'a>> {
-        self.validate()?;
-        Ok(BoundTexture::new(*self, texture))
-    }
 }
 
 /// A xorshift32 stream for the unit tests' random cases (deterministic, no dependency).
