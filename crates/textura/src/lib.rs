@@ -57,6 +57,7 @@
 
 pub mod cpu;
 pub mod error;
+pub mod mapping;
 pub mod names;
 pub mod pipeline;
 pub mod sampler;

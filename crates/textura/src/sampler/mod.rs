@@ -251,7 +251,6 @@ impl SamplerState {
         }
         Ok(())
     }
-
 }
 
 /// A xorshift32 stream for the unit tests' random cases (deterministic, no dependency).
