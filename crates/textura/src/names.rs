@@ -94,6 +94,11 @@ mod tests {
         round_trip::<GenMode>();
         round_trip::<EnvName>();
         round_trip::<BlendCfg>();
+        round_trip::<crate::mapping::Surface>();
+        round_trip::<crate::mapping::Via>();
+        round_trip::<crate::mapping::Per>();
+        round_trip::<crate::mapping::Space>();
+        round_trip::<crate::mapping::Convention>();
         // GL's own names for a few, as the lecture writes them.
         assert_eq!(Wrap::ClampToBorder.name(), "clamp_to_border");
         assert_eq!(MinFilter::LinearMipmapLinear.name(), "linear_mipmap_linear");

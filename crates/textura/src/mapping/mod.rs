@@ -32,6 +32,66 @@ pub use dual::{Dual, Real, V3};
 
 use glam::Vec3;
 
+/// Where a texture unit's mapped coordinates are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Per {
+    /// At every fragment, from the interpolated position and normal, with the level of
+    /// detail from the mapping's own derivatives (default).
+    #[default]
+    Fragment,
+    /// At the vertices, as texgen does, then interpolated; a triangle that straddles the
+    /// seam of a periodic coordinate takes it on one side.
+    Vertex,
+}
+crate::names::named!(Per, "evaluation point", {
+    Fragment => "fragment",
+    Vertex => "vertex",
+});
+
+/// Which coordinates the mapping reads positions and normals in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Space {
+    /// The object's own (the texture stays on the object as it moves) (default).
+    #[default]
+    Object,
+    /// The scene's world (the object moves under a fixed projection).
+    World,
+    /// The eye's (the projection follows the camera).
+    Eye,
+}
+crate::names::named!(Space, "coordinate space", {
+    Object => "object",
+    World => "world",
+    Eye => "eye",
+});
+
+/// A texture unit's automatic coordinates: the mapping, where it is evaluated, and in which
+/// space. The generated `(s, t)` then pass through the unit's texture matrix, sampler and
+/// environment like any other coordinates.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct UnitMapping {
+    /// The two-stage mapping.
+    pub mapping: Mapping,
+    /// Per fragment or per vertex.
+    pub per: Per,
+    /// The space of the positions and normals it reads.
+    pub space: Space,
+}
+
+impl UnitMapping {
+    /// Which texture coordinate (0: s, 1: t) wraps around periodically (atan2's seam), if
+    /// any: what a per-vertex triangle across the seam must take on one side.
+    #[must_use]
+    pub fn periodic(&self) -> Option<usize> {
+        match (self.mapping.surface, self.mapping.convention) {
+            (Surface::Cylinder | Surface::Sphere, Convention::Textura) => Some(0),
+            (Surface::Cylinder, Convention::Lecture) => Some(0),
+            (Surface::Sphere, Convention::Lecture) => Some(1),
+            _ => None,
+        }
+    }
+}
+
 /// The intermediate surface (the S-mapping).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Surface {

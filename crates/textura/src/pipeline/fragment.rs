@@ -16,12 +16,14 @@
 
 use glam::{Vec3, Vec4};
 
-use super::interpolate::Block;
+use super::interpolate::{derivs8, Block};
+use super::mapped::{self, SpaceXf};
 use super::output::{store_block, write_block};
 use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
 use super::vertex::{vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
+use crate::mapping::{Per, UnitMapping};
 use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8};
 use crate::texture::{BaseFormat, Target};
 
@@ -34,12 +36,19 @@ enum Lookup {
     Cube,
     /// A 1D or 2D texture: the eight-lane lookup of its binding.
     Planar(Sample8),
+    /// A 1D or 2D texture with coordinates mapped per vertex ([`Plan::maps`]): the texture
+    /// matrix applies per fragment, after the seam was resolved.
+    MappedVertex(Sample8),
+    /// A 1D or 2D texture with coordinates mapped per fragment ([`Plan::maps`]).
+    MappedFragment(Sample8),
 }
 
 /// What shading needs per draw: the units' lookups and environments, and the slots to
 /// interpolate.
 pub(crate) struct Plan {
     lookups: [Lookup; MAX_UNITS],
+    /// Each mapped unit's mapping and space.
+    maps: [Option<(UnitMapping, SpaceXf)>; MAX_UNITS],
     envs: [(EnvLanes, Combine, BaseFormat); MAX_UNITS],
     units: usize,
     phong: bool,
@@ -73,11 +82,19 @@ impl Plan {
                 unit.texture.texture().base_format(),
             );
         }
-        for (l, unit) in lookups.iter_mut().zip(&state.units) {
-            *l = match (unit.texture.incomplete(), unit.texture.texture().target()) {
-                (Some(_), _) => Lookup::Off,
-                (None, Target::CubeMap) => Lookup::Cube,
-                (None, _) => Lookup::Planar(unit.texture.sample8()),
+        let mut maps = [None; MAX_UNITS];
+        for ((l, m), unit) in lookups.iter_mut().zip(maps.iter_mut()).zip(&state.units) {
+            *m = unit.mapping.map(|um| (um, SpaceXf::new(um.space, state)));
+            *l = match (
+                unit.texture.incomplete(),
+                unit.texture.texture().target(),
+                unit.mapping.map(|um| um.per),
+            ) {
+                (Some(_), _, _) => Lookup::Off,
+                (None, Target::CubeMap, _) => Lookup::Cube,
+                (None, _, None) => Lookup::Planar(unit.texture.sample8()),
+                (None, _, Some(Per::Vertex)) => Lookup::MappedVertex(unit.texture.sample8()),
+                (None, _, Some(Per::Fragment)) => Lookup::MappedFragment(unit.texture.sample8()),
             };
         }
         // The texel is the colour: REPLACE of an RGBA texture (table 16.2) with nothing added
@@ -106,8 +123,15 @@ impl Plan {
         if phong {
             slots = slots.max(NORMAL + 3);
         }
+        if lookups[..units]
+            .iter()
+            .any(|l| matches!(l, Lookup::MappedFragment(_)))
+        {
+            slots = slots.max(NORMAL + 3);
+        }
         Plan {
             lookups,
+            maps,
             envs,
             units,
             phong,
@@ -115,21 +139,6 @@ impl Plan {
             slots,
         }
     }
-}
-
-/// The quad-local fine derivatives of one value per lane: d/dx from the lane's row of its
-/// quad, d/dy from its column (lanes in [`LANES`] order).
-#[inline(always)]
-fn derivs8(v: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
-    let dx = std::array::from_fn(|i| {
-        let row = (i & 4) + (i & 2);
-        v[row + 1] - v[row]
-    });
-    let dy = std::array::from_fn(|i| {
-        let col = (i & 4) + (i & 1);
-        v[col + 2] - v[col]
-    });
-    (dx, dy)
 }
 
 /// Eight `Vec4`s as the channels of eight lanes.
@@ -229,6 +238,46 @@ pub(crate) fn shade_block(
                     unit.lod_bias,
                     &mut texels,
                 );
+            }
+            Lookup::MappedVertex(sample) => {
+                // The texture matrix on the interpolated (s, t, 0, 1), lane by lane.
+                let m = &unit.matrix;
+                let c: [Vec4; LANES] = std::array::from_fn(|i| {
+                    *m * Vec4::new(b.a[tc][i], b.a[tc + 1][i], b.a[tc + 2][i], b.a[tc + 3][i])
+                });
+                let ch = |k: usize| -> [f32; LANES] { std::array::from_fn(|i| c[i][k]) };
+                sample(
+                    &unit.texture,
+                    &planar(ch(0), ch(1), ch(3)),
+                    unit.lod_bias,
+                    &mut texels,
+                );
+            }
+            Lookup::MappedFragment(sample) => {
+                let Some((um, xf)) = &plan.maps[u] else {
+                    continue;
+                };
+                let m = mapped::eval8(
+                    um,
+                    xf,
+                    &unit.matrix,
+                    [&b.a[EYE], &b.a[EYE + 1], &b.a[EYE + 2]],
+                    [&b.a[NORMAL], &b.a[NORMAL + 1], &b.a[NORMAL + 2]],
+                );
+                if m.count == 1 {
+                    sample(&unit.texture, &m.sets[0], unit.lod_bias, &mut texels);
+                } else {
+                    // A blended box: the faces' lookups weighted lane by lane.
+                    for k in 0..m.count {
+                        let mut t = Texels8::default();
+                        sample(&unit.texture, &m.sets[k], unit.lod_bias, &mut t);
+                        for ch in 0..4 {
+                            for i in 0..LANES {
+                                texels[ch][i] += m.weights[k][i] * t[ch][i];
+                            }
+                        }
+                    }
+                }
             }
             Lookup::Cube => {
                 // The direction (r_x, r_y, r_z) and its derivatives, per component.

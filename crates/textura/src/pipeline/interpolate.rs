@@ -81,3 +81,18 @@ pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
     let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
     std::array::from_fn(|i| (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i])
 }
+
+/// The quad-local fine derivatives of one value per lane: d/dx from the lane's row of its
+/// quad, d/dy from its column (lanes in [`LANES`] order).
+#[inline(always)]
+pub(crate) fn derivs8(v: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
+    let dx = std::array::from_fn(|i| {
+        let row = (i & 4) + (i & 2);
+        v[row + 1] - v[row]
+    });
+    let dy = std::array::from_fn(|i| {
+        let col = (i & 4) + (i & 1);
+        v[col + 2] - v[col]
+    });
+    (dx, dy)
+}

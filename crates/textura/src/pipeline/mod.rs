@@ -21,6 +21,7 @@ pub mod framebuffer;
 pub mod geometry;
 mod interpolate;
 pub mod lighting;
+mod mapped;
 mod output;
 pub mod raster;
 pub mod state;
@@ -138,12 +139,35 @@ fn setup_stage(
     // fragment with the facing it has, in `fragment::shade_block`).
     let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
         && matches!(state.shading, Shading::Flat | Shading::Gouraud);
+    // Per-vertex mappings with a periodic coordinate (atan2's seam): the slots to resolve.
+    let seams: Vec<usize> = state
+        .units
+        .iter()
+        .enumerate()
+        .filter_map(|(u, unit)| {
+            let um = unit
+                .mapping
+                .filter(|m| m.per == crate::mapping::Per::Vertex)?;
+            Some(vertex::TEX + 4 * u + um.periodic()?)
+        })
+        .collect();
     let mut tris = Vec::with_capacity(triangles.len());
     let mut poly = Vec::with_capacity(9);
     for t in triangles {
         let v = t.map(|i| processed[i as usize]);
-        let provoking = v[2];
-        clip::clip_triangle(v, &mut poly);
+        let provoking = if seams.is_empty() {
+            let provoking = v[2];
+            clip::clip_triangle(v, &mut poly);
+            provoking
+        } else {
+            let mut v = v;
+            for &c in &seams {
+                unwrap_seam(&mut v, c);
+            }
+            let provoking = v[2];
+            clip::clip_triangle(v, &mut poly);
+            provoking
+        };
         for k in 1..poly.len().saturating_sub(1) {
             let Some(mut s) = Setup::new(
                 [&poly[0], &poly[k], &poly[k + 1]],
@@ -168,6 +192,26 @@ fn setup_stage(
         }
     }
     tris
+}
+
+/// A triangle whose periodic coordinate (slot `c`, in [0, 1)) spans more than half a period
+/// straddles the seam: its vertices below 1/2 move up by one period, so it interpolates
+/// across the seam on one side (with REPEAT, the same texels) instead of back through the
+/// whole texture.
+fn unwrap_seam(v: &mut [vertex::Processed; 3], c: usize) {
+    let vals = [v[0].attrs[c], v[1].attrs[c], v[2].attrs[c]];
+    let (lo, hi) = vals
+        .iter()
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    if hi - lo > 0.5 {
+        for p in v.iter_mut() {
+            if p.attrs[c] < 0.5 {
+                p.attrs[c] += 1.0;
+            }
+        }
+    }
 }
 
 /// Stages 4-7 over bands of [`BAND_ROWS`] rows, one task each: every band sees the

@@ -28,6 +28,9 @@ pub struct TextureUnit<'a> {
     pub matrix: Mat4,
     /// The unit's TEXTURE_LOD_BIAS (TEXTURE_FILTER_CONTROL), added to the sampler's.
     pub lod_bias: f32,
+    /// Automatic coordinates by two-stage mapping ([`crate::mapping`]), replacing the
+    /// vertex's coordinates and texgen; the texture matrix applies after it.
+    pub mapping: Option<crate::mapping::UnitMapping>,
 }
 
 impl<'a> TextureUnit<'a> {
@@ -43,6 +46,7 @@ impl<'a> TextureUnit<'a> {
             texgen: [None; 4],
             matrix: Mat4::IDENTITY,
             lod_bias: 0.0,
+            mapping: None,
         }
     }
 }
@@ -197,6 +201,9 @@ crate::names::named!(BlendFactor, "blend factor", {
 pub struct DrawState<'a> {
     /// The modelview matrix (eye from object).
     pub eye_from_object: Mat4,
+    /// The model matrix (world from object): what the modelview is made of besides the view,
+    /// read only by mappings in world space (default identity: world = object).
+    pub world_from_object: Mat4,
     /// The projection matrix (clip from eye).
     pub clip_from_eye: Mat4,
     /// Viewport and depth range.
@@ -241,6 +248,7 @@ impl<'a> DrawState<'a> {
     pub fn new(width: u32, height: u32) -> Self {
         DrawState {
             eye_from_object: Mat4::IDENTITY,
+            world_from_object: Mat4::IDENTITY,
             clip_from_eye: Mat4::IDENTITY,
             viewport: Viewport::full(width, height),
             lighting: None,

@@ -5,8 +5,10 @@ use glam::{Mat3, Vec3, Vec4, Vec4Swizzles};
 
 use super::clip::ClipVertex;
 use super::geometry::Vertex;
+use super::mapped::{self, SpaceXf};
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texgen::{self, TexGenInput};
+use crate::mapping::Per;
 
 /// Attribute slots: primary colour 0..4, then `(s, t, r, q)` of each texture unit, then the
 /// secondary colour, the eye-space position and normal, the back-face colours (two-sided
@@ -72,6 +74,16 @@ pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
         normal: n,
     };
     for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
+        if let Some(um) = &unit.mapping {
+            // Mapped units: the raw (s, t) per vertex (per fragment, nothing here); the
+            // texture matrix is applied per fragment, after the seam is resolved.
+            if um.per == Per::Vertex {
+                let xf = SpaceXf::new(um.space, state);
+                let tc = mapped::eval_vertex(um, &xf, v.position, v.normal);
+                attrs[TEX + 4 * u..TEX + 4 * u + 4].copy_from_slice(&tc.to_array());
+            }
+            continue;
+        }
         let mut tc = v.texcoords.get(unit.texcoord).copied().unwrap_or(Vec4::W);
         for (c, g) in unit.texgen.iter().enumerate() {
             if let Some(g) = g {

@@ -9,6 +9,7 @@
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer};
 
+use crate::mapping::{Convention, Per, Space, Surface, Via};
 use crate::names::{named, Named};
 use crate::pipeline::{Combine, CombineFn, CompareFunc, Cull, Operand, Shading, Source};
 use crate::sampler::{MagFilter, MinFilter, Wrap};
@@ -49,6 +50,11 @@ deserialize_by_name!(
     GenMode,
     EnvName,
     BlendCfg,
+    Surface,
+    Via,
+    Per,
+    Space,
+    Convention,
 );
 
 /// A fixed-length array of numbers, exactly `N` of them: serde's arrays would take the first
@@ -804,6 +810,9 @@ pub struct UnitCfg {
     pub texgen: Option<TexGenCfg>,
     /// The texture matrix, column-major.
     pub texture_matrix: Option<Vec<f32>>,
+    /// Automatic coordinates by two-stage mapping (replacing the vertex's coordinates and
+    /// texgen).
+    pub mapping: Option<MappingCfg>,
     /// The unit's LOD bias (TEXTURE_FILTER_CONTROL).
     pub lod_bias: f32,
     /// COMBINE_RGB (default modulate).
@@ -835,6 +844,7 @@ impl Default for UnitCfg {
             texcoord: 0,
             texgen: None,
             texture_matrix: None,
+            mapping: None,
             lod_bias: 0.0,
             combine_rgb: Combine::default().rgb,
             combine_alpha: Combine::default().alpha,
@@ -844,6 +854,61 @@ impl Default for UnitCfg {
             operands_alpha: Combine::default().op_alpha.to_vec(),
             rgb_scale: 1.0,
             alpha_scale: 1.0,
+        }
+    }
+}
+
+/// `mapping = { surface = "sphere", via = "centroid", ... }`: the lecture's two-stage mapping
+/// ([`crate::mapping`]).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MappingCfg {
+    /// plane (default) | cylinder | sphere | box.
+    pub surface: Surface,
+    /// intermediate_normal | object_normal | centroid (default) | reflection.
+    pub via: Via,
+    /// The mapping frame's origin (default the origin).
+    #[serde(deserialize_with = "exact")]
+    pub center: V3,
+    /// Up: the cylinder's and the sphere's axis (default +y).
+    #[serde(deserialize_with = "exact")]
+    pub axis: V3,
+    /// Front: what the plane faces and where s = 1/2 is on the cylinder and sphere (default +z).
+    #[serde(deserialize_with = "exact")]
+    pub front: V3,
+    /// Radius of the cylinder and the sphere, half-size of the box, distance of the plane in
+    /// front of the centre (default 1).
+    pub radius: f32,
+    /// Width over s of the plane and each box face (default 2).
+    pub width: f32,
+    /// Height over t of the plane, the box faces and the cylinder (default 2).
+    pub height: f32,
+    /// Box only: cross-fade between faces near the edges, 0 to 1 (default 0).
+    pub blend: f32,
+    /// fragment (default) | vertex.
+    pub per: Per,
+    /// object (default) | world | eye.
+    pub space: Space,
+    /// textura (default: t = 0 at the picture's top) | lecture (its parametric formulas).
+    pub convention: Convention,
+}
+
+impl Default for MappingCfg {
+    fn default() -> Self {
+        let m = crate::mapping::Mapping::default();
+        MappingCfg {
+            surface: m.surface,
+            via: m.via,
+            center: [0.0; 3],
+            axis: [0.0, 1.0, 0.0],
+            front: [0.0, 0.0, 1.0],
+            radius: m.radius,
+            width: m.width,
+            height: m.height,
+            blend: m.blend,
+            per: Per::default(),
+            space: Space::default(),
+            convention: m.convention,
         }
     }
 }

@@ -246,6 +246,7 @@ impl Prepared {
                 let mut st = DrawState::new(self.width, self.height);
                 st.clip_from_eye = self.projection;
                 st.eye_from_object = self.view * obj.model;
+                st.world_from_object = obj.model;
                 st.lighting = obj.lighting.then(|| self.lighting.clone());
                 st.material = part.material;
                 st.shading = obj.shading;
@@ -277,6 +278,7 @@ impl Prepared {
                     unit.texgen = u.texgen;
                     unit.matrix = u.matrix;
                     unit.lod_bias = u.lod_bias;
+                    unit.mapping = u.mapping;
                     st.units.push(unit);
                 }
                 let report = pipeline::draw(fb, &part.mesh, &st)?;

@@ -3,16 +3,17 @@
 
 use std::sync::Arc;
 
-use glam::{Mat4, Vec4};
+use glam::{Mat4, Vec3, Vec4};
 
 use super::textures::Named as NamedTexture;
 use super::{finite, mat16};
 use crate::error::Result;
+use crate::mapping::{Frame, Mapping, Surface, UnitMapping};
 use crate::names::Named;
 use crate::pipeline::texgen::Coord;
 use crate::pipeline::{geometry, CombineFn, EnvMode, TexGen};
 use crate::sampler::SamplerState;
-use crate::scene::config::{EnvName, GenCfg, GenMode, UnitCfg};
+use crate::scene::config::{EnvName, GenCfg, GenMode, MappingCfg, UnitCfg};
 use crate::scene::meshes::FileUnit;
 use crate::scene::parse::Parsed;
 use crate::texture::Texture;
@@ -28,6 +29,7 @@ pub(super) struct UnitSpec {
     pub(super) texgen: [Option<TexGen>; 4],
     pub(super) matrix: Mat4,
     pub(super) lod_bias: f32,
+    pub(super) mapping: Option<UnitMapping>,
 }
 
 impl UnitSpec {
@@ -43,6 +45,7 @@ impl UnitSpec {
             texgen: [None; 4],
             matrix: u.matrix,
             lod_bias: 0.0,
+            mapping: None,
         }
     }
 }
@@ -210,5 +213,59 @@ pub(super) fn build(
         texgen: gens,
         matrix,
         lod_bias: cfg.lod_bias,
+        mapping: match &cfg.mapping {
+            Some(m) => Some(mapping(p, &f("mapping"), m)?),
+            None => None,
+        },
+    })
+}
+
+/// A unit's two-stage mapping, checked: a frame whose axis and front are neither zero nor
+/// parallel, positive finite sizes, a blend in [0, 1].
+fn mapping(p: &Parsed, field: &str, m: &MappingCfg) -> Result<UnitMapping> {
+    let f = |k: &str| format!("{field}.{k}");
+    let center = Vec3::from(finite(p, &f("center"), m.center)?);
+    let axis = Vec3::from(finite(p, &f("axis"), m.axis)?);
+    let front = Vec3::from(finite(p, &f("front"), m.front)?);
+    let frame = Frame::new(center, axis, front).ok_or_else(|| {
+        p.error(
+            &f("front"),
+            "axis and front must be non-zero and not parallel",
+        )
+    })?;
+    for (k, v) in [
+        ("radius", m.radius),
+        ("width", m.width),
+        ("height", m.height),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(p.error(&f(k), format!("{v} is not a positive finite number")));
+        }
+    }
+    if !(0.0..=1.0).contains(&m.blend) {
+        return Err(p.error(&f("blend"), format!("{} is not in 0..=1", m.blend)));
+    }
+    if m.blend > 0.0 && m.surface != Surface::Box {
+        return Err(p.error(
+            &f("blend"),
+            format!(
+                "blends the faces of a box; surface \"{}\" has none",
+                m.surface.name()
+            ),
+        ));
+    }
+    Ok(UnitMapping {
+        mapping: Mapping {
+            surface: m.surface,
+            via: m.via,
+            frame,
+            radius: m.radius,
+            width: m.width,
+            height: m.height,
+            blend: m.blend,
+            convention: m.convention,
+        },
+        per: m.per,
+        space: m.space,
     })
 }

@@ -1,0 +1,154 @@
+//! Automatic coordinates in the pipeline: where a texture unit's two-stage mapping
+//! ([`crate::mapping`]) reads its positions and normals, and its evaluation at eight
+//! fragments, with the exact screen derivatives of `(s, t)` (the chain rule through the quad
+//! derivatives of the position and the normal, so no seam line and no pole blur).
+
+use glam::{Mat3, Mat4, Vec3, Vec4};
+
+use super::interpolate::derivs8;
+use super::raster::LANES;
+use super::state::DrawState;
+use crate::mapping::{Coords, Dual, Space, UnitMapping, V3};
+use crate::sampler::Lanes8;
+
+/// A mapping's space: how object-space vertices (per vertex) and the fragments' interpolated
+/// eye-space positions and normals (per fragment: the slots every draw has) reach it, and
+/// where the eye is in it.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SpaceXf {
+    /// Object to the mapping's space.
+    pub from_object: Mat4,
+    /// Its normal matrix (the inverse transpose of the linear part).
+    pub normal_from_object: Mat3,
+    /// Eye to the mapping's space.
+    pub from_eye: Mat4,
+    /// Its normal matrix.
+    pub normal_from_eye: Mat3,
+    /// The eye in the mapping's space.
+    pub eye: Vec3,
+}
+
+impl SpaceXf {
+    /// The transform of `space` for `state`'s draw.
+    pub(crate) fn new(space: Space, state: &DrawState<'_>) -> Self {
+        let from_object = match space {
+            Space::Object => Mat4::IDENTITY,
+            Space::World => state.world_from_object,
+            Space::Eye => state.eye_from_object,
+        };
+        let from_eye = from_object * state.eye_from_object.inverse();
+        let normal = |m: Mat4| Mat3::from_mat4(m).inverse().transpose();
+        SpaceXf {
+            from_object,
+            normal_from_object: normal(from_object),
+            from_eye,
+            normal_from_eye: normal(from_eye),
+            eye: from_eye.transform_point3(Vec3::ZERO),
+        }
+    }
+}
+
+/// A mapping's lookups for eight fragments: up to three sets of footprints (a blended box),
+/// each lane's weight per set, and how many sets are used.
+pub(crate) struct Mapped8 {
+    pub sets: [Lanes8; 3],
+    pub weights: [[f32; LANES]; 3],
+    pub count: usize,
+}
+
+/// The texture matrix applied to `(s, t, 0, 1)` of duals, with the projective division.
+fn matrix_st(m: &Mat4, s: Dual, t: Dual) -> (Dual, Dual) {
+    let row = |r: usize| {
+        let c = |k: usize| Dual::new(m.col(k)[r], 0.0, 0.0);
+        c(0) * s + c(1) * t + c(3)
+    };
+    let q = row(3);
+    (row(0) / q, row(1) / q)
+}
+
+/// Evaluates `um` at eight fragments whose eye-space positions and normals are `p`, `n`
+/// (three lanes each), in the space `xf`, through the texture matrix `matrix`.
+pub(crate) fn eval8(
+    um: &UnitMapping,
+    xf: &SpaceXf,
+    matrix: &Mat4,
+    p: [&[f32; LANES]; 3],
+    n: [&[f32; LANES]; 3],
+) -> Mapped8 {
+    // The position and normal in the mapping's space, lane by lane, then their derivatives.
+    let ps: [Vec3; LANES] = std::array::from_fn(|i| {
+        xf.from_eye
+            .transform_point3(Vec3::new(p[0][i], p[1][i], p[2][i]))
+    });
+    let ns: [Vec3; LANES] =
+        std::array::from_fn(|i| xf.normal_from_eye * Vec3::new(n[0][i], n[1][i], n[2][i]));
+    let comp = |v: &[Vec3; LANES], k: usize| -> [f32; LANES] { std::array::from_fn(|i| v[i][k]) };
+    let dp: [_; 3] = std::array::from_fn(|k| derivs8(&comp(&ps, k)));
+    let dn: [_; 3] = std::array::from_fn(|k| derivs8(&comp(&ns, k)));
+    let mut out = Mapped8 {
+        sets: [Lanes8::default(); 3],
+        weights: [[0.0; LANES]; 3],
+        count: 1,
+    };
+    let identity = *matrix == Mat4::IDENTITY;
+    for i in 0..LANES {
+        let d3 = |v: &[Vec3; LANES], d: &[([f32; LANES], [f32; LANES]); 3]| V3 {
+            x: Dual::new(v[i].x, d[0].0[i], d[0].1[i]),
+            y: Dual::new(v[i].y, d[1].0[i], d[1].1[i]),
+            z: Dual::new(v[i].z, d[2].0[i], d[2].1[i]),
+        };
+        let zero = Coords {
+            s: Dual::default(),
+            t: Dual::default(),
+            weight: 0.0,
+        };
+        let mut c = [zero; 3];
+        let k = um.mapping.eval(d3(&ps, &dp), d3(&ns, &dn), xf.eye, &mut c);
+        out.count = out.count.max(k);
+        for j in 0..3 {
+            // A lane with fewer sets repeats its first (weight 0), so that the lanes of a set
+            // stay close and share their levels.
+            let cj = if j < k {
+                c[j]
+            } else {
+                Coords {
+                    weight: 0.0,
+                    ..c[0]
+                }
+            };
+            let (s, t) = if identity {
+                (cj.s, cj.t)
+            } else {
+                matrix_st(matrix, cj.s, cj.t)
+            };
+            let l = &mut out.sets[j];
+            (l.s[i], l.t[i]) = (s.v, t.v);
+            (l.ds_dx[i], l.dt_dx[i], l.ds_dy[i], l.dt_dy[i]) = (s.dx, t.dx, s.dy, t.dy);
+            out.weights[j][i] = cj.weight;
+        }
+    }
+    out
+}
+
+/// Evaluates `um` at one vertex (object-space position `p`, normal `n`): `(s, t, 0, 1)`
+/// before the texture matrix.
+pub(crate) fn eval_vertex(um: &UnitMapping, xf: &SpaceXf, p: Vec3, n: Vec3) -> Vec4 {
+    let zero = Coords {
+        s: 0.0,
+        t: 0.0,
+        weight: 0.0,
+    };
+    let mut c = [zero; 3];
+    let k = um.mapping.eval(
+        V3::from(xf.from_object.transform_point3(p)),
+        V3::from(xf.normal_from_object * n),
+        xf.eye,
+        &mut c,
+    );
+    // Per vertex a blended box takes its strongest face: a vertex has one coordinate pair.
+    let best = c[..k.max(1)]
+        .iter()
+        .copied()
+        .fold(zero, |b, x| if x.weight > b.weight { x } else { b });
+    Vec4::new(best.s, best.t, 0.0, 1.0)
+}
