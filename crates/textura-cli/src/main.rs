@@ -6,6 +6,7 @@
 mod gallery;
 mod render;
 mod sample;
+mod uv;
 
 use std::process::ExitCode;
 
@@ -55,6 +56,13 @@ enum Command {
     ///   textura sample --cube px.png,nx.png,py.png,ny.png,pz.png,nz.png --coords dirs.f32 --out out.f32
     #[command(verbatim_doc_comment)]
     Sample(sample::SampleArgs),
+    /// Generate a mesh file's texture coordinates by two-stage mapping and write an OBJ.
+    ///
+    /// Examples:
+    ///   textura uv model.obj --surface cylinder --via centroid -o model_uv.obj
+    ///   textura uv model.glb --surface sphere --center 0,0.5,0 -o globe.obj
+    #[command(verbatim_doc_comment)]
+    Uv(uv::UvArgs),
     /// Measure speed: `bench sample` (sampling rate) and `bench render` (frame time).
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -84,6 +92,11 @@ pub(crate) fn threads() -> clap::builder::RangedI64ValueParser<u16> {
 /// `--frames`, `--reps`: 1 to 100000 timed repetitions.
 pub(crate) fn count() -> clap::builder::RangedI64ValueParser<u32> {
     clap::value_parser!(u32).range(1..=100_000)
+}
+
+/// A value of an enumeration by its GL name, for clap.
+pub(crate) fn named<T: textura::Named>(s: &str) -> Result<T, String> {
+    T::from_name(s).ok_or_else(|| format!("unknown {} '{s}' (use {})", T::WHAT, T::choices()))
 }
 
 /// `--max-memory`: a size in bytes with an optional binary suffix (`512M`, `8G`, `1T`).
@@ -165,6 +178,7 @@ fn main() -> ExitCode {
         Command::Info(a) => render::info(&a),
         Command::Mipmaps(a) => render::mipmaps(&a),
         Command::Sample(a) => sample::run(&a),
+        Command::Uv(a) => uv::run(&a),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
         Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };

@@ -8,7 +8,6 @@ use clap::Args;
 use textura::glam::{Vec2, Vec3, Vec4};
 use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState, Wrap};
 use textura::texture::{load_texture, LoadOptions, Source, Texture};
-use textura::Named;
 
 /// Which texture and how to sample it (shared by `sample` and `bench sample`).
 #[derive(Args, Debug)]
@@ -149,18 +148,14 @@ fn sample_runs<O>(
     }
 }
 
-/// A value of `T` by its GL name, for clap.
-fn parse_named<T: Named>(s: &str) -> Result<T, String> {
-    T::from_name(s).ok_or_else(|| format!("unknown {} '{s}' (use {})", T::WHAT, T::choices()))
-}
 fn parse_wrap(s: &str) -> Result<Wrap, String> {
-    parse_named(s)
+    crate::named(s)
 }
 fn parse_min(s: &str) -> Result<MinFilter, String> {
-    parse_named(s)
+    crate::named(s)
 }
 fn parse_mag(s: &str) -> Result<MagFilter, String> {
-    parse_named(s)
+    crate::named(s)
 }
 pub(crate) fn parse_color(s: &str) -> Result<Vec4, String> {
     let v: Vec<f32> = s

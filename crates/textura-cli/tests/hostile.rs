@@ -333,3 +333,64 @@ fn a_mesh_file_renders_on_its_own() {
     assert_ne!(c, corner);
     assert!(c[0] > 150, "{c:?}");
 }
+
+#[test]
+fn uv_bakes_a_mapping_into_an_obj() {
+    let dir = tempfile::tempdir().unwrap();
+    // A ring of quads around y (a cylinder's side): the seam at -z must be split.
+    let mut obj = String::new();
+    let n = 12;
+    for i in 0..n {
+        let a = std::f32::consts::TAU * i as f32 / n as f32;
+        obj += &format!(
+            "v {} -1 {}\nv {} 1 {}\n",
+            a.sin(),
+            a.cos(),
+            a.sin(),
+            a.cos()
+        );
+    }
+    for i in 0..n {
+        let (a, b) = (2 * i + 1, 2 * ((i + 1) % n) + 1);
+        obj += &format!("f {a} {b} {} {}\n", b + 1, a + 1);
+    }
+    write(dir.path(), "ring.obj", &obj);
+    let (code, out, err) = run_in(
+        dir.path(),
+        &[
+            "uv",
+            "ring.obj",
+            "--surface",
+            "cylinder",
+            "-o",
+            "ring_uv.obj",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    assert!(String::from_utf8_lossy(&out).contains("ring_uv.obj: 26 vertices, 24 triangles"));
+    let text = std::fs::read_to_string(dir.path().join("ring_uv.obj")).unwrap();
+    let s: Vec<f32> = text
+        .lines()
+        .filter_map(|l| l.strip_prefix("vt "))
+        .map(|l| l.split_whitespace().next().unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(
+        s.len(),
+        26,
+        "24 ring vertices and the two split at the seam"
+    );
+    // The formula s = 0.5 + atan2(x, z) / 2pi: the front (z = 1) is s = 1/2.
+    assert!(s.iter().any(|&x| (x - 0.5).abs() < 1e-6), "{s:?}");
+    // Refused: the output over the input; an unknown surface.
+    let (code, _, err) = run_in(
+        dir.path(),
+        &["uv", "ring.obj", "--surface", "cone", "-o", "x.obj"],
+    );
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("unknown intermediate surface 'cone'"), "{err}");
+    let (code, _, _) = run_in(
+        dir.path(),
+        &["uv", "ring.obj", "--surface", "plane", "-o", "ring.obj"],
+    );
+    assert_eq!(code, 1);
+}
