@@ -142,7 +142,7 @@ mod tests {
         assert!(m.vertices.len() > sphere.vertices.len() / 2);
         let dir = tempfile::tempdir().unwrap();
         let p = dir.path().join("out.obj");
-        write_obj(&p, &[m.clone()]).unwrap();
+        write_obj(&p, std::slice::from_ref(&m)).unwrap();
         let back = crate::scene::meshes::load_obj(&p, true).unwrap();
         let v = &back.parts[0].mesh.vertices;
         assert_eq!(v.len(), m.vertices.len());
