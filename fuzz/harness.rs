@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 
 use textura::scene::{self, Budget};
 
-/// A small budget: the fuzzer explores behaviour, not big renders.
+/// A small budget: the fuzzer explores behaviour, not big renders (under the sanitizer a
+/// 100,000-triangle teapot takes over the 10 s timeout, in a release build 0.15 s).
 fn budget() -> Budget {
     Budget {
-        max_bytes: 32 << 20,
+        max_bytes: 8 << 20,
         max_copies: 4,
     }
 }
