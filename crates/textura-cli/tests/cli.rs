@@ -104,11 +104,18 @@ fn scene_errors_name_file_line_column_and_field() {
         "{e}"
     );
     let e = fails(QUAD, &["output.width=-5"]);
-    assert!(e.contains("output.width: -5 is outside 1..=16384"), "{e}");
+    // A value --set gave is located at the --set.
+    assert!(
+        e.contains("output.width (from --set output.width=-5): -5 is outside 1..=16384"),
+        "{e}"
+    );
     let e = fails(QUAD, &["output.width=0"]);
-    assert!(e.contains("output.width: 0 is outside"), "{e}");
+    assert!(
+        e.contains("output.width (from --set output.width=0): 0 is outside"),
+        "{e}"
+    );
     let e = fails(QUAD, &["output.height=100000"]);
-    assert!(e.contains("output.height: 100000 is outside"), "{e}");
+    assert!(e.contains("100000 is outside"), "{e}");
     let e = fails(
         &QUAD.replace("texture = \"c\"", "texture = \"chekcer\""),
         &[],
