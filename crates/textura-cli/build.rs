@@ -29,6 +29,27 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         )?;
     }
     out.push_str("];\n");
+    // The images the scenes read (a photograph, a map), written out beside them.
+    let mut images: Vec<String> = std::fs::read_dir(&dir)
+        .map(|rd| {
+            rd.filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".png") || n.ends_with(".jpg"))
+                .collect()
+        })
+        .unwrap_or_default();
+    images.sort();
+    out.push_str("/// Every image of `scenes/`: (name, bytes).\npub const IMAGES: &[(&str, &[u8])] = &[\n");
+    for n in &images {
+        let p = dir.join(n).canonicalize()?;
+        println!("cargo:rerun-if-changed={}", p.display());
+        writeln!(
+            out,
+            "    ({n:?}, include_bytes!({:?})),",
+            p.display().to_string()
+        )?;
+    }
+    out.push_str("];\n");
     let dest = Path::new(&std::env::var("OUT_DIR")?).join("scenes.rs");
     std::fs::write(dest, out)?;
     Ok(())

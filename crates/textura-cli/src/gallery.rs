@@ -74,6 +74,9 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
     let scenes_dir = a.out.join("scenes");
     std::fs::create_dir_all(&scenes_dir)
         .with_context(|| format!("{}: cannot create the folder", scenes_dir.display()))?;
+    for (name, bytes) in IMAGES {
+        textura::texture::io::write_atomically(&scenes_dir.join(name), |w| w.write_all(bytes))?;
+    }
     for (name, text) in SCENES {
         textura::texture::io::write_atomically(&scenes_dir.join(name), |w| {
             w.write_all(text.as_bytes())
