@@ -39,7 +39,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
         .unwrap_or_default();
     images.sort();
-    out.push_str("/// Every image of `scenes/`: (name, bytes).\npub const IMAGES: &[(&str, &[u8])] = &[\n");
+    out.push_str(
+        "/// Every image of `scenes/`: (name, bytes).\npub const IMAGES: &[(&str, &[u8])] = &[\n",
+    );
     for n in &images {
         let p = dir.join(n).canonicalize()?;
         println!("cargo:rerun-if-changed={}", p.display());

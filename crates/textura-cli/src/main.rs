@@ -25,7 +25,8 @@ enum Command {
     /// Render a scene file to a PNG.
     ///
     /// Examples:
-    ///   textura render scenes/wrap_modes.toml -o wrap.png
+    ///   textura render scenes/wrap_repeat.toml -o wrap.png
+    ///   textura render model.glb -o model.png
     ///   textura render scene.toml -o big.png --set output.width=1024 --set output.height=1024
     #[command(verbatim_doc_comment)]
     Render(render::RenderArgs),

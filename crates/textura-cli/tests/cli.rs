@@ -420,4 +420,46 @@ fn gallery_renders_every_section() {
     }
     assert!(dir.path().join("wrap_clamp_to_border.png").exists());
     assert!(dir.path().join("scenes/wrap_clamp_to_border.toml").exists());
+    // Every image is opaque unless its scene asks for the framebuffer's alpha: a GL window
+    // shows colour, and a web page would show its background through alpha-0 texels.
+    for e in std::fs::read_dir(dir.path()).unwrap() {
+        let p = e.unwrap().path();
+        if p.extension().is_some_and(|x| x == "png") {
+            let scene = dir
+                .path()
+                .join("scenes")
+                .join(p.with_extension("toml").file_name().unwrap());
+            let text = std::fs::read_to_string(&scene).unwrap();
+            let wants_alpha = text.contains("alpha = true");
+            let img = image::open(&p).unwrap().to_rgba8();
+            let opaque = img.pixels().all(|px| px[3] == 255);
+            assert!(wants_alpha || opaque, "{}: not opaque", p.display());
+        }
+    }
+}
+
+#[test]
+fn every_path_in_the_help_exists() {
+    // The examples in --help name real files of the repository (scenes/...).
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut helps = vec![run(&["--help"]).1];
+    for sub in ["render", "gallery", "info", "mipmaps", "sample", "uv"] {
+        helps.push(run(&[sub, "--help"]).1);
+    }
+    for sub in ["sample", "render"] {
+        helps.push(run(&["bench", sub, "--help"]).1);
+    }
+    let mut named = 0;
+    for h in &helps {
+        for word in h.split_whitespace() {
+            if let Some(rest) = word.strip_prefix("scenes/") {
+                let path = root
+                    .join("scenes")
+                    .join(rest.trim_end_matches([',', '.', ')']));
+                assert!(path.exists(), "--help names {word}, which does not exist");
+                named += 1;
+            }
+        }
+    }
+    assert!(named >= 2, "{named}");
 }

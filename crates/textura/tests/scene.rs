@@ -68,3 +68,66 @@ fn enumerated_keys_are_typed_and_bad_names_list_the_choices() {
         "{e}"
     );
 }
+
+#[test]
+fn every_procedural_kind_rejects_keys_it_does_not_read() {
+    // A key with no effect is an error naming it and what the kind reads.
+    let keys = [
+        ("checks", "4"),
+        ("count", "4"),
+        ("cells", "4"),
+        ("rows", "4"),
+        ("columns", "4"),
+        ("mortar", "0.2"),
+        ("frequency", "4"),
+        ("octaves", "2"),
+        ("seed", "3"),
+        ("color_a", "[1.0, 0.0, 0.0, 1.0]"),
+        ("color_b", "[1.0, 0.0, 0.0, 1.0]"),
+        ("vertical", "true"),
+        ("radius", "0.3"),
+        ("center", "[0.5, 0.5]"),
+    ];
+    let reads = |kind: &str| -> &[&str] {
+        match kind {
+            "random" | "bench" => &["seed"],
+            "checker" => &["checks", "color_a", "color_b"],
+            "stripes" => &["count", "color_a", "color_b"],
+            "gradient" => &["color_a", "color_b", "vertical"],
+            "uv_grid" => &["cells"],
+            "bricks" => &["rows", "columns", "mortar", "color_a", "color_b", "seed"],
+            "value_noise" | "perlin" => &["frequency", "octaves", "seed"],
+            _ => &["color_a", "color_b", "radius", "center"],
+        }
+    };
+    for kind in [
+        "random",
+        "checker",
+        "stripes",
+        "gradient",
+        "uv_grid",
+        "bricks",
+        "value_noise",
+        "perlin",
+        "spot",
+        "bench",
+    ] {
+        for (k, v) in keys {
+            let text = format!(
+                "[[texture]]\nname = \"t\"\nprocedural = {{ kind = \"{kind}\", size = 8, {k} = {v} }}\n[[object]]\nprimitive = {{ kind = \"quad\" }}\n"
+            );
+            let r = scene::load_str(&text, Path::new("s.toml"), &[], &scene::Budget::default());
+            if reads(kind).contains(&k) {
+                assert!(r.is_ok(), "{kind} reads {k}: {:?}", r.err());
+            } else {
+                let e = r.map(|_| ()).unwrap_err().to_string();
+                assert!(
+                    e.contains(&format!(
+                        "texture[0].procedural.{k}: has no effect on kind \"{kind}\""
+                    )),
+                    "{kind} {k}: {e}"
+                );
+            }
+        }
+    }
+}

@@ -149,9 +149,14 @@ impl Framebuffer {
         out
     }
 
-    /// Writes the colour buffer as PNG, top row first, through a temporary file.
-    pub fn save_png(&self, path: &std::path::Path) -> Result<()> {
-        let bytes = self.to_top_down_rgba();
+    /// Writes the colour buffer as PNG, top row first, through a temporary file. Opaque, as a
+    /// window shows the colour buffer (its alpha is not transparency on screen), unless
+    /// `keep_alpha`, which stores the buffer's alpha too.
+    pub fn save_png(&self, path: &std::path::Path, keep_alpha: bool) -> Result<()> {
+        let mut bytes = self.to_top_down_rgba();
+        if !keep_alpha {
+            bytes.chunks_exact_mut(4).for_each(|p| p[3] = 255);
+        }
         io::write_atomically(path, |w| io::encode_png(w, self.width, self.height, &bytes))
     }
 }

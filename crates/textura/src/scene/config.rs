@@ -326,6 +326,9 @@ pub struct Output {
     /// glClearColor (default opaque black).
     #[serde(deserialize_with = "exact")]
     pub background: V4,
+    /// Keep the colour buffer's alpha in the PNG (default false: opaque, as a window shows
+    /// the colour buffer).
+    pub alpha: bool,
 }
 
 impl Default for Output {
@@ -334,6 +337,7 @@ impl Default for Output {
             width: 512,
             height: 512,
             background: [0.0, 0.0, 0.0, 1.0],
+            alpha: false,
         }
     }
 }

@@ -55,6 +55,13 @@ impl Parsed {
         }
     }
 
+    /// Whether the file (or a `--set`) gives field `field` itself, rather than its default.
+    #[must_use]
+    pub fn present(&self, field: &str) -> bool {
+        self.spans.iter().any(|(p, _)| p == field)
+            || self.overridden.iter().any(|(f, _)| f == field)
+    }
+
     /// A scene error at field `field`: what is wrong with its value.
     #[must_use]
     pub fn error(&self, field: &str, msg: impl std::fmt::Display) -> Error {

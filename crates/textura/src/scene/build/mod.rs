@@ -98,6 +98,8 @@ pub struct Prepared {
     pub inputs: Vec<PathBuf>,
     /// The bytes it was charged against its [`Budget`].
     pub bytes: u64,
+    /// Whether its PNG keeps the colour buffer's alpha (`[output] alpha`).
+    pub alpha: bool,
 }
 
 /// Loads the scene file at `path` with `--set` overrides and prepares it, within the default
@@ -208,6 +210,7 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
         warnings,
         inputs: Vec::new(),
         bytes: 0,
+        alpha: s.output.alpha,
     })
 }
 

@@ -8,6 +8,7 @@ use glam::Vec4;
 
 use super::{file, finite, prepare, Ctx};
 use crate::error::Result;
+use crate::names::Named as _;
 use crate::sampler::SamplerState;
 use crate::scene::config::{FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TextureCfg};
 use crate::scene::parse::{parse_file, Parsed};
@@ -77,8 +78,55 @@ fn probe(
     charge(p, ctx, field, pr.width as u64, pr.height as u64)
 }
 
+/// The keys each procedural kind reads, besides `kind`, `size`, `width` and `height`.
+fn procedural_keys(kind: ProceduralKind) -> &'static [&'static str] {
+    match kind {
+        ProceduralKind::Random | ProceduralKind::Bench => &["seed"],
+        ProceduralKind::Checker => &["checks", "color_a", "color_b"],
+        ProceduralKind::Stripes => &["count", "color_a", "color_b"],
+        ProceduralKind::Gradient => &["color_a", "color_b", "vertical"],
+        ProceduralKind::UvGrid => &["cells"],
+        ProceduralKind::Bricks => &["rows", "columns", "mortar", "color_a", "color_b", "seed"],
+        ProceduralKind::ValueNoise | ProceduralKind::Perlin => &["frequency", "octaves", "seed"],
+        ProceduralKind::Spot => &["color_a", "color_b", "radius", "center"],
+    }
+}
+
+/// Every key of a procedural table.
+const PROCEDURAL_KEYS: [&str; 14] = [
+    "checks",
+    "count",
+    "cells",
+    "rows",
+    "columns",
+    "mortar",
+    "frequency",
+    "octaves",
+    "seed",
+    "color_a",
+    "color_b",
+    "vertical",
+    "radius",
+    "center",
+];
+
 /// The image of a procedural table.
 fn procedural(p: &Parsed, ctx: &mut Ctx, field: &str, c: &ProceduralCfg) -> Result<Image> {
+    // A key the kind does not read would be silently ignored: it is an error.
+    let reads = procedural_keys(c.kind);
+    for k in PROCEDURAL_KEYS {
+        if !reads.contains(&k) && p.present(&format!("{field}.{k}")) {
+            return Err(p.error(
+                &format!("{field}.{k}"),
+                format!(
+                    "has no effect on kind \"{}\" (it reads size, width, height{}{})",
+                    c.kind.name(),
+                    if reads.is_empty() { "" } else { ", " },
+                    reads.join(", ")
+                ),
+            ));
+        }
+    }
     let a = Vec4::from(finite(p, &format!("{field}.color_a"), c.color_a)?);
     let b = Vec4::from(finite(p, &format!("{field}.color_b"), c.color_b)?);
     let proc = match c.kind {
@@ -161,6 +209,19 @@ fn build(
         cube_seamless: t.seamless,
     };
     sampler.validate().map_err(|e| p.at(&here, e))?;
+    // Keys that only some sources read.
+    if t.cube.is_none() && p.present(&f("seamless")) {
+        return Err(p.error(
+            &f("seamless"),
+            "has no effect: only cube maps filter across faces",
+        ));
+    }
+    if (t.procedural.is_some() || t.copy.is_some()) && p.present(&f("srgb")) {
+        return Err(p.error(
+            &f("srgb"),
+            "has no effect on a procedural or copied texture (it tells how an image file's 8-bit colours are encoded)",
+        ));
+    }
     let format = t.format;
     let mipmaps = match t.mipmaps {
         None => t.min_filter.uses_mipmaps(),
@@ -195,6 +256,8 @@ fn build(
         })
         .map_err(|e| p.at(&here, e))
     };
+    // flip_y for a generated picture, as for a file: its last row becomes t = 0.
+    let flip = |img: Image| if t.flip_y { img.flipped_rows() } else { img };
     let chain = |img: Image, enc: Encoding| {
         if mipmaps {
             texture::mipmap::generate(img, enc)
@@ -215,7 +278,7 @@ fn build(
         texture::load_texture(&texture::Source::Levels(paths), &opts, false)
             .map_err(|e| p.at(&f("levels"), e))?
     } else if let Some(c) = &t.procedural {
-        let img = expand(procedural(p, ctx, &f("procedural"), c)?)?;
+        let img = flip(expand(procedural(p, ctx, &f("procedural"), c)?)?);
         Texture::new_2d(chain(img, Encoding::Unorm8), format, Encoding::Unorm8)
             .map_err(|e| p.at(&here, e))?
     } else if let Some(c) = &t.cube {
