@@ -131,3 +131,19 @@ fn every_procedural_kind_rejects_keys_it_does_not_read() {
         }
     }
 }
+
+#[test]
+fn a_1d_texture_is_one_row_read_by_s_alone() {
+    let ok = "[[texture]]\nname = \"t\"\ntarget = \"1d\"\nprocedural = { kind = \"stripes\", width = 8, height = 1, count = 1 }\n[[object]]\nprimitive = { kind = \"quad\" }\n";
+    let p = scene::load_str(ok, Path::new("s.toml"), &[], &scene::Budget::default()).unwrap();
+    assert!(p.render().is_ok());
+    let bad = ok.replace("height = 1", "height = 4");
+    let e = scene::load_str(&bad, Path::new("s.toml"), &[], &scene::Budget::default())
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("texture[0].target: a 1D texture is one row of texels; this image is 4 tall"),
+        "{e}"
+    );
+}

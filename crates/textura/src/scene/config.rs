@@ -50,6 +50,7 @@ deserialize_by_name!(
     GenMode,
     EnvName,
     BlendCfg,
+    TargetCfg,
     Surface,
     Via,
     Per,
@@ -83,6 +84,20 @@ pub enum Projection {
 named!(Projection, "projection", {
     Perspective => "perspective",
     Ortho => "ortho",
+});
+
+/// `[[texture]] target`: a 2D texture, or a 1D one (cube maps are given by `cube`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TargetCfg {
+    /// GL_TEXTURE_2D (default).
+    #[default]
+    Texture2D,
+    /// GL_TEXTURE_1D: one row of texels; t is ignored.
+    Texture1D,
+}
+named!(TargetCfg, "texture target", {
+    Texture2D => "2d",
+    Texture1D => "1d",
 });
 
 /// `[[texture]] mipmaps`: whether the levels are generated (glGenerateMipmap).
@@ -643,6 +658,8 @@ pub struct TextureCfg {
     pub max_level: u32,
     /// Seamless cube filtering (default true).
     pub seamless: bool,
+    /// 2d (default) or 1d (glTexImage1D: one row of texels, read by s alone).
+    pub target: TargetCfg,
 }
 
 impl Default for TextureCfg {
@@ -671,6 +688,7 @@ impl Default for TextureCfg {
             base_level: 0,
             max_level: 1000,
             seamless: true,
+            target: TargetCfg::default(),
         }
     }
 }

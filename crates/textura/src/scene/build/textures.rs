@@ -10,7 +10,9 @@ use super::{file, finite, prepare, Ctx};
 use crate::error::Result;
 use crate::names::Named as _;
 use crate::sampler::SamplerState;
-use crate::scene::config::{FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TextureCfg};
+use crate::scene::config::{
+    FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
+};
 use crate::scene::parse::{parse_file, Parsed};
 use crate::texture::{self, procedural::Procedural, Encoding, Image, LoadOptions, Texture};
 
@@ -363,6 +365,22 @@ fn build(
         )
         .map_err(|e| p.at(&here, e))?
     };
+    if t.target == TargetCfg::Texture1D {
+        if t.cube.is_some() {
+            return Err(p.error(&f("target"), "a cube map is not a 1D texture"));
+        }
+        let levels = tex.levels(0).to_vec();
+        if levels[0].height() != 1 {
+            return Err(p.error(
+                &f("target"),
+                format!(
+                    "a 1D texture is one row of texels; this image is {} tall (give height = 1)",
+                    levels[0].height()
+                ),
+            ));
+        }
+        tex = Texture::new_1d(levels, format, tex.encoding()).map_err(|e| p.at(&here, e))?;
+    }
     tex.set_level_range(t.base_level, t.max_level);
     Ok((Arc::new(tex), sampler))
 }
