@@ -94,6 +94,8 @@ mod tests {
         round_trip::<GenMode>();
         round_trip::<EnvName>();
         round_trip::<BlendCfg>();
+        round_trip::<crate::scene::config::HintCfg>();
+        round_trip::<crate::scene::config::TargetCfg>();
         round_trip::<crate::mapping::Surface>();
         round_trip::<crate::mapping::Via>();
         round_trip::<crate::mapping::Per>();

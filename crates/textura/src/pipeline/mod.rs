@@ -187,6 +187,9 @@ fn setup_stage(
                 if back_colors && !s.front {
                     s.use_back_colors();
                 }
+                if !state.perspective_correct {
+                    s.make_affine();
+                }
                 tris.push(s);
             }
         }

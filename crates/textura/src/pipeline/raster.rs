@@ -122,6 +122,15 @@ impl Setup {
         })
     }
 
+    /// Interpolates this triangle's attributes affinely in window space (FASTEST): the
+    /// attributes are taken back from their division by w, and the weights no longer divide.
+    pub(crate) fn make_affine(&mut self) {
+        for (a, iw) in self.attrs.iter_mut().zip(self.inv_w) {
+            a.iter_mut().for_each(|x| *x /= iw);
+        }
+        self.inv_w = [1.0; 3];
+    }
+
     /// Makes a back-facing triangle's colours its back colours (two-sided per-vertex
     /// lighting): slots [`BACK_PRIMARY`] and [`BACK_SECONDARY`] replace [`PRIMARY`] and
     /// [`SECONDARY`] at every vertex, the provoking one included.

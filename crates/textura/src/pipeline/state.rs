@@ -234,6 +234,11 @@ pub struct DrawState<'a> {
     pub alpha_test: Option<(CompareFunc, f32)>,
     /// glScissor(x, y, width, height) with GL_SCISSOR_TEST enabled, or None.
     pub scissor: Option<[u32; 4]>,
+    /// PERSPECTIVE_CORRECTION_HINT: `true` (NICEST, the default and what GL 4.6 requires)
+    /// interpolates attributes perspective-correctly (eq. 14.9); `false` (FASTEST, as old
+    /// hardware did) interpolates them affinely in window space, which warps textures on
+    /// receding surfaces: the lecture's "interpolate (correctly!)".
+    pub perspective_correct: bool,
     /// A glClear of both whole buffers to do first (what [`crate::pipeline::Framebuffer::clear_color`]
     /// and [`crate::pipeline::Framebuffer::clear_depth`] do), fused into this draw: each band of
     /// rows is cleared by the thread that then draws it, while the rows are in its cache,
@@ -263,6 +268,7 @@ impl<'a> DrawState<'a> {
             blend: None,
             alpha_test: None,
             scissor: None,
+            perspective_correct: true,
             clear: None,
         }
     }

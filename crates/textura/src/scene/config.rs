@@ -51,6 +51,7 @@ deserialize_by_name!(
     EnvName,
     BlendCfg,
     TargetCfg,
+    HintCfg,
     Surface,
     Via,
     Per,
@@ -84,6 +85,20 @@ pub enum Projection {
 named!(Projection, "projection", {
     Perspective => "perspective",
     Ortho => "ortho",
+});
+
+/// A glHint value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum HintCfg {
+    /// GL_NICEST (default).
+    #[default]
+    Nicest,
+    /// GL_FASTEST.
+    Fastest,
+}
+named!(HintCfg, "hint", {
+    Nicest => "nicest",
+    Fastest => "fastest",
 });
 
 /// `[[texture]] target`: a 2D texture, or a 1D one (cube maps are given by `cube`).
@@ -978,6 +993,9 @@ pub struct ObjectCfg {
     pub depth_write: bool,
     /// The alpha test.
     pub alpha_test: Option<AlphaTestCfg>,
+    /// PERSPECTIVE_CORRECTION_HINT: nicest (default: perspective-correct interpolation) |
+    /// fastest (affine in window space, as old hardware did).
+    pub perspective_correction: HintCfg,
     /// Texture units, unit 0 first.
     pub unit: Vec<UnitCfg>,
 }
@@ -998,6 +1016,7 @@ impl Default for ObjectCfg {
             depth_test: DepthTestCfg::default(),
             depth_write: true,
             alpha_test: None,
+            perspective_correction: HintCfg::default(),
             unit: Vec::new(),
         }
     }

@@ -272,6 +272,7 @@ impl Prepared {
                 st.depth_test = obj.depth_test;
                 st.depth_write = obj.depth_write;
                 st.alpha_test = obj.alpha_test;
+                st.perspective_correct = obj.perspective_correct;
                 st.clear = clear.take();
                 for u in &part.units {
                     let mut unit = TextureUnit::new(u.sampler.bind(&u.texture)?);

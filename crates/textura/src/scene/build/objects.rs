@@ -38,6 +38,7 @@ pub(super) struct PreparedObject {
     pub(super) depth_test: Option<CompareFunc>,
     pub(super) depth_write: bool,
     pub(super) alpha_test: Option<(CompareFunc, f32)>,
+    pub(super) perspective_correct: bool,
 }
 
 /// The bytes a mesh of `vertices` and `triangles` takes, stored and drawn: each vertex and
@@ -264,5 +265,6 @@ pub(super) fn build(
         depth_test: obj.depth_test.0,
         depth_write: obj.depth_write,
         alpha_test: obj.alpha_test.as_ref().map(|a| (a.func, a.reference)),
+        perspective_correct: obj.perspective_correction == crate::scene::config::HintCfg::Nicest,
     })
 }
