@@ -16,6 +16,10 @@ pub struct GalleryArgs {
     /// Output folder (default `gallery`).
     #[arg(short, long, default_value = "gallery")]
     out: PathBuf,
+    /// Also write a contact sheet of every image, section by section, from the rendered
+    /// gallery itself (what docs/gallery_sheet.png is made with).
+    #[arg(long, value_name = "PNG")]
+    sheet: Option<PathBuf>,
 }
 
 #[derive(Deserialize)]
@@ -128,12 +132,50 @@ pub fn run(a: &GalleryArgs) -> Result<()> {
     html.push_str("</body></html>\n");
     let index = a.out.join("index.html");
     textura::texture::io::write_atomically(&index, |w| w.write_all(html.as_bytes()))?;
+    if let Some(sheet) = &a.sheet {
+        contact_sheet(&m, &a.out, sheet)?;
+    }
     eprintln!(
         "{} images in {:.1} s",
         jobs.len(),
         t0.elapsed().as_secs_f64()
     );
     println!("{}", index.display());
+    Ok(())
+}
+
+/// A contact sheet of the rendered gallery: one row per section, each image fitted into a
+/// cell of `CELL` pixels (aspect kept), on the page's grey.
+fn contact_sheet(m: &Manifest, dir: &std::path::Path, out: &std::path::Path) -> Result<()> {
+    const CELL: u32 = 128;
+    const GAP: u32 = 4;
+    let cols = m.section.iter().map(|s| s.image.len()).max().unwrap_or(1) as u32;
+    let rows = m.section.len() as u32;
+    let (w, h) = (cols * (CELL + GAP) + GAP, rows * (CELL + GAP) + GAP);
+    let mut sheet = image::RgbaImage::from_pixel(w, h, image::Rgba([250, 250, 250, 255]));
+    for (r, s) in m.section.iter().enumerate() {
+        for (c, e) in s.image.iter().enumerate() {
+            let png = dir.join(e.scene.replace(".toml", ".png"));
+            let img = image::open(&png)
+                .with_context(|| format!("{}: cannot read it back", png.display()))?
+                .to_rgba8();
+            let scale = (CELL as f32 / img.width() as f32).min(CELL as f32 / img.height() as f32);
+            let (iw, ih) = (
+                ((img.width() as f32 * scale).round() as u32).max(1),
+                ((img.height() as f32 * scale).round() as u32).max(1),
+            );
+            let small =
+                image::imageops::resize(&img, iw, ih, image::imageops::FilterType::Triangle);
+            let x = GAP + c as u32 * (CELL + GAP) + (CELL - iw) / 2;
+            let y = GAP + r as u32 * (CELL + GAP) + (CELL - ih) / 2;
+            image::imageops::overlay(&mut sheet, &small, x as i64, y as i64);
+        }
+    }
+    let bytes = sheet.into_raw();
+    textura::texture::io::write_atomically(out, |wr| {
+        textura::texture::io::encode_png(wr, w, h, &bytes)
+    })?;
+    eprintln!("{}: the contact sheet", out.display());
     Ok(())
 }
 
