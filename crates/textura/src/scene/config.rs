@@ -52,6 +52,7 @@ deserialize_by_name!(
     BlendCfg,
     TargetCfg,
     HintCfg,
+    FacesCfg,
     Surface,
     Via,
     Per,
@@ -85,6 +86,55 @@ pub enum Projection {
 named!(Projection, "projection", {
     Perspective => "perspective",
     Ortho => "ortho",
+});
+
+/// One inline vertex: `{ position = [x, y, z], texcoord = [s, t] }` (glVertex3f after
+/// glTexCoord2f, glNormal3f, glColor4f).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct VertexCfg {
+    /// glVertex3f.
+    #[serde(deserialize_with = "exact")]
+    pub position: V3,
+    /// glNormal3f (default +z).
+    #[serde(deserialize_with = "exact")]
+    pub normal: V3,
+    /// glColor4f (default white).
+    #[serde(deserialize_with = "exact")]
+    pub color: V4,
+    /// glTexCoord: 1 to 4 numbers (s, t, r, q), the missing ones GL's 0, 0, 1 (default (0, 0)).
+    pub texcoord: Vec<f32>,
+    /// glMultiTexCoord for set 1, as `texcoord`.
+    pub texcoord1: Vec<f32>,
+}
+
+impl Default for VertexCfg {
+    fn default() -> Self {
+        VertexCfg {
+            position: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+            color: [1.0; 4],
+            texcoord: Vec::new(),
+            texcoord1: Vec::new(),
+        }
+    }
+}
+
+/// `[[object]] faces`: the glBegin mode of inline vertices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FacesCfg {
+    /// GL_POLYGON: one convex polygon (default).
+    #[default]
+    Polygon,
+    /// GL_QUADS: every four vertices.
+    Quads,
+    /// GL_TRIANGLES: every three vertices.
+    Triangles,
+}
+named!(FacesCfg, "face mode", {
+    Polygon => "polygon",
+    Quads => "quads",
+    Triangles => "triangles",
 });
 
 /// A glHint value.
@@ -969,6 +1019,11 @@ pub struct ObjectCfg {
     pub mesh: Option<String>,
     /// A built-in primitive.
     pub primitive: Option<PrimitiveCfg>,
+    /// Vertices given inline, as glBegin/glVertex would give them.
+    pub vertices: Option<Vec<VertexCfg>>,
+    /// How the inline vertices make faces: polygon (default: one convex polygon,
+    /// GL_POLYGON) | quads (GL_QUADS) | triangles (GL_TRIANGLES).
+    pub faces: FacesCfg,
     /// OBJ: t = 1 - v (default true).
     pub flip_v: bool,
     /// Model transform.
@@ -1005,6 +1060,8 @@ impl Default for ObjectCfg {
         ObjectCfg {
             mesh: None,
             primitive: None,
+            vertices: None,
+            faces: FacesCfg::default(),
             flip_v: true,
             transform: TransformCfg::default(),
             lighting: true,

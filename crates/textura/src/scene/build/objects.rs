@@ -9,8 +9,9 @@ use super::units::{self, UnitSpec};
 use super::{file, finite, mat16, Ctx};
 use crate::error::{Result, Warning};
 use crate::names::Named;
+use crate::pipeline::Vertex;
 use crate::pipeline::{self, BlendFactor, CompareFunc, Cull, Material, Mesh, Shading};
-use crate::scene::config::{BlendCfg, ObjectCfg, PrimitiveCfg, PrimitiveKind};
+use crate::scene::config::{BlendCfg, FacesCfg, ObjectCfg, PrimitiveCfg, PrimitiveKind, VertexCfg};
 use crate::scene::meshes;
 use crate::scene::parse::Parsed;
 use crate::scene::primitives;
@@ -91,6 +92,58 @@ fn primitive(p: &Parsed, o: usize, c: &PrimitiveCfg, ctx: &mut Ctx) -> Result<Me
         PrimitiveKind::Torus => primitives::torus(size(1.0), c.minor_radius, c.slices, c.stacks),
         PrimitiveKind::Teapot => primitives::teapot(sub).map_err(|e| p.at(&f, e))?,
     })
+}
+
+/// The mesh of inline vertices: glBegin(mode), then each vertex.
+fn inline(p: &Parsed, o: usize, vs: &[VertexCfg], faces: FacesCfg, ctx: &mut Ctx) -> Result<Mesh> {
+    let f = |k: usize, key: &str| format!("object[{o}].vertices[{k}].{key}");
+    ctx.charge(
+        p,
+        &format!("object[{o}].vertices"),
+        &format!("{} inline vertices", vs.len()),
+        mesh_bytes(vs.len() as u64, vs.len() as u64),
+    )?;
+    let coords = |k: usize, key: &str, c: &[f32]| -> Result<Vec4> {
+        if c.len() > 4 || c.iter().any(|x| !x.is_finite()) {
+            return Err(p.error(&f(k, key), "needs 1 to 4 finite numbers (s, t, r, q)"));
+        }
+        let mut v = Vec4::new(0.0, 0.0, 0.0, 1.0);
+        for (i, x) in c.iter().enumerate() {
+            v[i] = *x;
+        }
+        Ok(v)
+    };
+    let mut vertices = Vec::with_capacity(vs.len());
+    for (k, v) in vs.iter().enumerate() {
+        let mut vx = Vertex {
+            position: Vec3::from(finite(p, &f(k, "position"), v.position)?),
+            normal: Vec3::from(finite(p, &f(k, "normal"), v.normal)?),
+            color: Vec4::from(finite(p, &f(k, "color"), v.color)?),
+            ..Vertex::default()
+        };
+        vx.texcoords[0] = coords(k, "texcoord", &v.texcoord)?;
+        vx.texcoords[1] = coords(k, "texcoord1", &v.texcoord1)?;
+        vertices.push(vx);
+    }
+    let (n, per) = (
+        vertices.len(),
+        match faces {
+            FacesCfg::Polygon => vertices.len().max(3),
+            FacesCfg::Quads => 4,
+            FacesCfg::Triangles => 3,
+        },
+    );
+    if n < 3 || n % per != 0 {
+        return Err(p.error(
+            &format!("object[{o}].vertices"),
+            format!("{n} vertices do not make whole {} faces", faces.name()),
+        ));
+    }
+    let mut mesh = Mesh::default();
+    for face in vertices.chunks_exact(per) {
+        mesh.append(&Mesh::polygon(face));
+    }
+    Ok(mesh)
 }
 
 /// The parts of a mesh file, each with the file's units first and the scene's after.
@@ -233,10 +286,16 @@ pub(super) fn build(
             format!("{} units, at most {}", units.len(), pipeline::MAX_UNITS),
         ));
     }
-    let parts = match (&obj.mesh, &obj.primitive) {
-        (Some(m), None) => mesh_parts(p, o, obj, m, material, &units, warnings, ctx)?,
-        (None, Some(pc)) => vec![PreparedPart {
+    let parts = match (&obj.mesh, &obj.primitive, &obj.vertices) {
+        (Some(m), None, None) => mesh_parts(p, o, obj, m, material, &units, warnings, ctx)?,
+        (None, Some(pc), None) => vec![PreparedPart {
             mesh: primitive(p, o, pc, ctx)?,
+            material,
+            units,
+            double_sided: None,
+        }],
+        (None, None, Some(vs)) => vec![PreparedPart {
+            mesh: inline(p, o, vs, obj.faces, ctx)?,
             material,
             units,
             double_sided: None,
@@ -244,7 +303,7 @@ pub(super) fn build(
         _ => {
             return Err(p.error(
                 &format!("object[{o}]"),
-                "give exactly one of mesh or primitive",
+                "give exactly one of mesh, primitive, vertices",
             ))
         }
     };
