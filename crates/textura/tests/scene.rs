@@ -147,3 +147,59 @@ fn a_1d_texture_is_one_row_read_by_s_alone() {
         "{e}"
     );
 }
+
+#[test]
+fn inline_vertices_make_the_faces_their_mode_says() {
+    let v =
+        |x: f32, y: f32| format!("{{ position = [{x:?}, {y:?}, 0.0], texcoord = [{x:?}, {y:?}] }}");
+    let quad = [v(0.0, 0.0), v(1.0, 0.0), v(1.0, 1.0), v(0.0, 1.0)].join(", ");
+    let scene = |faces: &str, vs: &str| {
+        format!("[[object]]\nlighting = false\nfaces = \"{faces}\"\nvertices = [{vs}]\n")
+    };
+    let p = scene::load_str(
+        &scene("quads", &quad),
+        Path::new("s.toml"),
+        &[],
+        &scene::Budget::default(),
+    );
+    assert!(p.is_ok(), "{:?}", p.err());
+    let five = format!("{quad}, {}", v(0.5, 2.0));
+    let e = scene::load_str(
+        &scene("quads", &five),
+        Path::new("s.toml"),
+        &[],
+        &scene::Budget::default(),
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("object[0].vertices: 5 vertices do not make whole quads faces"),
+        "{e}"
+    );
+    // One convex polygon of five.
+    assert!(scene::load_str(
+        &scene("polygon", &five),
+        Path::new("s.toml"),
+        &[],
+        &scene::Budget::default()
+    )
+    .is_ok());
+    let bad = quad.replace(
+        "texcoord = [1.0, 1.0]",
+        "texcoord = [1.0, 1.0, 0.0, 1.0, 7.0]",
+    );
+    let e = scene::load_str(
+        &scene("quads", &bad),
+        Path::new("s.toml"),
+        &[],
+        &scene::Budget::default(),
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("object[0].vertices[2].texcoord: needs 1 to 4 finite numbers"),
+        "{e}"
+    );
+}
