@@ -191,6 +191,27 @@ fn mesh_parts(
         &format!("{}: {v} vertices and {t} triangles", path.display()),
         mesh_bytes(v, t),
     )?;
+    // The file's own textures (each decoded within the image limits): charged once each.
+    let mut seen: Vec<*const crate::texture::Texture> = Vec::new();
+    let mut texels = 0u64;
+    for u in loaded.parts.iter().flat_map(|part| part.units.iter()) {
+        let ptr = std::sync::Arc::as_ptr(&u.texture);
+        if !seen.contains(&ptr) {
+            seen.push(ptr);
+            texels += u
+                .texture
+                .levels(0)
+                .iter()
+                .map(|l| l.width() as u64 * l.height() as u64)
+                .sum::<u64>();
+        }
+    }
+    ctx.charge(
+        p,
+        &field,
+        &format!("{}: its {} textures", path.display(), seen.len()),
+        texels.saturating_mul(16),
+    )?;
     warnings.extend(loaded.warnings);
     loaded
         .parts
