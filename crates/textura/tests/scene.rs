@@ -7,6 +7,16 @@ use textura::sampler::Wrap;
 use textura::scene;
 use textura::Error;
 
+/// Loads scene text as `s.toml` within the default budget.
+fn load(text: &str) -> textura::Result<scene::Prepared> {
+    scene::load_str(text, Path::new("s.toml"), &[], &scene::Budget::default())
+}
+
+/// The message of the error loading `text` gives.
+fn err(text: &str) -> String {
+    load(text).map(|_| ()).unwrap_err().to_string()
+}
+
 #[test]
 fn a_missing_image_stays_an_io_error_with_its_path_under_the_scene_location() {
     let dir = tempfile::tempdir().unwrap();
@@ -116,7 +126,7 @@ fn every_procedural_kind_rejects_keys_it_does_not_read() {
             let text = format!(
                 "[[texture]]\nname = \"t\"\nprocedural = {{ kind = \"{kind}\", size = 8, {k} = {v} }}\n[[object]]\nprimitive = {{ kind = \"quad\" }}\n"
             );
-            let r = scene::load_str(&text, Path::new("s.toml"), &[], &scene::Budget::default());
+            let r = load(&text);
             if reads(kind).contains(&k) {
                 assert!(r.is_ok(), "{kind} reads {k}: {:?}", r.err());
             } else {
@@ -135,13 +145,8 @@ fn every_procedural_kind_rejects_keys_it_does_not_read() {
 #[test]
 fn a_1d_texture_is_one_row_read_by_s_alone() {
     let ok = "[[texture]]\nname = \"t\"\ntarget = \"1d\"\nprocedural = { kind = \"stripes\", width = 8, height = 1, count = 1 }\n[[object]]\nprimitive = { kind = \"quad\" }\n";
-    let p = scene::load_str(ok, Path::new("s.toml"), &[], &scene::Budget::default()).unwrap();
-    assert!(p.render().is_ok());
-    let bad = ok.replace("height = 1", "height = 4");
-    let e = scene::load_str(&bad, Path::new("s.toml"), &[], &scene::Budget::default())
-        .map(|_| ())
-        .unwrap_err()
-        .to_string();
+    assert!(load(ok).unwrap().render().is_ok());
+    let e = err(&ok.replace("height = 1", "height = 4"));
     assert!(
         e.contains("texture[0].target: a 1D texture is one row of texels; this image is 4 tall"),
         "{e}"
@@ -156,48 +161,21 @@ fn inline_vertices_make_the_faces_their_mode_says() {
     let scene = |faces: &str, vs: &str| {
         format!("[[object]]\nlighting = false\nfaces = \"{faces}\"\nvertices = [{vs}]\n")
     };
-    let p = scene::load_str(
-        &scene("quads", &quad),
-        Path::new("s.toml"),
-        &[],
-        &scene::Budget::default(),
-    );
+    let p = load(&scene("quads", &quad));
     assert!(p.is_ok(), "{:?}", p.err());
     let five = format!("{quad}, {}", v(0.5, 2.0));
-    let e = scene::load_str(
-        &scene("quads", &five),
-        Path::new("s.toml"),
-        &[],
-        &scene::Budget::default(),
-    )
-    .map(|_| ())
-    .unwrap_err()
-    .to_string();
+    let e = err(&scene("quads", &five));
     assert!(
         e.contains("object[0].vertices: 5 vertices do not make whole quads faces"),
         "{e}"
     );
     // One convex polygon of five.
-    assert!(scene::load_str(
-        &scene("polygon", &five),
-        Path::new("s.toml"),
-        &[],
-        &scene::Budget::default()
-    )
-    .is_ok());
+    assert!(load(&scene("polygon", &five)).is_ok());
     let bad = quad.replace(
         "texcoord = [1.0, 1.0]",
         "texcoord = [1.0, 1.0, 0.0, 1.0, 7.0]",
     );
-    let e = scene::load_str(
-        &scene("quads", &bad),
-        Path::new("s.toml"),
-        &[],
-        &scene::Budget::default(),
-    )
-    .map(|_| ())
-    .unwrap_err()
-    .to_string();
+    let e = err(&scene("quads", &bad));
     assert!(
         e.contains("object[0].vertices[2].texcoord: needs 1 to 4 finite numbers"),
         "{e}"
