@@ -53,11 +53,17 @@ pub fn gltf(data: &[u8]) {
     }
 }
 
-/// An image file of any supported format, decoded with the default limits.
+/// An image file of any supported format, decoded within limits of 2048 a side and 64 MiB:
+/// the decoders' paths are the same for any size, and under the sanitizer a 16133 x 255 JPEG
+/// (4 million texels) takes over the 10 s timeout, in a release build 0.3 s.
 pub fn image(data: &[u8]) {
-    let _ = textura::texture::decode_image(
-        data,
-        Path::new("fuzz-image"),
-        &textura::texture::LoadOptions::default(),
-    );
+    let opts = textura::texture::LoadOptions {
+        limits: textura::texture::Limits {
+            max_width: 2048,
+            max_height: 2048,
+            max_alloc: 64 << 20,
+        },
+        ..textura::texture::LoadOptions::default()
+    };
+    let _ = textura::texture::decode_image(data, Path::new("fuzz-image"), &opts);
 }
