@@ -181,3 +181,25 @@ fn inline_vertices_make_the_faces_their_mode_says() {
         "{e}"
     );
 }
+
+#[test]
+fn the_light_map_by_two_passes_equals_the_light_map_by_two_units() {
+    // The lecture's second pass, blended multiplicatively over the first, and the two-unit
+    // MODULATE give the same pixels (RGBA8 blending of the destination by DST_COLOR is the
+    // same product, rounded the same way).
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let two_pass = scene::load(&dir.join("lightmap_two_pass.toml"), &[]).unwrap();
+    let two_units = scene::load(&dir.join("light_map.toml"), &[]).unwrap();
+    let (a, _) = two_pass.render().unwrap();
+    let (b, _) = two_units.render().unwrap();
+    let mut worst = 0;
+    for y in 0..a.height() {
+        for x in 0..a.width() {
+            let (p, q) = (a.pixel(x, y), b.pixel(x, y));
+            for c in 0..3 {
+                worst = worst.max((p[c] as i32 - q[c] as i32).abs());
+            }
+        }
+    }
+    assert!(worst <= 1, "the passes and the units differ by {worst}");
+}
