@@ -6,6 +6,7 @@
 mod gallery;
 mod render;
 mod sample;
+mod strip;
 mod uv;
 
 use std::process::ExitCode;
@@ -28,6 +29,7 @@ enum Command {
     ///   textura render scenes/wrap_repeat.toml -o wrap.png
     ///   textura render model.glb -o model.png
     ///   textura render scene.toml -o big.png --set output.width=1024 --set output.height=1024
+    ///   textura render scenes/floor_linear.toml -o strip.png --sweep texture.0.min_filter=nearest,linear,linear_mipmap_linear
     #[command(verbatim_doc_comment)]
     Render(render::RenderArgs),
     /// Render the lecture gallery: gallery/index.html and its images.

@@ -27,6 +27,10 @@ pub struct RenderArgs {
     /// output), checked before allocating: bytes, or with K, M, G (default 4G).
     #[arg(long, value_parser = crate::bytes, value_name = "SIZE")]
     max_memory: Option<u64>,
+    /// Render once per value of one key, side by side in a captioned strip:
+    /// --sweep texture.0.min_filter=nearest,linear,linear_mipmap_linear
+    #[arg(long, value_name = "KEY=V1,V2,...")]
+    sweep: Option<String>,
 }
 
 /// `textura bench render`.
@@ -104,8 +108,46 @@ pub(crate) fn render_to(
     Ok(warnings)
 }
 
+/// `textura render --sweep`: one render per value, into a captioned strip.
+fn sweep(a: &RenderArgs, spec: &str) -> Result<()> {
+    let (key, values) = spec
+        .split_once('=')
+        .filter(|(k, v)| !k.trim().is_empty() && !v.trim().is_empty())
+        .ok_or_else(|| anyhow::anyhow!("--sweep {spec}: expected KEY=V1,V2,..."))?;
+    let budget = crate::budget(a.max_memory);
+    let mut images = Vec::new();
+    for v in values.split(',').map(str::trim) {
+        let mut set = a.set.clone();
+        set.push(format!("{key}={v}"));
+        let prepared = load(&a.scene, &set, &budget)?;
+        crate::not_an_input(&a.out, prepared.inputs.iter().map(|p| p.as_path()))?;
+        let (fb, warnings) = pool(a.threads)?.install(|| prepared.render())?;
+        for w in warnings {
+            eprintln!("warning: {key}={v}: {w}");
+        }
+        let rgba = fb.to_top_down_rgba();
+        let img = image::RgbaImage::from_raw(fb.width(), fb.height(), rgba)
+            .ok_or_else(|| anyhow::anyhow!("a framebuffer of the wrong size"))?;
+        images.push((
+            format!("{}={v}", key.rsplit('.').next().unwrap_or(key)),
+            img,
+        ));
+    }
+    let mut s = crate::strip::strip(&images)?;
+    s.pixels_mut().for_each(|p| p[3] = 255);
+    let (w, h) = s.dimensions();
+    let bytes = s.into_raw();
+    textura::texture::io::write_atomically(&a.out, |wr| {
+        textura::texture::io::encode_png(wr, w, h, &bytes)
+    })?;
+    Ok(())
+}
+
 /// `textura render`.
 pub fn render(a: &RenderArgs) -> Result<()> {
+    if let Some(spec) = &a.sweep {
+        return sweep(a, spec);
+    }
     let warnings = pool(a.threads)?
         .install(|| render_to(&a.scene, &a.out, &a.set, &crate::budget(a.max_memory)))?;
     for w in warnings {

@@ -394,3 +394,50 @@ fn uv_bakes_a_mapping_into_an_obj() {
     );
     assert_eq!(code, 1);
 }
+
+#[test]
+fn a_sweep_renders_one_captioned_image_per_value() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "s.toml",
+        &format!("{SMALL}[[texture]]\nname = \"t\"\nprocedural = {{ kind = \"checker\", size = 8 }}\n[[object]]\nprimitive = {{ kind = \"quad\" }}\nlighting = false\n[[object.unit]]\ntexture = \"t\"\n"),
+    );
+    let (code, _, err) = run_in(
+        dir.path(),
+        &[
+            "render",
+            "s.toml",
+            "-o",
+            "strip.png",
+            "--sweep",
+            "texture.0.mag_filter=nearest,linear,nearest",
+        ],
+    );
+    assert_eq!(code, 0, "{err}");
+    let img = image::open(dir.path().join("strip.png"))
+        .unwrap()
+        .to_rgba8();
+    // Three 8-pixel images with 4-pixel gaps, and a caption band below.
+    assert_eq!(img.width(), 3 * (8 + 4) + 4);
+    assert!(img.height() > 8 + 10);
+    // A value the key does not take is the usual located error, naming the --set.
+    let (code, _, err) = run_in(
+        dir.path(),
+        &[
+            "render",
+            "s.toml",
+            "-o",
+            "strip2.png",
+            "--sweep",
+            "texture.0.mag_filter=nearest,cubic",
+        ],
+    );
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("(from --set texture.0.mag_filter=cubic)")
+            && err.contains("unknown value \"cubic\""),
+        "{err}"
+    );
+    assert!(!dir.path().join("strip2.png").exists());
+}
