@@ -174,6 +174,12 @@ pub(crate) fn progress(len: u64, msg: &'static str) -> indicatif::ProgressBar {
 }
 
 fn main() -> ExitCode {
+    // Ctrl-C: remove the temporary files being written, so nothing partial is left, and exit
+    // as an interrupted program does (128 + SIGINT).
+    let _ = ctrlc::set_handler(|| {
+        textura::texture::io::remove_in_flight();
+        std::process::exit(130);
+    });
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(a) => render::render(&a),

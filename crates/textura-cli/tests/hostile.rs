@@ -441,3 +441,47 @@ fn a_sweep_renders_one_captioned_image_per_value() {
     );
     assert!(!dir.path().join("strip2.png").exists());
 }
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_while_writing_leaves_nothing_behind() {
+    // A big output takes a while to encode: interrupt the process while its temporary file
+    // exists; it must exit with 130 and leave neither the output nor the temporary file.
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        dir.path(),
+        "big.toml",
+        "[output]\nwidth = 8192\nheight = 8192\n[[texture]]\nname = \"t\"\nprocedural = { kind = \"random\", size = 64 }\nmin_filter = \"nearest\"\nmag_filter = \"nearest\"\n[[object]]\nprimitive = { kind = \"quad\", size = 2.0 }\nlighting = false\n[[object.unit]]\ntexture = \"t\"\n",
+    );
+    let mut child = bin()
+        .current_dir(dir.path())
+        .args(["render", "big.toml", "-o", "out.png", "--threads", "2"])
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    let mut seen = false;
+    while start.elapsed().as_secs() < 60 {
+        if listing(dir.path()).iter().any(|n| n.contains(".tmp")) {
+            seen = true;
+            break;
+        }
+        if child.try_wait().unwrap().is_some() {
+            break;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+    if !seen {
+        // Too fast to catch on this machine: nothing to interrupt.
+        let _ = child.wait();
+        return;
+    }
+    let pid = child.id().to_string();
+    Command::new("kill").args(["-INT", &pid]).status().unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130), "{status:?}");
+    assert_eq!(
+        listing(dir.path()),
+        vec!["big.toml".to_string()],
+        "files left behind"
+    );
+}

@@ -277,6 +277,7 @@ pub fn write_atomically(
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    let _guard = InFlight::new(&tmp);
     let result = (|| {
         let mut f = std::io::BufWriter::new(std::fs::File::create(&tmp)?);
         write(&mut f)?;
@@ -287,6 +288,40 @@ pub fn write_atomically(
         let _ = std::fs::remove_file(&tmp);
         io(e)
     })
+}
+
+/// The temporary files being written right now, so that an interrupted program can remove
+/// them ([`remove_in_flight`]) and leave nothing behind.
+static IN_FLIGHT: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Registers a temporary file for the time it is being written.
+struct InFlight(PathBuf);
+
+impl InFlight {
+    fn new(p: &Path) -> Self {
+        if let Ok(mut v) = IN_FLIGHT.lock() {
+            v.push(p.to_path_buf());
+        }
+        InFlight(p.to_path_buf())
+    }
+}
+
+impl Drop for InFlight {
+    fn drop(&mut self) {
+        if let Ok(mut v) = IN_FLIGHT.lock() {
+            v.retain(|p| *p != self.0);
+        }
+    }
+}
+
+/// Removes every temporary file being written (what a Ctrl-C handler calls before the process
+/// exits), so an interrupted write leaves neither a partial output nor its temporary file.
+pub fn remove_in_flight() {
+    if let Ok(v) = IN_FLIGHT.lock() {
+        for p in v.iter() {
+            let _ = std::fs::remove_file(p);
+        }
+    }
 }
 
 /// `path` with its symbolic links followed, also a dangling one (whose target is then the
