@@ -17,39 +17,48 @@ fn files(dir: &Path, ends: &[&str]) -> Vec<String> {
     v
 }
 
+/// Appends `decl = &[(name, include!(path)), ...];` for `names` in `dir`, each a rerun trigger.
+fn embed(
+    out: &mut String,
+    dir: &Path,
+    names: &[String],
+    decl: &str,
+    include: &str,
+) -> Result<(), Box<dyn std::error::Error>> {
+    writeln!(out, "{decl} = &[")?;
+    for n in names {
+        let p = dir.join(n).canonicalize()?;
+        println!("cargo:rerun-if-changed={}", p.display());
+        writeln!(
+            out,
+            "    ({n:?}, {include}!({:?})),",
+            p.display().to_string()
+        )?;
+    }
+    out.push_str("];\n");
+    Ok(())
+}
+
 /// A failure stops the build with its message (cargo prints a build script's error).
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
     println!("cargo:rerun-if-changed={}", dir.display());
-    let names = files(&dir, &[".toml"]);
-    let mut out = String::from(
-        "/// Every file of `scenes/`: (name, text).\npub const SCENES: &[(&str, &str)] = &[\n",
-    );
-    for n in &names {
-        let p = dir.join(n).canonicalize()?;
-        println!("cargo:rerun-if-changed={}", p.display());
-        writeln!(
-            out,
-            "    ({n:?}, include_str!({:?})),",
-            p.display().to_string()
-        )?;
-    }
-    out.push_str("];\n");
+    let mut out = String::new();
+    embed(
+        &mut out,
+        &dir,
+        &files(&dir, &[".toml"]),
+        "/// Every file of `scenes/`: (name, text).\npub const SCENES: &[(&str, &str)]",
+        "include_str",
+    )?;
     // The images the scenes read (a photograph, a map), written out beside them.
-    let images = files(&dir, &[".png", ".jpg"]);
-    out.push_str(
-        "/// Every image of `scenes/`: (name, bytes).\npub const IMAGES: &[(&str, &[u8])] = &[\n",
-    );
-    for n in &images {
-        let p = dir.join(n).canonicalize()?;
-        println!("cargo:rerun-if-changed={}", p.display());
-        writeln!(
-            out,
-            "    ({n:?}, include_bytes!({:?})),",
-            p.display().to_string()
-        )?;
-    }
-    out.push_str("];\n");
+    embed(
+        &mut out,
+        &dir,
+        &files(&dir, &[".png", ".jpg"]),
+        "/// Every image of `scenes/`: (name, bytes).\npub const IMAGES: &[(&str, &[u8])]",
+        "include_bytes",
+    )?;
     let dest = Path::new(&std::env::var("OUT_DIR")?).join("scenes.rs");
     std::fs::write(dest, out)?;
     Ok(())

@@ -159,22 +159,8 @@ fn accessor(
         return Ok(count);
     };
     let vi = view_index.value();
-    let view = root
-        .buffer_views
-        .get(vi)
-        .ok_or_else(|| format!("{here}: bufferView {vi} does not exist"))?;
-    let bi = view.buffer.value();
-    let blen = *buffer_lens.get(bi).ok_or_else(|| {
-        format!("{here}: bufferViews[{vi}] names buffer {bi}, which does not exist")
-    })?;
-    let voff = view.byte_offset.map_or(0, |o| o.0);
-    let vlen = view.byte_length.0;
-    if voff.checked_add(vlen).is_none_or(|end| end > blen) {
-        return Err(format!(
-            "{here}: bufferViews[{vi}] (bytes {voff}..{}) runs past buffer {bi} ({blen} bytes)",
-            voff.saturating_add(vlen)
-        ));
-    }
+    let vlen = view_in_buffer(root, buffer_lens, vi, &here)?;
+    let view = &root.buffer_views[vi];
     let elem = components(ty) * component_size(ct);
     let stride = view.byte_stride.map_or(elem, |s| s.0 as u64);
     if stride < elem {
@@ -195,6 +181,27 @@ fn accessor(
         }
     }
     Ok(count)
+}
+
+/// Buffer view `vi` (named at `at`) exists, names a buffer that exists, and lies inside it;
+/// returns its length.
+fn view_in_buffer(root: &Root, buffer_lens: &[u64], vi: usize, at: &str) -> Result<u64, String> {
+    let view = root
+        .buffer_views
+        .get(vi)
+        .ok_or_else(|| format!("{at}: bufferView {vi} does not exist"))?;
+    let bi = view.buffer.value();
+    let blen = *buffer_lens.get(bi).ok_or_else(|| {
+        format!("{at}: bufferViews[{vi}] names buffer {bi}, which does not exist")
+    })?;
+    let (voff, vlen) = (view.byte_offset.map_or(0, |o| o.0), view.byte_length.0);
+    if voff.checked_add(vlen).is_none_or(|end| end > blen) {
+        return Err(format!(
+            "{at}: bufferViews[{vi}] (bytes {voff}..{}) runs past buffer {bi} ({blen} bytes)",
+            voff.saturating_add(vlen)
+        ));
+    }
+    Ok(vlen)
 }
 
 /// Checks every mesh primitive's attributes and indices, every image's source, and that the
@@ -254,21 +261,7 @@ pub(crate) fn check(root: &Root, buffer_lens: &[u64]) -> Result<(), String> {
                         "images[{i}]: an image in a bufferView needs a mimeType (image/png or image/jpeg)"
                     ));
                 }
-                let vi = v.value();
-                let view = root
-                    .buffer_views
-                    .get(vi)
-                    .ok_or_else(|| format!("images[{i}]: bufferView {vi} does not exist"))?;
-                let bi = view.buffer.value();
-                let blen = *buffer_lens
-                    .get(bi)
-                    .ok_or_else(|| format!("images[{i}]: buffer {bi} does not exist"))?;
-                let (off, len) = (view.byte_offset.map_or(0, |o| o.0), view.byte_length.0);
-                if off.checked_add(len).is_none_or(|end| end > blen) {
-                    return Err(format!(
-                        "images[{i}]: bufferViews[{vi}] runs past buffer {bi}"
-                    ));
-                }
+                view_in_buffer(root, buffer_lens, v.value(), &format!("images[{i}]"))?;
             }
             _ => {
                 return Err(format!(
