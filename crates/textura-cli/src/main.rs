@@ -3,6 +3,7 @@
 //! Every failure is reported as one `error: ...` line naming the file and the field, with a
 //! non-zero exit; the library's typed errors are carried through `anyhow`.
 
+mod bump;
 mod gallery;
 mod render;
 mod sample;
@@ -59,6 +60,13 @@ enum Command {
     ///   textura sample --cube px.png,nx.png,py.png,ny.png,pz.png,nz.png --coords dirs.f32 --out out.f32
     #[command(verbatim_doc_comment)]
     Sample(sample::SampleArgs),
+    /// Turn a height image into a tangent-space normal map, or its gradient (B_u, B_v).
+    ///
+    /// Examples:
+    ///   textura bump height.png -o normals.png --scale 0.05
+    ///   textura bump height.png -o gradient.exr --gradient
+    #[command(verbatim_doc_comment)]
+    Bump(bump::BumpArgs),
     /// Generate a mesh file's texture coordinates by two-stage mapping and write an OBJ.
     ///
     /// Examples:
@@ -188,6 +196,7 @@ fn main() -> ExitCode {
         Command::Mipmaps(a) => render::mipmaps(&a),
         Command::Sample(a) => sample::run(&a),
         Command::Uv(a) => uv::run(&a),
+        Command::Bump(a) => bump::run(&a),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
         Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };

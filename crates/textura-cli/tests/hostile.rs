@@ -485,3 +485,26 @@ fn ctrl_c_while_writing_leaves_nothing_behind() {
         "files left behind"
     );
 }
+
+#[test]
+fn bump_turns_a_height_ramp_into_normals_tilted_against_it() {
+    // Height rising along +u (to the right): the normal map's red (x) is below 1/2 (towards -u),
+    // green (y) is 1/2, blue (z) high: the correct signs, not the lecture's step 5.
+    let dir = tempfile::tempdir().unwrap();
+    let ramp = image::GrayImage::from_fn(32, 8, |x, _| image::Luma([(x * 8) as u8]));
+    ramp.save(dir.path().join("h.png")).unwrap();
+    let (code, _, err) = run_in(
+        dir.path(),
+        &["bump", "h.png", "-o", "n.png", "--scale", "0.2"],
+    );
+    assert_eq!(code, 0, "{err}");
+    let n = image::open(dir.path().join("n.png")).unwrap().to_rgba8();
+    let p = n.get_pixel(16, 4).0;
+    assert!(
+        p[0] < 120 && (p[1] as i32 - 128).abs() <= 1 && p[2] > 200,
+        "{p:?}"
+    );
+    let (code, _, err) = run_in(dir.path(), &["bump", "h.png", "-o", "g.png", "--gradient"]);
+    assert_eq!(code, 1);
+    assert!(err.contains("give a .exr name"), "{err}");
+}

@@ -4,6 +4,7 @@
 //! an encoding, and for each face a chain of levels, plus BASE_LEVEL and MAX_LEVEL. It knows
 //! nothing of triangles; the [`crate::sampler`] reads it.
 
+pub mod bump;
 pub mod cube;
 pub mod format;
 pub mod image;
