@@ -285,6 +285,25 @@ impl Mapping {
         1
     }
 
+    /// The coordinates at one point in f32, one pair: a blended box takes its strongest face
+    /// (a vertex, or a baked UV, has one pair).
+    #[must_use]
+    pub fn eval_f32(&self, p: Vec3, n: Vec3, eye: Vec3) -> [f32; 2] {
+        let zero = Coords {
+            s: 0.0f32,
+            t: 0.0,
+            weight: 0.0,
+        };
+        let mut c = [zero; 3];
+        let k = self.eval(V3::from(p), V3::from(n), eye, &mut c);
+        let best =
+            c[..k.max(1)]
+                .iter()
+                .copied()
+                .fold(zero, |b, x| if x.weight > b.weight { x } else { b });
+        [best.s, best.t]
+    }
+
     /// The O-mapping onto a plane, a cylinder or a sphere: the point of the surface (or, for
     /// the sphere, any point on its ray from the centre).
     fn surface_point<R: Real>(&self, p: V3<R>, n: V3<R>, eye: V3<R>) -> V3<R> {
@@ -452,6 +471,26 @@ impl Mapping {
         match self.convention {
             Convention::Textura => (half + right / w, half - up / h),
             Convention::Lecture => (half + right / w, half + up / h),
+        }
+    }
+}
+
+/// A periodic coordinate (in [0, 1)) at the three corners of a triangle: if they span more
+/// than half a period the triangle straddles the seam, and its corners below 1/2 move up one
+/// period, so it interpolates across the seam on one side (with REPEAT, the same texels)
+/// instead of back through the whole texture. `skip[k]` corners (on the axis, where the
+/// coordinate is any value) neither decide nor move.
+pub fn unwrap_periodic(c: [&mut f32; 3], skip: [bool; 3]) {
+    let (lo, hi) = (0..3)
+        .filter(|&k| !skip[k])
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), k| {
+            (a.min(*c[k]), b.max(*c[k]))
+        });
+    if hi - lo > 0.5 {
+        for (k, v) in c.into_iter().enumerate() {
+            if !skip[k] && *v < 0.5 {
+                *v += 1.0;
+            }
         }
     }
 }

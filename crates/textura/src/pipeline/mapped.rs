@@ -133,22 +133,10 @@ pub(crate) fn eval8(
 /// Evaluates `um` at one vertex (object-space position `p`, normal `n`): `(s, t, 0, 1)`
 /// before the texture matrix.
 pub(crate) fn eval_vertex(um: &UnitMapping, xf: &SpaceXf, p: Vec3, n: Vec3) -> Vec4 {
-    let zero = Coords {
-        s: 0.0,
-        t: 0.0,
-        weight: 0.0,
-    };
-    let mut c = [zero; 3];
-    let k = um.mapping.eval(
-        V3::from(xf.from_object.transform_point3(p)),
-        V3::from(xf.normal_from_object * n),
+    let [s, t] = um.mapping.eval_f32(
+        xf.from_object.transform_point3(p),
+        xf.normal_from_object * n,
         xf.eye,
-        &mut c,
     );
-    // Per vertex a blended box takes its strongest face: a vertex has one coordinate pair.
-    let best = c[..k.max(1)]
-        .iter()
-        .copied()
-        .fold(zero, |b, x| if x.weight > b.weight { x } else { b });
-    Vec4::new(best.s, best.t, 0.0, 1.0)
+    Vec4::new(s, t, 0.0, 1.0)
 }

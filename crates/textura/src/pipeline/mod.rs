@@ -120,10 +120,10 @@ fn check(mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
 
 /// Stage 1, in parallel (each vertex is independent).
 fn vertex_stage(mesh: &Mesh, state: &DrawState<'_>) -> Vec<vertex::Processed> {
-    let nm = vertex::normal_matrix(state);
+    let pd = vertex::PerDraw::new(state);
     mesh.vertices
         .par_iter()
-        .map(|v| vertex::process(state, &nm, v))
+        .map(|v| vertex::process(state, &pd, v))
         .collect()
 }
 
@@ -197,24 +197,13 @@ fn setup_stage(
     tris
 }
 
-/// A triangle whose periodic coordinate (slot `c`, in [0, 1)) spans more than half a period
-/// straddles the seam: its vertices below 1/2 move up by one period, so it interpolates
-/// across the seam on one side (with REPEAT, the same texels) instead of back through the
-/// whole texture.
+/// Resolves the seam of the periodic coordinate in slot `c` ([`crate::mapping::unwrap_periodic`]).
 fn unwrap_seam(v: &mut [vertex::Processed; 3], c: usize) {
-    let vals = [v[0].attrs[c], v[1].attrs[c], v[2].attrs[c]];
-    let (lo, hi) = vals
-        .iter()
-        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), &x| {
-            (a.min(x), b.max(x))
-        });
-    if hi - lo > 0.5 {
-        for p in v.iter_mut() {
-            if p.attrs[c] < 0.5 {
-                p.attrs[c] += 1.0;
-            }
-        }
-    }
+    let [a, b, d] = v;
+    crate::mapping::unwrap_periodic(
+        [&mut a.attrs[c], &mut b.attrs[c], &mut d.attrs[c]],
+        [false; 3],
+    );
 }
 
 /// Stages 4-7 over bands of [`BAND_ROWS`] rows, one task each: every band sees the

@@ -43,9 +43,36 @@ pub fn normal_matrix(state: &DrawState<'_>) -> Mat3 {
     Mat3::from_mat4(state.eye_from_object).inverse().transpose()
 }
 
+/// What the vertex stage computes once per draw: the normal matrix and the spaces of the
+/// units mapped per vertex.
+pub struct PerDraw {
+    /// The normal matrix ([`normal_matrix`]).
+    pub normal: Mat3,
+    spaces: [Option<SpaceXf>; MAX_UNITS],
+}
+
+impl PerDraw {
+    /// The per-draw values of `state`.
+    #[must_use]
+    pub fn new(state: &DrawState<'_>) -> Self {
+        let mut spaces = [None; MAX_UNITS];
+        for (x, unit) in spaces.iter_mut().zip(&state.units) {
+            *x = unit
+                .mapping
+                .filter(|m| m.per == Per::Vertex)
+                .map(|m| SpaceXf::new(m.space, state));
+        }
+        PerDraw {
+            normal: normal_matrix(state),
+            spaces,
+        }
+    }
+}
+
 /// Runs the vertex stage on one vertex.
 #[must_use]
-pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
+pub fn process(state: &DrawState<'_>, pd: &PerDraw, v: &Vertex) -> Processed {
+    let nm = &pd.normal;
     let object = v.position.extend(1.0);
     let eye = state.eye_from_object * object;
     let n = (*nm * v.normal).normalize_or_zero();
@@ -77,9 +104,8 @@ pub fn process(state: &DrawState<'_>, nm: &Mat3, v: &Vertex) -> Processed {
         if let Some(um) = &unit.mapping {
             // Mapped units: the raw (s, t) per vertex (per fragment, nothing here); the
             // texture matrix is applied per fragment, after the seam is resolved.
-            if um.per == Per::Vertex {
-                let xf = SpaceXf::new(um.space, state);
-                let tc = mapped::eval_vertex(um, &xf, v.position, v.normal);
+            if let Some(xf) = &pd.spaces[u] {
+                let tc = mapped::eval_vertex(um, xf, v.position, v.normal);
                 attrs[TEX + 4 * u..TEX + 4 * u + 4].copy_from_slice(&tc.to_array());
             }
             continue;
