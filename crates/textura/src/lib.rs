@@ -56,6 +56,7 @@
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
 pub mod cpu;
+pub mod environment;
 pub mod error;
 pub mod mapping;
 pub mod names;

@@ -406,6 +406,59 @@ pub fn save_exr(path: &Path, image: &Image) -> Result<()> {
     write_atomically(path, |w| w.write_all(&data))
 }
 
+/// Saves an image as Radiance RGBE (`.hdr`): linear RGB, unclamped (alpha is dropped).
+pub fn save_hdr(path: &Path, image: &Image) -> Result<()> {
+    let px: Vec<image::Rgb<f32>> = image
+        .texels()
+        .iter()
+        .map(|t| image::Rgb([t.x.max(0.0), t.y.max(0.0), t.z.max(0.0)]))
+        .collect();
+    let mut data = Vec::new();
+    image::codecs::hdr::HdrEncoder::new(&mut data)
+        .encode(&px, image.width() as usize, image.height() as usize)
+        .map_err(|e| Error::invalid("hdr output", e.to_string()))?;
+    write_atomically(path, |w| w.write_all(&data))
+}
+
+/// The kinds of file an image can be saved as, by extension.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FileKind {
+    /// `.png`: 8-bit RGBA, values clamped to [0, 1].
+    Png,
+    /// `.exr`: 32-bit float RGBA.
+    Exr,
+    /// `.hdr`: Radiance RGBE.
+    Hdr,
+}
+
+impl FileKind {
+    /// The kind `path`'s extension names (case-insensitive), if it is one textura writes.
+    #[must_use]
+    pub fn of(path: &Path) -> Option<FileKind> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "png" => Some(FileKind::Png),
+            "exr" => Some(FileKind::Exr),
+            "hdr" => Some(FileKind::Hdr),
+            _ => None,
+        }
+    }
+}
+
+/// Saves an image as the kind of file its extension names (`.png`, `.exr`, `.hdr`); any
+/// other extension is an error naming the path.
+pub fn save_image(path: &Path, image: &Image, encoding: Encoding) -> Result<()> {
+    match FileKind::of(path) {
+        Some(FileKind::Png) => save_png(path, image, encoding),
+        Some(FileKind::Exr) => save_exr(path, image),
+        Some(FileKind::Hdr) => save_hdr(path, image),
+        None => Err(Error::invalid(
+            format!("output {}", path.display()),
+            "needs the extension .png (8-bit), .exr or .hdr (float)",
+        )),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -444,6 +497,25 @@ mod tests {
         let back = load_image(&p, &LoadOptions::default()).unwrap();
         assert_eq!(back.encoding, Encoding::Float32);
         assert_eq!(back.image.texels(), img.texels());
+    }
+
+    #[test]
+    fn hdr_round_trip_keeps_values_above_one() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.hdr");
+        let img =
+            Image::from_fn(2, 1, |i, _| Vec4::new(16.0 * (i + 1) as f32, 0.5, 2.0, 1.0)).unwrap();
+        save_image(&p, &img, Encoding::Float32).unwrap();
+        let back = load_image(&p, &LoadOptions::default()).unwrap();
+        assert_eq!(back.encoding, Encoding::Float32);
+        // RGBE keeps 8 bits of mantissa per channel.
+        for (a, b) in img.texels().iter().zip(back.image.texels().iter()) {
+            assert!(
+                ((*a - *b) / *a).truncate().abs().max_element() < 1.0 / 128.0,
+                "{a} {b}"
+            );
+        }
+        assert!(save_image(&dir.path().join("a.tif"), &img, Encoding::Float32).is_err());
     }
 
     #[test]

@@ -18,7 +18,8 @@ pub use cube::CubeFace;
 pub use format::{BaseFormat, Encoding};
 pub use image::Image;
 pub use io::{
-    decode_image, load_image, probe_image, save_exr, save_png, Limits, LoadOptions, Probe,
+    decode_image, load_image, probe_image, save_exr, save_hdr, save_image, save_png, FileKind,
+    Limits, LoadOptions, Probe,
 };
 pub use source::{load_texture, Source};
 
