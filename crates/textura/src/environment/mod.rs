@@ -272,6 +272,56 @@ crate::names::named!(Footprint, "footprint", {
     Quad => "quad",
 });
 
+/// How a texture unit looks up its environment texture: the layout, which direction, where
+/// it is computed and in which space. The texture matrix's linear part then turns the
+/// direction (to rotate an environment).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvLookup {
+    /// The texture's layout (not `2d`).
+    pub layout: Layout,
+    /// Which direction.
+    pub direction: Direction,
+    /// At every fragment from the interpolated position and normal (default), or at the
+    /// vertices and then interpolated, as GL's REFLECTION_MAP texgen does.
+    pub per: crate::mapping::Per,
+    /// The space of the direction: world (default: the environment stays put as the camera
+    /// moves), eye (GL's texgen) or object.
+    pub space: crate::mapping::Space,
+    /// The index ratio n1 / n2 of [`Direction::Refraction`] (default 1 / 1.5: air into glass).
+    pub eta: f32,
+    /// Where the level of detail comes from.
+    pub footprint: Footprint,
+}
+
+impl Default for EnvLookup {
+    fn default() -> Self {
+        EnvLookup {
+            layout: Layout::Cube,
+            direction: Direction::Reflection,
+            per: crate::mapping::Per::Fragment,
+            space: crate::mapping::Space::World,
+            eta: 1.0 / 1.5,
+            footprint: Footprint::Analytic,
+        }
+    }
+}
+
+impl EnvLookup {
+    /// The lookup direction at point `p` with normal `n` (any length), seen from `eye`,
+    /// all in the lookup's space (not normalised).
+    #[must_use]
+    pub fn direction<R: Real>(&self, p: V3<R>, n: V3<R>, eye: glam::Vec3) -> V3<R> {
+        let u = p.minus(V3::constant(eye)).normalize();
+        let n = n.normalize();
+        match self.direction {
+            Direction::Reflection => reflect(u, n),
+            Direction::Normal => n,
+            Direction::View => u,
+            Direction::Refraction => refract(u, n, self.eta),
+        }
+    }
+}
+
 /// GLSL's `refract(u, n, eta)` for unit `u` and `n` (the ray `u` meeting a surface of normal
 /// `n` with index ratio `eta` = n1 / n2), generic over [`Real`]; total internal reflection
 /// gives the reflected ray instead of GLSL's zero vector, so that a lookup always has a

@@ -14,7 +14,7 @@
 //! the same bit for bit (the clamp and the conversion are GL's either way); what is skipped is
 //! the float texel, the environment and the copies in between.
 
-use glam::{Vec3, Vec4};
+use glam::{Mat3, Mat4, Vec3, Vec4};
 
 use super::interpolate::{derivs8, Block};
 use super::mapped::{self, SpaceXf};
@@ -23,6 +23,7 @@ use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
 use super::vertex::{vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
+use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
 use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8};
 use crate::texture::{BaseFormat, Target};
@@ -41,6 +42,18 @@ enum Lookup {
     MappedVertex(Sample8),
     /// A 1D or 2D texture with coordinates mapped per fragment ([`Plan::maps`]).
     MappedFragment(Sample8),
+    /// An environment texture looked up by direction ([`Plan::environments`]), the
+    /// eight-lane lookup of its binding for a 2D layout.
+    Environment(Option<Sample8>),
+}
+
+/// An environment unit's lookup, its space and the texture matrix's linear part (None for
+/// the identity).
+#[derive(Clone, Copy)]
+struct EnvUnit {
+    lookup: EnvLookup,
+    space: SpaceXf,
+    turn: Option<Mat3>,
 }
 
 /// What shading needs per draw: the units' lookups and environments, and the slots to
@@ -49,6 +62,8 @@ pub(crate) struct Plan {
     lookups: [Lookup; MAX_UNITS],
     /// Each mapped unit's mapping and space.
     maps: [Option<(UnitMapping, SpaceXf)>; MAX_UNITS],
+    /// Each environment unit's lookup.
+    environments: [Option<EnvUnit>; MAX_UNITS],
     envs: [(EnvLanes, Combine, BaseFormat); MAX_UNITS],
     units: usize,
     phong: bool,
@@ -83,14 +98,24 @@ impl Plan {
             );
         }
         let mut maps = [None; MAX_UNITS];
-        for ((l, m), unit) in lookups.iter_mut().zip(maps.iter_mut()).zip(&state.units) {
+        let mut environments = [None; MAX_UNITS];
+        for (u, unit) in state.units.iter().enumerate().take(MAX_UNITS) {
+            let (l, m) = (&mut lookups[u], &mut maps[u]);
             *m = unit.mapping.map(|um| (um, SpaceXf::new(um.space, state)));
+            environments[u] = unit.environment.map(|e| EnvUnit {
+                lookup: e,
+                space: SpaceXf::new(e.space, state),
+                turn: (unit.matrix != Mat4::IDENTITY).then(|| Mat3::from_mat4(unit.matrix)),
+            });
             *l = match (
                 unit.texture.incomplete(),
                 unit.texture.texture().target(),
                 unit.mapping.map(|um| um.per),
             ) {
                 (Some(_), _, _) => Lookup::Off,
+                (None, target, _) if unit.environment.is_some() => Lookup::Environment(
+                    (target != Target::CubeMap).then(|| unit.texture.sample8()),
+                ),
                 (None, Target::CubeMap, _) => Lookup::Cube,
                 (None, _, None) => Lookup::Planar(unit.texture.sample8()),
                 (None, _, Some(Per::Vertex)) => Lookup::MappedVertex(unit.texture.sample8()),
@@ -123,15 +148,20 @@ impl Plan {
         if phong {
             slots = slots.max(NORMAL + 3);
         }
-        if lookups[..units]
+        let per_fragment_env = environments[..units]
             .iter()
-            .any(|l| matches!(l, Lookup::MappedFragment(_)))
+            .any(|e| e.is_some_and(|e| e.lookup.per == Per::Fragment));
+        if per_fragment_env
+            || lookups[..units]
+                .iter()
+                .any(|l| matches!(l, Lookup::MappedFragment(_)))
         {
             slots = slots.max(NORMAL + 3);
         }
         Plan {
             lookups,
             maps,
+            environments,
             envs,
             units,
             phong,
@@ -278,6 +308,32 @@ pub(crate) fn shade_block(
                         }
                     }
                 }
+            }
+            Lookup::Environment(sample) => {
+                let Some(e) = &plan.environments[u] else {
+                    continue;
+                };
+                let dirs = if e.lookup.per == Per::Fragment {
+                    mapped::env_fragment8(
+                        &e.lookup,
+                        &e.space,
+                        [&b.a[EYE], &b.a[EYE + 1], &b.a[EYE + 2]],
+                        [&b.a[NORMAL], &b.a[NORMAL + 1], &b.a[NORMAL + 2]],
+                    )
+                } else {
+                    let v: [Vec3; LANES] = std::array::from_fn(|i| b.vec3(tc, i));
+                    mapped::duals8(&v)
+                };
+                mapped::env_sample8(
+                    &e.lookup,
+                    &unit.texture,
+                    sample,
+                    e.turn.as_ref(),
+                    &dirs,
+                    unit.lod_bias,
+                    bits,
+                    &mut texels,
+                );
             }
             Lookup::Cube => {
                 // The direction (r_x, r_y, r_z) and its derivatives, per component.

@@ -8,7 +8,9 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 use super::interpolate::derivs8;
 use super::raster::LANES;
 use super::state::DrawState;
+use crate::environment::{EnvLookup, Footprint, Layout};
 use crate::mapping::{Coords, Dual, Space, UnitMapping, V3};
+use crate::sampler::{BoundTexture, Sample8, Texels8};
 use crate::sampler::Lanes8;
 
 /// A mapping's space: how object-space vertices (per vertex) and the fragments' interpolated
@@ -82,9 +84,7 @@ pub(crate) fn eval8(
     });
     let ns: [Vec3; LANES] =
         std::array::from_fn(|i| xf.normal_from_eye * Vec3::new(n[0][i], n[1][i], n[2][i]));
-    let comp = |v: &[Vec3; LANES], k: usize| -> [f32; LANES] { std::array::from_fn(|i| v[i][k]) };
-    let dp: [_; 3] = std::array::from_fn(|k| derivs8(&comp(&ps, k)));
-    let dn: [_; 3] = std::array::from_fn(|k| derivs8(&comp(&ns, k)));
+    let (dp, dn) = (duals8(&ps), duals8(&ns));
     let mut out = Mapped8 {
         sets: [Lanes8::default(); 3],
         weights: [[0.0; LANES]; 3],
@@ -92,18 +92,13 @@ pub(crate) fn eval8(
     };
     let identity = *matrix == Mat4::IDENTITY;
     for i in 0..LANES {
-        let d3 = |v: &[Vec3; LANES], d: &[([f32; LANES], [f32; LANES]); 3]| V3 {
-            x: Dual::new(v[i].x, d[0].0[i], d[0].1[i]),
-            y: Dual::new(v[i].y, d[1].0[i], d[1].1[i]),
-            z: Dual::new(v[i].z, d[2].0[i], d[2].1[i]),
-        };
         let zero = Coords {
             s: Dual::default(),
             t: Dual::default(),
             weight: 0.0,
         };
         let mut c = [zero; 3];
-        let k = um.mapping.eval(d3(&ps, &dp), d3(&ns, &dn), xf.eye, &mut c);
+        let k = um.mapping.eval(dp[i], dn[i], xf.eye, &mut c);
         out.count = out.count.max(k);
         for j in 0..3 {
             // A lane with fewer sets repeats its first (weight 0), so that the lanes of a set
@@ -139,4 +134,109 @@ pub(crate) fn eval_vertex(um: &UnitMapping, xf: &SpaceXf, p: Vec3, n: Vec3) -> V
         xf.eye,
     );
     Vec4::new(s, t, 0.0, 1.0)
+}
+
+/// The direction of environment lookup `env` at one vertex (object-space position `p`,
+/// normal `n`), in its space.
+pub(crate) fn env_vertex(env: &EnvLookup, xf: &SpaceXf, p: Vec3, n: Vec3) -> Vec3 {
+    env.direction::<f32>(
+        xf.from_object.transform_point3(p).into(),
+        (xf.normal_from_object * n).into(),
+        xf.eye,
+    )
+    .value()
+}
+
+/// The directions of environment lookup `env` at eight fragments whose eye-space positions
+/// and normals are `p`, `n`, in its space `xf`, with their screen derivatives (the chain
+/// rule through the quad derivatives of the position and the normal).
+pub(crate) fn env_fragment8(
+    env: &EnvLookup,
+    xf: &SpaceXf,
+    p: [&[f32; LANES]; 3],
+    n: [&[f32; LANES]; 3],
+) -> [V3<Dual>; LANES] {
+    let ps: [Vec3; LANES] = std::array::from_fn(|i| {
+        xf.from_eye
+            .transform_point3(Vec3::new(p[0][i], p[1][i], p[2][i]))
+    });
+    let ns: [Vec3; LANES] =
+        std::array::from_fn(|i| xf.normal_from_eye * Vec3::new(n[0][i], n[1][i], n[2][i]));
+    let (dp, dn) = (duals8(&ps), duals8(&ns));
+    std::array::from_fn(|i| env.direction(dp[i], dn[i], xf.eye))
+}
+
+/// Eight vectors as duals carrying their quad derivatives.
+pub(crate) fn duals8(v: &[Vec3; LANES]) -> [V3<Dual>; LANES] {
+    let comp = |k: usize| -> [f32; LANES] { std::array::from_fn(|i| v[i][k]) };
+    let d: [_; 3] = std::array::from_fn(|k| derivs8(&comp(k)));
+    std::array::from_fn(|i| V3 {
+        x: Dual::new(v[i].x, d[0].0[i], d[0].1[i]),
+        y: Dual::new(v[i].y, d[1].0[i], d[1].1[i]),
+        z: Dual::new(v[i].z, d[2].0[i], d[2].1[i]),
+    })
+}
+
+/// Samples an environment texture in the directions `dirs` of eight fragments (with their
+/// derivatives), turned by the texture matrix's linear part `turn`: a cube map lane by lane
+/// (Table 8.27 and its derivatives, section 8.13), a 2D layout through its formula, eight
+/// lanes at once, with the level of detail from the chain rule or from the quad's
+/// differences of `(s, t)` as `env.footprint` says. Lanes outside `bits` are not sampled
+/// for a cube map (they are helpers of a 2D lookup's derivatives only).
+pub(crate) fn env_sample8(
+    env: &EnvLookup,
+    texture: &BoundTexture<'_>,
+    sample: Option<Sample8>,
+    turn: Option<&Mat3>,
+    dirs: &[V3<Dual>; LANES],
+    lod_bias: f32,
+    bits: u8,
+    texels: &mut Texels8,
+) {
+    let d: [V3<Dual>; LANES] = match turn {
+        None => *dirs,
+        Some(m) => std::array::from_fn(|i| turn_dual(m, dirs[i])),
+    };
+    if env.layout == Layout::Cube {
+        let mut m = bits;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let (v, dx, dy) = (
+                d[i].value(),
+                Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx),
+                Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy),
+            );
+            let c = texture.sample_cube(v, dx, dy, lod_bias);
+            (0..4).for_each(|ch| texels[ch][i] = c[ch]);
+        }
+        return;
+    }
+    let Some(sample) = sample else { return };
+    let mut l = Lanes8::default();
+    for i in 0..LANES {
+        let (s, t) = env
+            .layout
+            .st(d[i])
+            .unwrap_or((Dual::default(), Dual::default()));
+        (l.s[i], l.t[i]) = (s.v, t.v);
+        (l.ds_dx[i], l.dt_dx[i], l.ds_dy[i], l.dt_dy[i]) = (s.dx, t.dx, s.dy, t.dy);
+    }
+    if env.footprint == Footprint::Quad {
+        ((l.ds_dx, l.ds_dy), (l.dt_dx, l.dt_dy)) = (derivs8(&l.s), derivs8(&l.t));
+    }
+    sample(texture, &l, lod_bias, texels);
+}
+
+/// `m * v` for a vector of duals.
+fn turn_dual(m: &Mat3, v: V3<Dual>) -> V3<Dual> {
+    let row = |r: usize| {
+        let c = |k: usize| Dual::new(m.col(k)[r], 0.0, 0.0);
+        c(0) * v.x + c(1) * v.y + c(2) * v.z
+    };
+    V3 {
+        x: row(0),
+        y: row(1),
+        z: row(2),
+    }
 }

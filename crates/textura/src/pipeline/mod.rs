@@ -104,6 +104,21 @@ fn check(mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
                 reason: i.clone(),
             });
         }
+        if let Some(e) = &unit.environment {
+            let cube = unit.texture.texture().target() == crate::texture::Target::CubeMap;
+            let why = if !e.layout.is_environment() {
+                Some("the \"2d\" layout is not looked up by direction")
+            } else if (e.layout == crate::environment::Layout::Cube) != cube {
+                Some("a cube layout needs a cube-map texture, the other layouts a 2D one")
+            } else if unit.mapping.is_some() {
+                Some("a unit has either a mapping or an environment lookup, not both")
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                return Err(Error::invalid(format!("unit {u} environment"), why));
+            }
+        }
         if unit.texcoord >= geometry::MAX_TEXCOORDS {
             return Err(Error::invalid(
                 format!("unit {u} texcoord"),

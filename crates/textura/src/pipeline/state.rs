@@ -31,6 +31,9 @@ pub struct TextureUnit<'a> {
     /// Automatic coordinates by two-stage mapping ([`crate::mapping`]), replacing the
     /// vertex's coordinates and texgen; the texture matrix applies after it.
     pub mapping: Option<crate::mapping::UnitMapping>,
+    /// An environment texture's lookup by direction ([`crate::environment`]), replacing the
+    /// vertex's coordinates and texgen; the texture matrix's linear part turns the direction.
+    pub environment: Option<crate::environment::EnvLookup>,
 }
 
 impl<'a> TextureUnit<'a> {
@@ -47,6 +50,7 @@ impl<'a> TextureUnit<'a> {
             matrix: Mat4::IDENTITY,
             lod_bias: 0.0,
             mapping: None,
+            environment: None,
         }
     }
 }

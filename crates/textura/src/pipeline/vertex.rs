@@ -60,7 +60,12 @@ impl PerDraw {
             *x = unit
                 .mapping
                 .filter(|m| m.per == Per::Vertex)
-                .map(|m| SpaceXf::new(m.space, state));
+                .map(|m| m.space)
+                .or(unit
+                    .environment
+                    .filter(|e| e.per == Per::Vertex)
+                    .map(|e| e.space))
+                .map(|space| SpaceXf::new(space, state));
         }
         PerDraw {
             normal: normal_matrix(state),
@@ -107,6 +112,15 @@ pub fn process(state: &DrawState<'_>, pd: &PerDraw, v: &Vertex) -> Processed {
             if let Some(xf) = &pd.spaces[u] {
                 let tc = mapped::eval_vertex(um, xf, v.position, v.normal);
                 attrs[TEX + 4 * u..TEX + 4 * u + 4].copy_from_slice(&tc.to_array());
+            }
+            continue;
+        }
+        if let Some(env) = &unit.environment {
+            // Environment lookups per vertex: the direction, interpolated as GL interpolates
+            // REFLECTION_MAP's (s, t, r); per fragment, nothing here.
+            if let Some(xf) = &pd.spaces[u] {
+                let d = mapped::env_vertex(env, xf, v.position, v.normal);
+                attrs[TEX + 4 * u..TEX + 4 * u + 4].copy_from_slice(&d.extend(1.0).to_array());
             }
             continue;
         }

@@ -9,6 +9,7 @@
 use serde::de::Error as _;
 use serde::{Deserialize, Deserializer};
 
+use crate::environment::{Direction, Footprint as EnvFootprint, Layout};
 use crate::mapping::{Convention, Per, Space, Surface, Via};
 use crate::names::{named, Named};
 use crate::pipeline::{Combine, CombineFn, CompareFunc, Cull, Operand, Shading, Source};
@@ -58,6 +59,10 @@ deserialize_by_name!(
     Per,
     Space,
     Convention,
+    Layout,
+    Direction,
+    EnvFootprint,
+    FramebufferCfg,
 );
 
 /// A fixed-length array of numbers, exactly `N` of them: serde's arrays would take the first
@@ -202,6 +207,8 @@ pub enum ProceduralKind {
     Spot,
     /// The benchmark pattern (`seed`).
     Bench,
+    /// A room seen from its centre, for environment layouts only (`lamp`).
+    Room,
 }
 named!(ProceduralKind, "procedural kind", {
     Random => "random",
@@ -213,6 +220,7 @@ named!(ProceduralKind, "procedural kind", {
     ValueNoise => "value_noise",
     Perlin => "perlin",
     Spot => "spot",
+    Room => "room",
     Bench => "bench",
 });
 
@@ -409,7 +417,33 @@ pub struct Output {
     /// Keep the colour buffer's alpha in the PNG (default false: opaque, as a window shows
     /// the colour buffer).
     pub alpha: bool,
+    /// An environment texture drawn behind everything, through the camera.
+    pub background_texture: Option<String>,
+    /// What a PNG shows of the colour buffer: its values times `exposure`, clamped (default
+    /// 1). EXR output keeps the values.
+    pub exposure: f32,
+    /// The colour buffer: auto (default: rgba32f when a texture is float, else rgba8) |
+    /// rgba8 | rgba32f (unclamped, GL's float colour buffer).
+    pub framebuffer: FramebufferCfg,
 }
+
+/// `output.framebuffer`: the colour buffer's format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum FramebufferCfg {
+    /// RGBA32F when any texture of the scene is float, else RGBA8 (default).
+    #[default]
+    Auto,
+    /// 8 bits per channel, values clamped to [0, 1] (GL's default framebuffer).
+    Rgba8,
+    /// 32-bit float per channel, unclamped (GL's CLAMP_FRAGMENT_COLOR FIXED_ONLY leaves a
+    /// float buffer's colours as they are).
+    Rgba32f,
+}
+named!(FramebufferCfg, "framebuffer format", {
+    Auto => "auto",
+    Rgba8 => "rgba8",
+    Rgba32f => "rgba32f",
+});
 
 impl Default for Output {
     fn default() -> Self {
@@ -418,6 +452,9 @@ impl Default for Output {
             height: 512,
             background: [0.0, 0.0, 0.0, 1.0],
             alpha: false,
+            background_texture: None,
+            exposure: 1.0,
+            framebuffer: FramebufferCfg::Auto,
         }
     }
 }
@@ -598,6 +635,8 @@ pub struct ProceduralCfg {
     /// Spot centre (s, t) (default the middle).
     #[serde(deserialize_with = "exact")]
     pub center: [f32; 2],
+    /// The room's lamp brightness (default 1; above 1 the texture is float, HDR).
+    pub lamp: f32,
 }
 
 impl Default for ProceduralCfg {
@@ -621,6 +660,7 @@ impl Default for ProceduralCfg {
             vertical: false,
             radius: 0.5,
             center: [0.5, 0.5],
+            lamp: 1.0,
         }
     }
 }
@@ -725,6 +765,51 @@ pub struct TextureCfg {
     pub seamless: bool,
     /// 2d (default) or 1d (glTexImage1D: one row of texels, read by s alone).
     pub target: TargetCfg,
+    /// How the texels cover the sphere of directions: 2d (default: an ordinary texture) |
+    /// cube (the default of a `cube` table and of `capture`) | sphere_map | latlong |
+    /// paraboloid. A unit without texgen looks an environment layout up by direction.
+    pub layout: Option<Layout>,
+    /// The layout of the `image` file when it differs from `layout`: the image is converted
+    /// at load (solid-angle filtering) to `layout` at `size`.
+    pub image_layout: Option<Layout>,
+    /// The `size` of a converted or captured environment (a cube face's edge, a sphere
+    /// map's, a paraboloid half's, a lat-long map's width; default 256).
+    pub size: Option<i64>,
+    /// Rendered from the scene itself: the other objects seen from a point.
+    pub capture: Option<CaptureCfg>,
+}
+
+/// `capture`: an environment rendered from the scene (the lecture's "eye at the centre of
+/// the object"): six 90° views from `position`, converted to the texture's layout.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CaptureCfg {
+    /// Where the eye is (default the origin).
+    #[serde(deserialize_with = "exact")]
+    pub position: [f32; 3],
+    /// The edge of each face (default 256).
+    pub size: i64,
+    /// The layout of the result (default the texture's `layout`, else cube).
+    pub layout: Option<Layout>,
+    /// Names of objects left out (objects that use this texture always are).
+    pub exclude: Vec<String>,
+    /// Near and far planes of the six views (default 0.05 and 100).
+    pub near: f32,
+    /// Far plane.
+    pub far: f32,
+}
+
+impl Default for CaptureCfg {
+    fn default() -> Self {
+        CaptureCfg {
+            position: [0.0; 3],
+            size: 256,
+            layout: None,
+            exclude: Vec::new(),
+            near: 0.05,
+            far: 100.0,
+        }
+    }
 }
 
 impl Default for TextureCfg {
@@ -754,6 +839,10 @@ impl Default for TextureCfg {
             max_level: 1000,
             seamless: true,
             target: TargetCfg::default(),
+            layout: None,
+            image_layout: None,
+            size: None,
+            capture: None,
         }
     }
 }
@@ -920,6 +1009,18 @@ pub struct UnitCfg {
     pub rgb_scale: f32,
     /// ALPHA_SCALE (1, 2, 4).
     pub alpha_scale: f32,
+    /// An environment texture's lookup direction: reflection (default) | normal | view |
+    /// refraction.
+    pub direction: Option<Direction>,
+    /// Where the direction is computed: fragment (default) | vertex.
+    pub per: Option<Per>,
+    /// The direction's space: world (default) | eye | object.
+    pub space: Option<Space>,
+    /// Refraction's index ratio n1 / n2 (default 1 / 1.5, air into glass).
+    pub eta: Option<f32>,
+    /// The level of detail of a 2D layout: analytic (default: the chain rule) | quad (GL's
+    /// differences of (s, t), with their seam line).
+    pub footprint: Option<EnvFootprint>,
 }
 
 impl Default for UnitCfg {
@@ -941,6 +1042,11 @@ impl Default for UnitCfg {
             operands_alpha: Combine::default().op_alpha.to_vec(),
             rgb_scale: 1.0,
             alpha_scale: 1.0,
+            direction: None,
+            per: None,
+            space: None,
+            eta: None,
+            footprint: None,
         }
     }
 }
@@ -1015,6 +1121,8 @@ pub struct AlphaTestCfg {
 #[derive(Clone, Debug, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ObjectCfg {
+    /// A name other keys refer to (`capture.exclude`); default `object<index>`.
+    pub name: Option<String>,
     /// An OBJ or glTF file.
     pub mesh: Option<String>,
     /// A built-in primitive.
@@ -1058,6 +1166,7 @@ pub struct ObjectCfg {
 impl Default for ObjectCfg {
     fn default() -> Self {
         ObjectCfg {
+            name: None,
             mesh: None,
             primitive: None,
             vertices: None,

@@ -283,6 +283,7 @@ impl Prepared {
                     unit.matrix = u.matrix;
                     unit.lod_bias = u.lod_bias;
                     unit.mapping = u.mapping;
+                    unit.environment = u.environment;
                     st.units.push(unit);
                 }
                 let report = pipeline::draw(fb, &part.mesh, &st)?;

@@ -10,6 +10,7 @@ use super::{file, finite, prepare, Ctx};
 use crate::error::Result;
 use crate::names::Named as _;
 use crate::sampler::SamplerState;
+use crate::environment::{self, EnvMap, Layout};
 use crate::scene::config::{
     FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
 };
@@ -32,6 +33,8 @@ pub(super) struct Named {
     pub(super) name: String,
     pub(super) texture: Arc<Texture>,
     pub(super) sampler: SamplerState,
+    /// How its texels cover the directions (`2d` for an ordinary texture).
+    pub(super) layout: Layout,
 }
 
 /// Every texture of the scene, in order, names checked.
@@ -47,11 +50,12 @@ pub(super) fn build_all(p: &Parsed, ctx: &mut Ctx) -> Result<Vec<Named>> {
                 format!("\"{}\" is used twice", t.name),
             ));
         }
-        let (texture, sampler) = build(p, i, t, ctx)?;
+        let (texture, sampler, layout) = build(p, i, t, ctx)?;
         textures.push(Named {
             name: t.name.clone(),
             texture,
             sampler,
+            layout,
         });
     }
     Ok(textures)
@@ -91,11 +95,13 @@ fn procedural_keys(kind: ProceduralKind) -> &'static [&'static str] {
         ProceduralKind::Bricks => &["rows", "columns", "mortar", "color_a", "color_b", "seed"],
         ProceduralKind::ValueNoise | ProceduralKind::Perlin => &["frequency", "octaves", "seed"],
         ProceduralKind::Spot => &["color_a", "color_b", "radius", "center"],
+        ProceduralKind::Room => &["lamp"],
     }
 }
 
 /// Every key of a procedural table.
-const PROCEDURAL_KEYS: [&str; 14] = [
+const PROCEDURAL_KEYS: [&str; 15] = [
+    "lamp",
     "checks",
     "count",
     "cells",
@@ -174,6 +180,12 @@ fn procedural(p: &Parsed, ctx: &mut Ctx, field: &str, c: &ProceduralCfg) -> Resu
             center: c.center,
         },
         ProceduralKind::Bench => Procedural::BenchPattern { seed: c.seed },
+        ProceduralKind::Room => {
+            return Err(p.error(
+                &format!("{field}.kind"),
+                "\"room\" is an environment seen from its centre: give the texture a layout (cube, sphere_map, latlong, paraboloid)",
+            ))
+        }
     };
     let w = c.width.unwrap_or(c.size);
     let h = c.height.unwrap_or(c.size);
@@ -194,10 +206,11 @@ fn build(
     i: usize,
     t: &TextureCfg,
     ctx: &mut Ctx,
-) -> Result<(Arc<Texture>, SamplerState)> {
+) -> Result<(Arc<Texture>, SamplerState, Layout)> {
     let f = |k: &str| format!("texture[{i}].{k}");
     let here = format!("texture[{i}]");
-    let sampler = SamplerState {
+    let layout = layout_of(p, i, t)?;
+    let mut sampler = SamplerState {
         wrap_s: t.wrap_s,
         wrap_t: t.wrap_t,
         wrap_r: t.wrap_r,
@@ -210,9 +223,19 @@ fn build(
         max_anisotropy: t.max_anisotropy,
         cube_seamless: t.seamless,
     };
+    // An environment layout filters with its own wraps unless the table sets them.
+    if layout.is_environment() && layout != Layout::Cube {
+        let (ws, wt) = layout.wrap();
+        if !p.present(&f("wrap_s")) {
+            sampler.wrap_s = ws;
+        }
+        if !p.present(&f("wrap_t")) {
+            sampler.wrap_t = wt;
+        }
+    }
     sampler.validate().map_err(|e| p.at(&here, e))?;
     // Keys that only some sources read.
-    if t.cube.is_none() && p.present(&f("seamless")) {
+    if layout != Layout::Cube && p.present(&f("seamless")) {
         return Err(p.error(
             &f("seamless"),
             "has no effect: only cube maps filter across faces",
@@ -242,6 +265,7 @@ fn build(
         t.levels.is_some(),
         t.cube.is_some(),
         t.copy.is_some(),
+        t.capture.is_some(),
     ]
     .iter()
     .filter(|&&b| b)
@@ -249,8 +273,13 @@ fn build(
     if sources != 1 {
         return Err(p.error(
             &here,
-            "give exactly one of image, procedural, levels, cube, copy",
+            "give exactly one of image, procedural, levels, cube, copy, capture",
         ));
+    }
+    if let Some(tex) = environment_texture(p, i, t, layout, mipmaps, &opts, ctx)? {
+        let mut tex = tex;
+        tex.set_level_range(t.base_level, t.max_level);
+        return Ok((Arc::new(tex), sampler, layout));
     }
     let expand = |img: Image| {
         Image::from_fn(img.width(), img.height(), |x, y| {
@@ -382,5 +411,140 @@ fn build(
         tex = Texture::new_1d(levels, format, tex.encoding()).map_err(|e| p.at(&here, e))?;
     }
     tex.set_level_range(t.base_level, t.max_level);
-    Ok((Arc::new(tex), sampler))
+    Ok((Arc::new(tex), sampler, layout))
+}
+
+/// Texture `i`'s layout: its `layout` key, else `capture.layout`, else cube for a `cube`
+/// table or a capture and `2d` otherwise; the keys that only environments read are checked.
+fn layout_of(p: &Parsed, i: usize, t: &TextureCfg) -> Result<Layout> {
+    let f = |k: &str| format!("texture[{i}].{k}");
+    let cl = t.capture.as_ref().and_then(|c| c.layout);
+    if let (Some(a), Some(b)) = (t.layout, cl) {
+        if a != b {
+            return Err(p.error(
+                &f("capture.layout"),
+                format!(
+                    "is \"{}\" but the texture's layout is \"{}\": give one",
+                    b.name(),
+                    a.name()
+                ),
+            ));
+        }
+    }
+    let default = if t.cube.is_some() || t.capture.is_some() {
+        Layout::Cube
+    } else {
+        Layout::Flat
+    };
+    let layout = t.layout.or(cl).unwrap_or(default);
+    let bad = |k: &str, why: &str| Err(p.error(&f(k), why.to_string()));
+    if t.cube.is_some() && layout != Layout::Cube {
+        return bad("layout", "a cube table makes a cube map: its layout is cube");
+    }
+    if t.capture.is_some() && !layout.is_environment() {
+        return bad("layout", "a capture is an environment: cube, sphere_map, latlong or paraboloid");
+    }
+    if layout.is_environment() {
+        if t.levels.is_some() || t.copy.is_some() {
+            return bad("layout", "an environment comes from an image, a cube table, a room procedural or a capture (not levels or a copy)");
+        }
+        if t.target == TargetCfg::Texture1D {
+            return bad("target", "an environment is not a 1D texture");
+        }
+    }
+    if t.image_layout.is_some() && (t.image.is_none() || !layout.is_environment()) {
+        return bad("image_layout", "has no effect: it converts an environment image to the texture's layout");
+    }
+    if t.size.is_some() && t.image_layout.is_none() {
+        return bad("size", "has no effect: it is the size of an environment converted from image_layout (a capture has capture.size, a procedural its own size)");
+    }
+    Ok(layout)
+}
+
+/// The texture of an environment source (an image in a layout, converted or not; the room
+/// procedural; a capture's stand-in until [`super::capture`] renders it), or None when the
+/// texture is no environment or comes from a source built as any texture (a cube table, a
+/// procedural pattern in a 2D layout).
+#[allow(clippy::too_many_arguments)]
+fn environment_texture(
+    p: &Parsed,
+    i: usize,
+    t: &TextureCfg,
+    layout: Layout,
+    mipmaps: bool,
+    opts: &LoadOptions,
+    ctx: &mut Ctx,
+) -> Result<Option<Texture>> {
+    let f = |k: &str| format!("texture[{i}].{k}");
+    if !layout.is_environment() {
+        return Ok(None);
+    }
+    let size_of = |field: &str, v: i64| -> Result<u32> {
+        if !(1..=environment::convert::MAX_SIZE as i64).contains(&v) {
+            return Err(p.error(
+                field,
+                format!("{v} is outside 1..={}", environment::convert::MAX_SIZE),
+            ));
+        }
+        Ok(v as u32)
+    };
+    let charge_map = |ctx: &mut Ctx, field: &str, l: Layout, n: u32| {
+        let (w, h) = l.image_size(n);
+        charge(p, ctx, field, w as u64, h as u64 * l.faces() as u64)
+    };
+    let room = t.procedural.as_ref().is_some_and(|c| c.kind == ProceduralKind::Room);
+    if (t.image.is_some() || room || t.capture.is_some()) && t.format != texture::BaseFormat::Rgba
+    {
+        return Err(p.error(
+            &f("format"),
+            "an environment image, room or capture is rgba (format is for a cube table or a 2D pattern)",
+        ));
+    }
+    let map = if let Some(img) = &t.image {
+        let path = file(p, img);
+        let from = t.image_layout.unwrap_or(layout);
+        if !path.is_dir() {
+            probe(p, ctx, &f("image"), &path, opts)?;
+        } else {
+            ctx.input(path.clone());
+        }
+        let m = environment::io::load(&path, from, opts).map_err(|e| p.at(&f("image"), e))?;
+        if from == layout {
+            m
+        } else {
+            let n = size_of(&f("size"), t.size.unwrap_or(256))?;
+            charge_map(ctx, &f("size"), layout, n)?;
+            m.convert(layout, n).map_err(|e| p.at(&f("image_layout"), e))?
+        }
+    } else if let Some(c) = t.procedural.as_ref().filter(|c| c.kind == ProceduralKind::Room) {
+        let field = f("procedural");
+        for k in PROCEDURAL_KEYS.iter().filter(|k| **k != "lamp") {
+            if p.present(&format!("{field}.{k}")) {
+                return Err(p.error(&format!("{field}.{k}"), "has no effect on kind \"room\" (it reads size and lamp)"));
+            }
+        }
+        let lamp = finite(p, &format!("{field}.lamp"), [c.lamp])?[0];
+        let n = size_of(&format!("{field}.size"), c.size)?;
+        charge_map(ctx, &field, layout, n)?;
+        let enc = if lamp > 1.0 { Encoding::Float32 } else { Encoding::Unorm8 };
+        EnvMap::from_fn(layout, n, enc, 4, |d| environment::room::room(d, lamp))
+            .map_err(|e| p.at(&field, e))?
+    } else if let Some(c) = &t.capture {
+        // A stand-in (six black texels) until the scene's objects exist to be rendered.
+        let n = size_of(&f("capture.size"), c.size)?;
+        charge_map(ctx, &f("capture"), layout, n)?;
+        charge(p, ctx, &f("capture"), n as u64, 6 * n as u64)?;
+        let black = || vec![Image::filled(1, 1, Vec4::new(0.0, 0.0, 0.0, 1.0)).expect("1x1")];
+        let tex = if layout == Layout::Cube {
+            Texture::new_cube(std::array::from_fn(|_| black()), t.format, Encoding::Unorm8)
+        } else {
+            Texture::new_2d(black(), t.format, Encoding::Unorm8)
+        };
+        return tex.map(Some).map_err(|e| p.at(&f("capture"), e));
+    } else {
+        return Ok(None);
+    };
+    map.texture(mipmaps)
+        .map(Some)
+        .map_err(|e| p.at(&format!("texture[{i}]"), e))
 }

@@ -7,6 +7,7 @@ use glam::{Mat4, Vec3, Vec4};
 
 use super::textures::Named as NamedTexture;
 use super::{finite, mat16};
+use crate::environment::{Direction, EnvLookup, Layout};
 use crate::error::Result;
 use crate::mapping::{Frame, Mapping, Surface, UnitMapping};
 use crate::names::Named;
@@ -30,6 +31,7 @@ pub(super) struct UnitSpec {
     pub(super) matrix: Mat4,
     pub(super) lod_bias: f32,
     pub(super) mapping: Option<UnitMapping>,
+    pub(super) environment: Option<EnvLookup>,
 }
 
 impl UnitSpec {
@@ -46,6 +48,7 @@ impl UnitSpec {
             matrix: u.matrix,
             lod_bias: 0.0,
             mapping: None,
+            environment: None,
         }
     }
 }
@@ -204,7 +207,9 @@ pub(super) fn build(
         Some(m) => mat16(p, &f("texture_matrix"), m)?,
         None => Mat4::IDENTITY,
     };
+    let environment = environment(p, &f, cfg, tex.layout)?;
     Ok(UnitSpec {
+        environment,
         texture: tex.texture.clone(),
         sampler: tex.sampler,
         env,
@@ -218,6 +223,53 @@ pub(super) fn build(
             None => None,
         },
     })
+}
+
+/// A unit's lookup by direction when its texture has an environment layout and it has no
+/// texgen (with texgen, GL's coordinates address the texture as GL does); the direction keys
+/// are errors anywhere else.
+fn environment(
+    p: &Parsed,
+    f: &dyn Fn(&str) -> String,
+    cfg: &UnitCfg,
+    layout: Layout,
+) -> Result<Option<EnvLookup>> {
+    let keys = ["direction", "per", "space", "eta", "footprint"];
+    let by_direction = layout.is_environment() && cfg.texgen.is_none() && cfg.mapping.is_none();
+    if !by_direction {
+        if let Some(k) = keys.iter().find(|k| p.present(&f(k))) {
+            let why = if layout.is_environment() {
+                "has no effect: this unit's texgen or mapping gives its coordinates (drop them to look the environment up by direction)"
+            } else {
+                "has no effect: the unit's texture is not an environment (give the texture a layout: cube, sphere_map, latlong, paraboloid)"
+            };
+            return Err(p.error(&f(k), why));
+        }
+        return Ok(None);
+    }
+    let d = EnvLookup::default();
+    let direction = cfg.direction.unwrap_or(d.direction);
+    let eta = cfg.eta.unwrap_or(d.eta);
+    if cfg.eta.is_some() && direction != Direction::Refraction {
+        return Err(p.error(&f("eta"), "has no effect: only direction = \"refraction\" reads it"));
+    }
+    if !(eta.is_finite() && eta > 0.0) {
+        return Err(p.error(&f("eta"), format!("{eta} is not a positive finite index ratio")));
+    }
+    if cfg.footprint.is_some() && layout == Layout::Cube {
+        return Err(p.error(
+            &f("footprint"),
+            "has no effect on a cube map (its level of detail always follows the direction's derivatives, section 8.13)",
+        ));
+    }
+    Ok(Some(EnvLookup {
+        layout,
+        direction,
+        per: cfg.per.unwrap_or(d.per),
+        space: cfg.space.unwrap_or(d.space),
+        eta,
+        footprint: cfg.footprint.unwrap_or(d.footprint),
+    }))
 }
 
 /// A unit's two-stage mapping, checked: a frame whose axis and front are neither zero nor
