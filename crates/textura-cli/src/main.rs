@@ -4,6 +4,7 @@
 //! non-zero exit; the library's typed errors are carried through `anyhow`.
 
 mod bump;
+mod envmap;
 mod gallery;
 mod render;
 mod sample;
@@ -67,6 +68,15 @@ enum Command {
     ///   textura bump height.png -o gradient.exr --gradient
     #[command(verbatim_doc_comment)]
     Bump(bump::BumpArgs),
+    /// Convert an environment map between layouts (cube, sphere_map, latlong, paraboloid),
+    /// integrating each output texel's solid angle; 8-bit or HDR (.hdr, .exr).
+    ///
+    /// Examples:
+    ///   textura envmap sky.hdr --from latlong --to cube --size 256 -o sky_cube.exr
+    ///   textura envmap faces/ --from cube --to latlong --size 1024 -o sky.png
+    ///   textura envmap ball.png --from sphere_map --to paraboloid -o dual.png
+    #[command(verbatim_doc_comment)]
+    Envmap(envmap::EnvmapArgs),
     /// Generate a mesh file's texture coordinates by two-stage mapping and write an OBJ.
     ///
     /// Examples:
@@ -197,6 +207,7 @@ fn main() -> ExitCode {
         Command::Sample(a) => sample::run(&a),
         Command::Uv(a) => uv::run(&a),
         Command::Bump(a) => bump::run(&a),
+        Command::Envmap(a) => envmap::run(&a),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
         Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };

@@ -104,7 +104,7 @@ pub(crate) fn render_to(
     let prepared = load(scene_path, set, budget)?;
     crate::not_an_input(out, prepared.inputs.iter().map(|p| p.as_path()))?;
     let (fb, warnings) = prepared.render()?;
-    fb.save_png(out, prepared.alpha)?;
+    fb.save(out, prepared.alpha, prepared.exposure)?;
     Ok(warnings)
 }
 

@@ -78,7 +78,7 @@ pub(crate) struct Plan {
 
 impl Plan {
     /// The plan of `state`'s draw.
-    pub(crate) fn new(state: &DrawState<'_>) -> Self {
+    pub(crate) fn new(state: &DrawState<'_>, hdr: bool) -> Self {
         let units = state.units.len().min(MAX_UNITS);
         let mut lookups = [Lookup::Off; MAX_UNITS];
         let mut envs = [(
@@ -113,9 +113,9 @@ impl Plan {
                 unit.mapping.map(|um| um.per),
             ) {
                 (Some(_), _, _) => Lookup::Off,
-                (None, target, _) if unit.environment.is_some() => Lookup::Environment(
-                    (target != Target::CubeMap).then(|| unit.texture.sample8()),
-                ),
+                (None, target, _) if unit.environment.is_some() => {
+                    Lookup::Environment((target != Target::CubeMap).then(|| unit.texture.sample8()))
+                }
                 (None, Target::CubeMap, _) => Lookup::Cube,
                 (None, _, None) => Lookup::Planar(unit.texture.sample8()),
                 (None, _, Some(Per::Vertex)) => Lookup::MappedVertex(unit.texture.sample8()),
@@ -128,6 +128,7 @@ impl Plan {
         let direct = match (&state.units[..], lookups[0]) {
             ([unit], Lookup::Planar(_))
                 if unit.env == EnvMode::Replace
+                    && !hdr
                     && unit.texture.texture().base_format() == BaseFormat::Rgba
                     && state.blend.is_none()
                     && state.alpha_test.is_none()
@@ -252,6 +253,7 @@ pub(crate) fn shade_block(
     b: &Block,
     bits: u8,
     color: &mut [[u8; 4]],
+    hdr: &mut [[f32; 4]],
     depth: &mut [f32],
     depth_tested: bool,
 ) {
@@ -408,7 +410,9 @@ pub(crate) fn shade_block(
         g: c.g + secondary.g,
         b: c.b + secondary.b,
         a: c.a + F8::splat(0.0),
-    }
-    .clamp01();
-    write_block(state, b, bits, c, color, depth, depth_tested);
+    };
+    // GL's CLAMP_FRAGMENT_COLOR FIXED_ONLY: clamped for a fixed-point colour buffer, kept
+    // as it is for a float one.
+    let c = if hdr.is_empty() { c.clamp01() } else { c };
+    write_block(state, b, bits, c, color, hdr, depth, depth_tested);
 }

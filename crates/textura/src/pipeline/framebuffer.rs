@@ -19,6 +19,8 @@ pub struct Framebuffer {
     width: u32,
     height: u32,
     pub(crate) color: Vec<[u8; 4]>,
+    /// The float colours of an RGBA32F colour buffer (empty for RGBA8).
+    pub(crate) hdr: Vec<[f32; 4]>,
     pub(crate) depth: Vec<f32>,
 }
 
@@ -59,8 +61,36 @@ impl Framebuffer {
             width,
             height,
             color: vec![[0; 4]; n],
+            hdr: Vec::new(),
             depth: vec![1.0; n],
         })
+    }
+
+    /// A framebuffer whose colour buffer is RGBA32F (GL's float colour buffer: fragment
+    /// colours are not clamped, blending is in float). Its RGBA8 plane holds the clamped
+    /// conversion, so every reader of RGBA8 pixels still works.
+    pub fn new_hdr(width: u32, height: u32) -> Result<Self> {
+        let mut fb = Framebuffer::new(width, height)?;
+        fb.hdr = vec![[0.0, 0.0, 0.0, 0.0]; fb.color.len()];
+        Ok(fb)
+    }
+
+    /// Whether the colour buffer is RGBA32F.
+    #[must_use]
+    pub fn is_hdr(&self) -> bool {
+        !self.hdr.is_empty()
+    }
+
+    /// One pixel's colour as floats (x from the left, y from the bottom): the float value of
+    /// an RGBA32F buffer, the 8-bit value / 255 otherwise.
+    #[must_use]
+    pub fn pixel_f32(&self, x: u32, y: u32) -> Vec4 {
+        let k = y as usize * self.width as usize + x as usize;
+        if self.is_hdr() {
+            Vec4::from_array(self.hdr[k])
+        } else {
+            from_rgba8(self.color[k])
+        }
     }
 
     /// Width in pixels.
@@ -81,6 +111,9 @@ impl Framebuffer {
         self.color
             .par_chunks_mut(CLEAR_CHUNK)
             .for_each(|ch| ch.fill(v));
+        self.hdr
+            .par_chunks_mut(CLEAR_CHUNK)
+            .for_each(|ch| ch.fill(c.to_array()));
     }
 
     /// glClear of the depth buffer with glClearDepth `d`.
@@ -113,7 +146,7 @@ impl Framebuffer {
     /// left) as a texture image. Row 0 of the image is the rectangle's bottom row, exactly
     /// as GL stores it, so t = 0 is the bottom.
     pub fn copy_to_image(&self, x: u32, y: u32, w: u32, h: u32) -> Result<Image> {
-        let img = Image::from_fn(self.width, self.height, |i, j| from_rgba8(self.pixel(i, j)))?;
+        let img = Image::from_fn(self.width, self.height, |i, j| self.pixel_f32(i, j))?;
         img.sub_image(x, y, w, h)
     }
 
@@ -129,10 +162,16 @@ impl Framebuffer {
     ) -> Result<Texture> {
         let img = self.copy_to_image(x, y, w, h)?;
         let img = Image::from_fn(w, h, |i, j| format.expand(img.texel(i, j)))?;
-        if mipmaps {
-            Texture::with_mipmaps(img, format, Encoding::Unorm8)
+        // A float colour buffer copies into a float texture (an RGBA32F internal format).
+        let enc = if self.is_hdr() {
+            Encoding::Float32
         } else {
-            Texture::new_2d(vec![img], format, Encoding::Unorm8)
+            Encoding::Unorm8
+        };
+        if mipmaps {
+            Texture::with_mipmaps(img, format, enc)
+        } else {
+            Texture::new_2d(vec![img], format, enc)
         }
     }
 
@@ -147,6 +186,37 @@ impl Framebuffer {
             }
         }
         out
+    }
+
+    /// The colour buffer as an image, top row first, times `exposure` (floats: an RGBA32F
+    /// buffer's values, an RGBA8 buffer's / 255). Alpha is 1 unless `keep_alpha`.
+    #[must_use]
+    pub fn to_image(&self, exposure: f32, keep_alpha: bool) -> Image {
+        Image::from_fn(self.width, self.height, |i, j| {
+            let c = self.pixel_f32(i, self.height - 1 - j);
+            let c = (c.truncate() * exposure).extend(if keep_alpha { c.w } else { 1.0 });
+            c
+        })
+        .expect("the framebuffer's own size")
+    }
+
+    /// Writes the colour buffer as the file `path`'s extension names: `.png` (the values
+    /// times `exposure`, clamped, 8-bit; exactly [`Framebuffer::save_png`] when the buffer is
+    /// RGBA8 and `exposure` is 1), `.exr` or `.hdr` (floats times `exposure`, unclamped).
+    pub fn save(&self, path: &std::path::Path, keep_alpha: bool, exposure: f32) -> Result<()> {
+        match io::FileKind::of(path) {
+            Some(io::FileKind::Png) | None if !self.is_hdr() && exposure == 1.0 => {
+                self.save_png(path, keep_alpha)
+            }
+            Some(io::FileKind::Png) | None => {
+                io::save_png(path, &self.to_image(exposure, keep_alpha), Encoding::Unorm8)
+            }
+            Some(_) => io::save_image(
+                path,
+                &self.to_image(exposure, keep_alpha),
+                Encoding::Float32,
+            ),
+        }
     }
 
     /// Writes the colour buffer as PNG, top row first, through a temporary file. Opaque, as a

@@ -10,8 +10,8 @@ use super::raster::LANES;
 use super::state::DrawState;
 use crate::environment::{EnvLookup, Footprint, Layout};
 use crate::mapping::{Coords, Dual, Space, UnitMapping, V3};
-use crate::sampler::{BoundTexture, Sample8, Texels8};
 use crate::sampler::Lanes8;
+use crate::sampler::{BoundTexture, Sample8, Texels8};
 
 /// A mapping's space: how object-space vertices (per vertex) and the fragments' interpolated
 /// eye-space positions and normals (per fragment: the slots every draw has) reach it, and
@@ -219,8 +219,18 @@ pub(crate) fn env_sample8(
             .layout
             .st(d[i])
             .unwrap_or((Dual::default(), Dual::default()));
+        // A lat-long row at colatitude θ is 2π sin θ long: its texels shrink towards the
+        // poles, where s's derivative grows as 1 / sin θ. Measured along the row in the
+        // sphere's own lengths (times sin θ), the footprint is the solid angle the pixel sees,
+        // so the poles are not smeared by a level chosen for the whole row.
+        let k = if env.layout == Layout::LatLong {
+            let u = d[i].value().normalize_or_zero();
+            (1.0 - u.y * u.y).max(0.0).sqrt()
+        } else {
+            1.0
+        };
         (l.s[i], l.t[i]) = (s.v, t.v);
-        (l.ds_dx[i], l.dt_dx[i], l.ds_dy[i], l.dt_dy[i]) = (s.dx, t.dx, s.dy, t.dy);
+        (l.ds_dx[i], l.dt_dx[i], l.ds_dy[i], l.dt_dy[i]) = (s.dx * k, t.dx, s.dy * k, t.dy);
     }
     if env.footprint == Footprint::Quad {
         ((l.ds_dx, l.ds_dy), (l.dt_dx, l.dt_dy)) = (derivs8(&l.s), derivs8(&l.t));

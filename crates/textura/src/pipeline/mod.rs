@@ -68,7 +68,7 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     // with the mesh: clip, set up and cull in submission order (2-3), then rasterise,
     // interpolate, shade and write, one band of rows per task (4-7). Every band sees the
     // chunks in order, so the image is the one an unchunked draw makes.
-    let plan = Plan::new(state);
+    let plan = Plan::new(state, fb.is_hdr());
     let mut clear = state.clear;
     for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
         let tris = setup_stage(chunk, state, &processed, fb.width(), fb.height());
@@ -232,31 +232,50 @@ fn raster_stage(
     tris: &[Setup],
 ) {
     let wu = fb.width() as usize;
-    let bands = fb
-        .color
-        .par_chunks_mut(BAND_ROWS * wu)
-        .zip(fb.depth.par_chunks_mut(BAND_ROWS * wu));
-    bands
-        .enumerate()
-        .for_each_init(Block::default, |block, (b, (color, depth))| {
-            let y0 = (b * BAND_ROWS) as i64;
-            let y1 = y0 + (color.len() / wu) as i64;
-            if let Some(c) = clear {
-                color.fill(framebuffer::clear_value_color(c.color));
-                depth.fill(framebuffer::clear_value_depth(c.depth));
+    let rows = BAND_ROWS * wu;
+    let run = |block: &mut Block,
+               b: usize,
+               color: &mut [[u8; 4]],
+               hdr: &mut [[f32; 4]],
+               depth: &mut [f32]| {
+        let y0 = (b * BAND_ROWS) as i64;
+        let y1 = y0 + (color.len() / wu) as i64;
+        if let Some(c) = clear {
+            color.fill(framebuffer::clear_value_color(c.color));
+            hdr.fill(c.color.to_array());
+            depth.fill(framebuffer::clear_value_depth(c.depth));
+        }
+        for t in tris {
+            if t.bounds[3] < y0 || t.bounds[1] >= y1 {
+                continue;
             }
-            for t in tris {
-                if t.bounds[3] < y0 || t.bounds[1] >= y1 {
-                    continue;
-                }
-                let band = Band {
-                    y0,
-                    y1,
-                    w: wu,
-                    color: &mut *color,
-                    depth: &mut *depth,
-                };
-                raster::rasterize(state, plan, t, band, block);
-            }
-        });
+            let band = Band {
+                y0,
+                y1,
+                w: wu,
+                color: &mut *color,
+                hdr: &mut *hdr,
+                depth: &mut *depth,
+            };
+            raster::rasterize(state, plan, t, band, block);
+        }
+    };
+    if fb.hdr.is_empty() {
+        fb.color
+            .par_chunks_mut(rows)
+            .zip(fb.depth.par_chunks_mut(rows))
+            .enumerate()
+            .for_each_init(Block::default, |block, (b, (color, depth))| {
+                run(block, b, color, &mut [], depth)
+            });
+    } else {
+        fb.color
+            .par_chunks_mut(rows)
+            .zip(fb.hdr.par_chunks_mut(rows))
+            .zip(fb.depth.par_chunks_mut(rows))
+            .enumerate()
+            .for_each_init(Block::default, |block, (b, ((color, hdr), depth))| {
+                run(block, b, color, hdr, depth)
+            });
+    }
 }

@@ -35,6 +35,7 @@ pub(crate) fn write_block(
     bits: u8,
     c: Rgba<F8>,
     color: &mut [[u8; 4]],
+    hdr: &mut [[f32; 4]],
     depth: &mut [f32],
     depth_tested: bool,
 ) {
@@ -51,7 +52,23 @@ pub(crate) fn write_block(
         }
     }
     let mut ch = [c.r.0, c.g.0, c.b.0, c.a.0];
-    if let Some((sf, df)) = state.blend {
+    if !hdr.is_empty() {
+        // A float colour buffer: blending and the writes in f32, unclamped (17.3.6 with
+        // CLAMP_FRAGMENT_COLOR FIXED_ONLY); the RGBA8 plane keeps the clamped conversion.
+        let mut m = bits;
+        while m != 0 {
+            let i = m.trailing_zeros() as usize;
+            m &= m - 1;
+            let k = b.k[i];
+            let mut s = Vec4::new(ch[0][i], ch[1][i], ch[2][i], ch[3][i]);
+            if let Some((sf, df)) = state.blend {
+                let d = Vec4::from_array(hdr[k]);
+                s = s * sf.of(s, d) + d * df.of(s, d);
+            }
+            hdr[k] = s.to_array();
+            (0..4).for_each(|c| ch[c][i] = s[c]);
+        }
+    } else if let Some((sf, df)) = state.blend {
         let mut m = bits;
         while m != 0 {
             let i = m.trailing_zeros() as usize;

@@ -239,6 +239,8 @@ pub(crate) struct Band<'a> {
     pub w: usize,
     /// The band's colour pixels, row by row.
     pub color: &'a mut [[u8; 4]],
+    /// The band's float colours when the colour buffer is RGBA32F (else empty).
+    pub hdr: &'a mut [[f32; 4]],
     /// The band's depths.
     pub depth: &'a mut [f32],
 }
@@ -381,6 +383,7 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
         y0,
         w,
         color,
+        hdr,
         depth,
         ..
     } = band;
@@ -403,7 +406,7 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 blk.z = bary.z;
                 let k0 = (qy - y0) as usize * w + qx as usize;
                 blk.k = k_off.map(|o| k0 + o);
-                shade(state, plan, t, &bary, bits, blk, color, depth);
+                shade(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }
         qy += 2;
@@ -423,6 +426,7 @@ fn shade(
     mut bits: u8,
     blk: &mut Block,
     color: &mut [[u8; 4]],
+    hdr: &mut [[f32; 4]],
     depth: &mut [f32],
 ) {
     let early_depth = state.alpha_test.is_none();
@@ -456,6 +460,7 @@ fn shade(
         blk,
         bits,
         color,
+        hdr,
         depth,
         early_depth,
     );

@@ -17,6 +17,7 @@ use glam::{Mat4, Vec4};
 use super::parse::{parse_file, Parsed};
 use crate::error::{Error, Result, Warning};
 use crate::pipeline::{self, Clear, Cull, DrawState, Framebuffer, Lighting, TextureUnit};
+use crate::scene::config::FramebufferCfg;
 
 pub use textures::MAX_OUTPUT;
 
@@ -100,6 +101,20 @@ pub struct Prepared {
     pub bytes: u64,
     /// Whether its PNG keeps the colour buffer's alpha (`[output] alpha`).
     pub alpha: bool,
+    /// What a PNG shows of the colour buffer: its values times this (`[output] exposure`).
+    pub exposure: f32,
+    /// Whether the colour buffer is RGBA32F (`[output] framebuffer`).
+    pub hdr: bool,
+    /// The environment drawn behind everything (`[output] background_texture`).
+    background_env: Option<Background>,
+}
+
+/// An environment texture drawn through the camera before the objects.
+#[derive(Clone, Debug)]
+struct Background {
+    texture: std::sync::Arc<crate::texture::Texture>,
+    sampler: crate::sampler::SamplerState,
+    layout: crate::environment::Layout,
 }
 
 /// Loads the scene file at `path` with `--set` overrides and prepares it, within the default
@@ -192,6 +207,53 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
     let view = camera::view(p)?;
     let lighting = camera::lighting(p, view)?;
     let textures = textures::build_all(p, ctx)?;
+    let exposure = s.output.exposure;
+    if !(exposure.is_finite() && exposure >= 0.0) {
+        return Err(p.error(
+            "output.exposure",
+            format!("{exposure} is not a finite number >= 0"),
+        ));
+    }
+    let hdr = match s.output.framebuffer {
+        FramebufferCfg::Rgba8 => false,
+        FramebufferCfg::Rgba32f => true,
+        FramebufferCfg::Auto => textures
+            .iter()
+            .any(|t| t.texture.encoding() == crate::texture::Encoding::Float32),
+    };
+    if hdr {
+        // The float colour plane besides the RGBA8 one.
+        ctx.charge(
+            p,
+            "output.framebuffer",
+            "the float colour buffer",
+            width as u64 * height as u64 * 16,
+        )?;
+    }
+    let background_env = match &s.output.background_texture {
+        None => None,
+        Some(name) => {
+            let t = textures.iter().find(|t| &t.name == name).ok_or_else(|| {
+                p.error(
+                    "output.background_texture",
+                    format!("no texture named \"{name}\""),
+                )
+            })?;
+            if !t.layout.is_environment() {
+                return Err(p.error(
+                    "output.background_texture",
+                    format!(
+                        "\"{name}\" is not an environment (give it a layout: cube, sphere_map, latlong, paraboloid)"
+                    ),
+                ));
+            }
+            Some(Background {
+                texture: t.texture.clone(),
+                sampler: t.sampler,
+                layout: t.layout,
+            })
+        }
+    };
     let mut warnings = Vec::new();
     let objects = s
         .object
@@ -211,6 +273,9 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
         inputs: Vec::new(),
         bytes: 0,
         alpha: s.output.alpha,
+        exposure,
+        hdr,
+        background_env,
     })
 }
 
@@ -218,7 +283,11 @@ impl Prepared {
     /// Renders the scene: clear, then every object in order. Returns the framebuffer and the
     /// warnings (incomplete textures, unsupported mesh features).
     pub fn render(&self) -> Result<(Framebuffer, Vec<Warning>)> {
-        let mut fb = Framebuffer::new(self.width, self.height)?;
+        let mut fb = if self.hdr {
+            Framebuffer::new_hdr(self.width, self.height)?
+        } else {
+            Framebuffer::new(self.width, self.height)?
+        };
         let warnings = self.render_into(&mut fb)?;
         Ok((fb, warnings))
     }
@@ -244,6 +313,9 @@ impl Prepared {
             depth: 1.0,
         });
         let mut warnings = self.warnings.clone();
+        if let Some(bg) = &self.background_env {
+            self.draw_background(fb, bg, clear.take())?;
+        }
         for (o, obj) in self.objects.iter().enumerate() {
             for part in &obj.parts {
                 let mut st = DrawState::new(self.width, self.height);
@@ -300,5 +372,54 @@ impl Prepared {
         }
         warnings.dedup();
         Ok(warnings)
+    }
+
+    /// Draws the background environment: a quad over the whole view at one eye-space depth
+    /// (so that its eye positions interpolate exactly), each fragment looking its view ray up
+    /// in world space, with REPLACE and no depth test or write.
+    fn draw_background(
+        &self,
+        fb: &mut Framebuffer,
+        bg: &Background,
+        clear: Option<Clear>,
+    ) -> Result<()> {
+        use crate::environment::{Direction, EnvLookup};
+        use crate::pipeline::{EnvMode, Mesh, Vertex};
+        let inv = self.projection.inverse();
+        let corner = |x: f32, y: f32| {
+            let v = inv * glam::Vec4::new(x, y, 0.0, 1.0);
+            Vertex {
+                position: v.truncate() / v.w,
+                ..Vertex::default()
+            }
+        };
+        let mesh = Mesh {
+            vertices: vec![
+                corner(-1.0, -1.0),
+                corner(1.0, -1.0),
+                corner(1.0, 1.0),
+                corner(-1.0, 1.0),
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        let mut st = DrawState::new(self.width, self.height);
+        st.clip_from_eye = self.projection;
+        st.eye_from_object = Mat4::IDENTITY;
+        st.world_from_object = self.view.inverse();
+        st.lighting = None;
+        st.cull = Cull::None;
+        st.depth_test = None;
+        st.depth_write = false;
+        st.clear = clear;
+        let mut unit = TextureUnit::new(bg.sampler.bind(&bg.texture)?);
+        unit.env = EnvMode::Replace;
+        unit.environment = Some(EnvLookup {
+            layout: bg.layout,
+            direction: Direction::View,
+            ..EnvLookup::default()
+        });
+        st.units.push(unit);
+        pipeline::draw(fb, &mesh, &st)?;
+        Ok(())
     }
 }

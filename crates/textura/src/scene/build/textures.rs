@@ -7,10 +7,10 @@ use std::sync::Arc;
 use glam::Vec4;
 
 use super::{file, finite, prepare, Ctx};
+use crate::environment::{self, EnvMap, Layout};
 use crate::error::Result;
 use crate::names::Named as _;
 use crate::sampler::SamplerState;
-use crate::environment::{self, EnvMap, Layout};
 use crate::scene::config::{
     FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
 };
@@ -439,10 +439,16 @@ fn layout_of(p: &Parsed, i: usize, t: &TextureCfg) -> Result<Layout> {
     let layout = t.layout.or(cl).unwrap_or(default);
     let bad = |k: &str, why: &str| Err(p.error(&f(k), why.to_string()));
     if t.cube.is_some() && layout != Layout::Cube {
-        return bad("layout", "a cube table makes a cube map: its layout is cube");
+        return bad(
+            "layout",
+            "a cube table makes a cube map: its layout is cube",
+        );
     }
     if t.capture.is_some() && !layout.is_environment() {
-        return bad("layout", "a capture is an environment: cube, sphere_map, latlong or paraboloid");
+        return bad(
+            "layout",
+            "a capture is an environment: cube, sphere_map, latlong or paraboloid",
+        );
     }
     if layout.is_environment() {
         if t.levels.is_some() || t.copy.is_some() {
@@ -453,7 +459,10 @@ fn layout_of(p: &Parsed, i: usize, t: &TextureCfg) -> Result<Layout> {
         }
     }
     if t.image_layout.is_some() && (t.image.is_none() || !layout.is_environment()) {
-        return bad("image_layout", "has no effect: it converts an environment image to the texture's layout");
+        return bad(
+            "image_layout",
+            "has no effect: it converts an environment image to the texture's layout",
+        );
     }
     if t.size.is_some() && t.image_layout.is_none() {
         return bad("size", "has no effect: it is the size of an environment converted from image_layout (a capture has capture.size, a procedural its own size)");
@@ -492,9 +501,11 @@ fn environment_texture(
         let (w, h) = l.image_size(n);
         charge(p, ctx, field, w as u64, h as u64 * l.faces() as u64)
     };
-    let room = t.procedural.as_ref().is_some_and(|c| c.kind == ProceduralKind::Room);
-    if (t.image.is_some() || room || t.capture.is_some()) && t.format != texture::BaseFormat::Rgba
-    {
+    let room = t
+        .procedural
+        .as_ref()
+        .is_some_and(|c| c.kind == ProceduralKind::Room);
+    if (t.image.is_some() || room || t.capture.is_some()) && t.format != texture::BaseFormat::Rgba {
         return Err(p.error(
             &f("format"),
             "an environment image, room or capture is rgba (format is for a cube table or a 2D pattern)",
@@ -514,19 +525,31 @@ fn environment_texture(
         } else {
             let n = size_of(&f("size"), t.size.unwrap_or(256))?;
             charge_map(ctx, &f("size"), layout, n)?;
-            m.convert(layout, n).map_err(|e| p.at(&f("image_layout"), e))?
+            m.convert(layout, n)
+                .map_err(|e| p.at(&f("image_layout"), e))?
         }
-    } else if let Some(c) = t.procedural.as_ref().filter(|c| c.kind == ProceduralKind::Room) {
+    } else if let Some(c) = t
+        .procedural
+        .as_ref()
+        .filter(|c| c.kind == ProceduralKind::Room)
+    {
         let field = f("procedural");
         for k in PROCEDURAL_KEYS.iter().filter(|k| **k != "lamp") {
             if p.present(&format!("{field}.{k}")) {
-                return Err(p.error(&format!("{field}.{k}"), "has no effect on kind \"room\" (it reads size and lamp)"));
+                return Err(p.error(
+                    &format!("{field}.{k}"),
+                    "has no effect on kind \"room\" (it reads size and lamp)",
+                ));
             }
         }
         let lamp = finite(p, &format!("{field}.lamp"), [c.lamp])?[0];
         let n = size_of(&format!("{field}.size"), c.size)?;
         charge_map(ctx, &field, layout, n)?;
-        let enc = if lamp > 1.0 { Encoding::Float32 } else { Encoding::Unorm8 };
+        let enc = if lamp > 1.0 {
+            Encoding::Float32
+        } else {
+            Encoding::Unorm8
+        };
         EnvMap::from_fn(layout, n, enc, 4, |d| environment::room::room(d, lamp))
             .map_err(|e| p.at(&field, e))?
     } else if let Some(c) = &t.capture {

@@ -251,10 +251,16 @@ fn environment(
     let direction = cfg.direction.unwrap_or(d.direction);
     let eta = cfg.eta.unwrap_or(d.eta);
     if cfg.eta.is_some() && direction != Direction::Refraction {
-        return Err(p.error(&f("eta"), "has no effect: only direction = \"refraction\" reads it"));
+        return Err(p.error(
+            &f("eta"),
+            "has no effect: only direction = \"refraction\" reads it",
+        ));
     }
     if !(eta.is_finite() && eta > 0.0) {
-        return Err(p.error(&f("eta"), format!("{eta} is not a positive finite index ratio")));
+        return Err(p.error(
+            &f("eta"),
+            format!("{eta} is not a positive finite index ratio"),
+        ));
     }
     if cfg.footprint.is_some() && layout == Layout::Cube {
         return Err(p.error(
