@@ -6,6 +6,7 @@
 //! their meshes and per-object state ([`objects`]).
 
 mod camera;
+mod capture;
 mod objects;
 mod textures;
 mod units;
@@ -107,6 +108,14 @@ pub struct Prepared {
     pub hdr: bool,
     /// The environment drawn behind everything (`[output] background_texture`).
     background_env: Option<Background>,
+}
+
+/// Where a render looks from: the projection, the view, and the lights as that view sees
+/// them (GL's lights are placed in eye space when they are given).
+struct Eye<'a> {
+    projection: Mat4,
+    view: Mat4,
+    lighting: &'a Lighting,
 }
 
 /// An environment texture drawn through the camera before the objects.
@@ -261,7 +270,15 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
         .enumerate()
         .map(|(o, obj)| objects::build(p, o, obj, &textures, &mut warnings, ctx))
         .collect::<Result<Vec<_>>>()?;
-    Ok(Prepared {
+    for (o, obj) in objects.iter().enumerate() {
+        if objects[..o].iter().any(|b| b.name == obj.name) {
+            return Err(p.error(
+                &format!("object[{o}].name"),
+                format!("\"{}\" is used twice", obj.name),
+            ));
+        }
+    }
+    let mut prepared = Prepared {
         width,
         height,
         background: Vec4::from(finite(p, "output.background", s.output.background)?),
@@ -276,7 +293,9 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
         exposure,
         hdr,
         background_env,
-    })
+    };
+    capture::run_all(p, &textures, &mut prepared)?;
+    Ok(prepared)
 }
 
 impl Prepared {
@@ -307,22 +326,43 @@ impl Prepared {
                 ),
             ));
         }
+        let eye = Eye {
+            projection: self.projection,
+            view: self.view,
+            lighting: &self.lighting,
+        };
+        let mut warnings = self.warnings.clone();
+        warnings.extend(self.draw_scene(fb, &eye, &|_| false)?);
+        warnings.dedup();
+        Ok(warnings)
+    }
+
+    /// Clears `fb` and draws the background and every object not `skip`ped, seen by `eye`.
+    fn draw_scene(
+        &self,
+        fb: &mut Framebuffer,
+        eye: &Eye<'_>,
+        skip: &dyn Fn(usize) -> bool,
+    ) -> Result<Vec<Warning>> {
         // The clear goes with the first draw, band by band (DrawState::clear).
         let mut clear = Some(Clear {
             color: self.background,
             depth: 1.0,
         });
-        let mut warnings = self.warnings.clone();
+        let mut warnings = Vec::new();
         if let Some(bg) = &self.background_env {
-            self.draw_background(fb, bg, clear.take())?;
+            self.draw_background(fb, eye, bg, clear.take())?;
         }
         for (o, obj) in self.objects.iter().enumerate() {
+            if skip(o) {
+                continue;
+            }
             for part in &obj.parts {
-                let mut st = DrawState::new(self.width, self.height);
-                st.clip_from_eye = self.projection;
-                st.eye_from_object = self.view * obj.model;
+                let mut st = DrawState::new(fb.width(), fb.height());
+                st.clip_from_eye = eye.projection;
+                st.eye_from_object = eye.view * obj.model;
                 st.world_from_object = obj.model;
-                st.lighting = obj.lighting.then(|| self.lighting.clone());
+                st.lighting = obj.lighting.then(|| eye.lighting.clone());
                 st.material = part.material;
                 st.shading = obj.shading;
                 st.color = Some(obj.color);
@@ -380,12 +420,13 @@ impl Prepared {
     fn draw_background(
         &self,
         fb: &mut Framebuffer,
+        eye: &Eye<'_>,
         bg: &Background,
         clear: Option<Clear>,
     ) -> Result<()> {
         use crate::environment::{Direction, EnvLookup};
         use crate::pipeline::{EnvMode, Mesh, Vertex};
-        let inv = self.projection.inverse();
+        let inv = eye.projection.inverse();
         let corner = |x: f32, y: f32| {
             let v = inv * glam::Vec4::new(x, y, 0.0, 1.0);
             Vertex {
@@ -402,10 +443,10 @@ impl Prepared {
             ],
             triangles: vec![[0, 1, 2], [0, 2, 3]],
         };
-        let mut st = DrawState::new(self.width, self.height);
-        st.clip_from_eye = self.projection;
+        let mut st = DrawState::new(fb.width(), fb.height());
+        st.clip_from_eye = eye.projection;
         st.eye_from_object = Mat4::IDENTITY;
-        st.world_from_object = self.view.inverse();
+        st.world_from_object = eye.view.inverse();
         st.lighting = None;
         st.cull = Cull::None;
         st.depth_test = None;

@@ -29,6 +29,8 @@ pub(super) struct PreparedPart {
 /// An object ready to draw: its parts and the state they share.
 #[derive(Clone, Debug)]
 pub(super) struct PreparedObject {
+    /// Its name (`[[object]] name`, default `object<index>`).
+    pub(super) name: String,
     pub(super) parts: Vec<PreparedPart>,
     pub(super) model: Mat4,
     pub(super) lighting: bool,
@@ -335,6 +337,7 @@ pub(super) fn build(
         BlendCfg::Multiply => Some((BlendFactor::DstColor, BlendFactor::Zero)),
     };
     Ok(PreparedObject {
+        name: obj.name.clone().unwrap_or_else(|| format!("object{o}")),
         parts,
         model: model(p, o, obj)?,
         lighting: obj.lighting,

@@ -12,7 +12,7 @@ use crate::error::Result;
 use crate::names::Named as _;
 use crate::sampler::SamplerState;
 use crate::scene::config::{
-    FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
+    CaptureCfg, FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
 };
 use crate::scene::parse::{parse_file, Parsed};
 use crate::texture::{self, procedural::Procedural, Encoding, Image, LoadOptions, Texture};
@@ -35,6 +35,9 @@ pub(super) struct Named {
     pub(super) sampler: SamplerState,
     /// How its texels cover the directions (`2d` for an ordinary texture).
     pub(super) layout: Layout,
+    /// What a capture renders into it, once the objects exist ([`super::capture`]), and
+    /// whether it then generates mipmaps.
+    pub(super) capture: Option<(CaptureCfg, bool)>,
 }
 
 /// Every texture of the scene, in order, names checked.
@@ -51,11 +54,16 @@ pub(super) fn build_all(p: &Parsed, ctx: &mut Ctx) -> Result<Vec<Named>> {
             ));
         }
         let (texture, sampler, layout) = build(p, i, t, ctx)?;
+        let mipmaps = match t.mipmaps {
+            None => t.min_filter.uses_mipmaps(),
+            Some(m) => m == Mipmaps::Generate,
+        };
         textures.push(Named {
             name: t.name.clone(),
             texture,
             sampler,
             layout,
+            capture: t.capture.clone().map(|c| (c, mipmaps)),
         });
     }
     Ok(textures)
