@@ -401,7 +401,9 @@ pub(crate) fn shade_block(
                 constant: Rgba::from(unit.env_color).splat_lanes(),
             };
             let (env, cb, fmt) = &plan.envs[u];
-            c = env(cb, *fmt, &inp);
+            // Fragment colour clamping (CLAMP_FRAGMENT_COLOR FIXED_ONLY): not for a float
+            // colour buffer.
+            c = env(cb, *fmt, &inp, hdr.is_empty());
         }
     }
     // Colour sum (section 16.3): the secondary colour is added after texturing.

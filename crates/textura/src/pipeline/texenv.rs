@@ -321,7 +321,7 @@ pub(crate) struct Inputs<'a, C> {
 /// work; llvmpipe JIT-compiles each state for the same reason). The texture's base format is
 /// read as data: its branches go the same way for every fragment of a draw. The `Combine`
 /// argument is read by COMBINE only.
-pub(crate) type EnvLanes = fn(&Combine, BaseFormat, &Inputs<'_, F8>) -> Rgba<F8>;
+pub(crate) type EnvLanes = fn(&Combine, BaseFormat, &Inputs<'_, F8>, bool) -> Rgba<F8>;
 
 /// The [`EnvLanes`] of `mode`: compiled for AVX2 where the CPU has it ([`crate::cpu::simd`]),
 /// else for the baseline.
@@ -349,14 +349,24 @@ pub(crate) fn env_lanes(mode: &EnvMode) -> EnvLanes {
 }
 
 /// Environment `M` for eight lanes, baseline.
-fn env_plain<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -> Rgba<F8> {
-    M::apply(cb, fmt, inp).clamp01()
+fn env_plain<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>, clamp: bool) -> Rgba<F8> {
+    let c = M::apply(cb, fmt, inp);
+    if clamp {
+        c.clamp01()
+    } else {
+        c
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
-fn env_avx2_entry<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -> Rgba<F8> {
+fn env_avx2_entry<M: Env>(
+    cb: &Combine,
+    fmt: BaseFormat,
+    inp: &Inputs<'_, F8>,
+    clamp: bool,
+) -> Rgba<F8> {
     // SAFETY: `env_lanes` hands this function out only where `cpu::simd` found AVX2 and FMA.
-    unsafe { env_avx2::<M>(cb, fmt, inp) }
+    unsafe { env_avx2::<M>(cb, fmt, inp, clamp) }
 }
 
 /// [`env_plain`] compiled for AVX2.
@@ -365,8 +375,18 @@ fn env_avx2_entry<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -
 /// The CPU must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn env_avx2<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>) -> Rgba<F8> {
-    M::apply(cb, fmt, inp).clamp01()
+unsafe fn env_avx2<M: Env>(
+    cb: &Combine,
+    fmt: BaseFormat,
+    inp: &Inputs<'_, F8>,
+    clamp: bool,
+) -> Rgba<F8> {
+    let c = M::apply(cb, fmt, inp);
+    if clamp {
+        c.clamp01()
+    } else {
+        c
+    }
 }
 
 /// [`apply`] over any channel type: the mode's table, then GL's clamp to [0, 1].
@@ -728,7 +748,7 @@ mod tests {
                     units: &[],
                     constant: lanes(12),
                 };
-                let out = env_lanes(&mode)(&cb, fmt, &inp);
+                let out = env_lanes(&mode)(&cb, fmt, &inp, true);
                 for i in 0..8 {
                     let one = apply(
                         &mode,
