@@ -463,3 +463,156 @@ fn every_path_in_the_help_exists() {
     }
     assert!(named >= 2, "{named}");
 }
+
+#[test]
+fn envmap_converts_between_layouts_and_refuses_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    // A lat-long map: top half white, bottom half dark, as a float EXR with a bright band.
+    let ll = dir.path().join("sky.exr");
+    let img = textura::texture::Image::from_fn(64, 32, |_, j| {
+        if j < 4 {
+            textura::glam::Vec4::new(5.0, 5.0, 5.0, 1.0)
+        } else if j < 16 {
+            textura::glam::Vec4::ONE
+        } else {
+            textura::glam::Vec4::new(0.1, 0.1, 0.1, 1.0)
+        }
+    })
+    .unwrap();
+    textura::texture::save_exr(&ll, &img).unwrap();
+    let d = |n: &str| dir.path().join(n).to_string_lossy().into_owned();
+    let ll_s = ll.to_string_lossy().into_owned();
+    // To a folder of six faces, then back from it as a cross.
+    let (c, out, err) = run(&[
+        "envmap",
+        &ll_s,
+        "--from",
+        "latlong",
+        "--to",
+        "cube",
+        "--size",
+        "16",
+        "-o",
+        &d("faces"),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    assert!(out.contains("16x16 x 6 faces"), "{out}");
+    for f in ["px", "nx", "py", "ny", "pz", "nz"] {
+        assert!(dir.path().join(format!("faces/{f}.exr")).is_file());
+    }
+    let (c, _, err) = run(&[
+        "envmap",
+        &d("faces"),
+        "--from",
+        "cube",
+        "--to",
+        "cube",
+        "-o",
+        &d("cross.exr"),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    let cross =
+        textura::texture::load_image(Path::new(&d("cross.exr")), &Default::default()).unwrap();
+    assert_eq!((cross.image.width(), cross.image.height()), (64, 48));
+    // The +y face (row 0, column 1 of the cross) keeps the HDR band's value above 1.
+    assert!(cross.image.texel(24, 8).x > 4.0);
+    // Back to lat-long as 8-bit PNG: the band clamps to white, the bottom stays dark.
+    let (c, _, err) = run(&[
+        "envmap",
+        &d("cross.exr"),
+        "--from",
+        "cube",
+        "--to",
+        "latlong",
+        "--size",
+        "64",
+        "-o",
+        &d("back.png"),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    let back =
+        textura::texture::load_image(Path::new(&d("back.png")), &Default::default()).unwrap();
+    assert_eq!((back.image.width(), back.image.height()), (64, 32));
+    assert_eq!(back.image.texel(10, 1).x, 1.0);
+    assert!(back.image.texel(10, 28).x < 0.15);
+    // Bad input: one clear message, status 1, no output.
+    for (args, want) in [
+        (
+            vec![
+                "envmap",
+                "missing.png",
+                "--from",
+                "latlong",
+                "--to",
+                "cube",
+                "-o",
+                "x.png",
+            ],
+            "missing.png",
+        ),
+        (
+            vec![
+                "envmap", &ll_s, "--from", "flat", "--to", "cube", "-o", "x.png",
+            ],
+            "unknown texture layout",
+        ),
+        (
+            vec![
+                "envmap", &ll_s, "--from", "2d", "--to", "cube", "-o", "x.png",
+            ],
+            "not an environment layout",
+        ),
+        (
+            vec![
+                "envmap", &ll_s, "--from", "cube", "--to", "latlong", "-o", "x.png",
+            ],
+            "horizontal cross",
+        ),
+        (
+            vec![
+                "envmap", &ll_s, "--from", "latlong", "--to", "latlong", "-o", &ll_s,
+            ],
+            "input",
+        ),
+    ] {
+        let (c, _, err) = run(&args);
+        // 1 for textura's errors, 2 for clap's usage errors; never a panic.
+        assert!(c == 1 || c == 2, "{args:?}: {c} {err}");
+        assert!(err.contains(want), "{args:?}: {err}");
+    }
+    assert!(!Path::new("x.png").exists());
+}
+
+#[test]
+fn render_writes_exr_with_the_float_colour_buffer() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(
+        dir.path(),
+        "hdr.toml",
+        r#"
+[output]
+width = 8
+height = 8
+background_texture = "room"
+[camera]
+eye = [0.0, 0.0, 0.0]
+center = [0.0, 1.0, 0.0]
+up = [0.0, 0.0, -1.0]
+fovy = 10
+[[texture]]
+name = "room"
+layout = "latlong"
+procedural = { kind = "room", size = 64, lamp = 3.0 }
+min_filter = "linear"
+"#,
+    );
+    let out = dir.path().join("o.exr");
+    let (c, _, err) = run(&["render", s.to_str().unwrap(), "-o", out.to_str().unwrap()]);
+    assert_eq!(c, 0, "{err}");
+    let img = textura::texture::load_image(&out, &Default::default()).unwrap();
+    assert!(
+        (img.image.texel(4, 4).x - 3.0).abs() < 1e-3,
+        "{}",
+        img.image.texel(4, 4)
+    );
+}

@@ -12,7 +12,7 @@ use glam::{DVec3, Vec4};
 pub fn room(d: DVec3, lamp: f32) -> Vec4 {
     let a = d.abs();
     let m = a.max_element();
-    if !(m > 0.0) || !m.is_finite() {
+    if !m.is_finite() || m <= 0.0 {
         return Vec4::new(0.0, 0.0, 0.0, 1.0);
     }
     // The point on the walls of the cube [-1, 1]^3 that the ray from the centre meets.

@@ -194,8 +194,7 @@ impl Framebuffer {
     pub fn to_image(&self, exposure: f32, keep_alpha: bool) -> Image {
         Image::from_fn(self.width, self.height, |i, j| {
             let c = self.pixel_f32(i, self.height - 1 - j);
-            let c = (c.truncate() * exposure).extend(if keep_alpha { c.w } else { 1.0 });
-            c
+            (c.truncate() * exposure).extend(if keep_alpha { c.w } else { 1.0 })
         })
         .expect("the framebuffer's own size")
     }
