@@ -221,7 +221,8 @@ fn apply_overrides(src: &str, path: &Path, overrides: &[String]) -> Result<Strin
             .trim()
             .parse()
             .unwrap_or_else(|_| toml_edit::Value::from(value.trim()));
-        let parts: Vec<&str> = key.trim().split('.').collect();
+        let key = dotted(key);
+        let parts: Vec<&str> = key.split('.').collect();
         set(doc.as_item_mut(), &parts, value).map_err(|m| bad(format!("--set {key}: {m}")))?;
     }
     Ok(doc.to_string())
@@ -275,8 +276,8 @@ pub fn parse_str(src: &str, path: &Path, overrides: &[String]) -> Result<Parsed>
     let overridden = overrides
         .iter()
         .filter_map(|o| {
-            let key = o.split_once('=')?.0.trim();
-            Some((field_path(key), o.clone()))
+            let key = dotted(o.split_once('=')?.0);
+            Some((field_path(&key), o.clone()))
         })
         .collect();
     let parsed = Parsed {
@@ -303,6 +304,12 @@ pub fn parse_str(src: &str, path: &Path, overrides: &[String]) -> Result<Parsed>
         }
     })?;
     Ok(Parsed { scene, ..parsed })
+}
+
+/// A `--set` key in dotted form: the field paths that messages print (`object[0].unit[1].env`)
+/// are accepted as they are, and mean `object.0.unit.1.env`.
+fn dotted(key: &str) -> String {
+    key.trim().replace('[', ".").replace(']', "")
 }
 
 /// The field path of a `--set` key: `object.0.unit.1.env` is `object[0].unit[1].env`.
@@ -415,5 +422,13 @@ mod tests {
         let e = p.error("object[0].unit[3].env", "nope").to_string();
         assert!(e.starts_with("s.toml:4:"), "{e}");
         assert!(parse_str(src, Path::new("s.toml"), &["object.5.shading=1".into()]).is_err());
+        // The field paths that messages print work as keys too.
+        let p = parse_str(
+            src,
+            Path::new("s.toml"),
+            &["object[0].shading=\"flat\"".into()],
+        )
+        .unwrap();
+        assert_eq!(p.scene.object[0].shading, crate::pipeline::Shading::Flat);
     }
 }
