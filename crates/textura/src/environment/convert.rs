@@ -392,6 +392,41 @@ mod tests {
     }
 
     #[test]
+    fn colours_are_continuous_across_every_seam() {
+        // Paths of directions crossing the paraboloid's z = 0 circle, the cube's face edges
+        // and the lat-long map's longitude seam, in steps of 0.002 rad: each step's colour
+        // change stays within what a smooth map changes over that step (no jump).
+        let src = EnvMap::from_fn(Layout::Cube, 64, Encoding::Float32, 2, smooth).unwrap();
+        for layout in [Layout::Paraboloid, Layout::Cube, Layout::LatLong] {
+            let m = if layout == Layout::Cube {
+                src.clone()
+            } else {
+                src.convert(layout, 128).unwrap()
+            };
+            let tex = m.texture(false).unwrap();
+            let bound = m.sampler().bind(&tex).unwrap();
+            for (axis, y) in [(0usize, 0.0), (0, 0.4), (1, 0.0), (1, -0.5)] {
+                let dir = |a: f64| match axis {
+                    // Around y: through +x, +z and -z (the paraboloid's rim, the cube's
+                    // vertical edges, the lat-long seam at +z).
+                    0 => DVec3::new(a.cos(), y, a.sin()),
+                    _ => DVec3::new(a.sin(), y + a.cos(), 0.7),
+                };
+                let mut prev = read(&bound, layout, dir(0.0));
+                for k in 1..3200 {
+                    let v = read(&bound, layout, dir(k as f64 * 0.002));
+                    let step = (v - prev).abs().max_element();
+                    assert!(
+                        step < 0.01,
+                        "{layout:?} axis {axis} y {y} step {k}: {prev} -> {v}"
+                    );
+                    prev = v;
+                }
+            }
+        }
+    }
+
+    #[test]
     fn every_layout_converts_to_every_other() {
         let src = EnvMap::from_fn(Layout::LatLong, 128, Encoding::Unorm8, 2, smooth).unwrap();
         for a in [

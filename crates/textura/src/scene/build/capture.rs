@@ -72,9 +72,13 @@ pub(super) fn run_all(p: &Parsed, textures: &[Named], prepared: &mut Prepared) -
                 Framebuffer::new(n, n)?
             };
             prepared.draw_scene(&mut fb, &eye, &|o| skip[o])?;
-            let img = fb.to_image(1.0, true);
-            // The view's right is the face's -s (the cube map is left-handed).
-            faces.push(Image::from_fn(n, n, |x, y| img.texel(n - 1 - x, y))?);
+            // glCopyTexImage2D of the whole view (bottom row first, as GL copies), then in a
+            // face's order: its top row first, and the view's right is the face's -s (the
+            // cube map is left-handed).
+            let img = fb.copy_to_image(0, 0, n, n)?;
+            faces.push(Image::from_fn(n, n, |x, y| {
+                img.texel(n - 1 - x, n - 1 - y)
+            })?);
         }
         let enc = if prepared.hdr {
             Encoding::Float32
