@@ -145,6 +145,11 @@ pub enum Warning {
         /// What, in words.
         what: String,
     },
+    /// An object with a bump or normal map is lit per fragment, whatever its `shading` says.
+    LitPerFragment {
+        /// The shading the object asked for.
+        shading: &'static str,
+    },
     /// A warning about one object of a scene (`object[index]`).
     Object {
         /// The object's index in the scene.
@@ -161,6 +166,10 @@ impl fmt::Display for Warning {
                 write!(f, "texture unit {unit}: {reason}")
             }
             Warning::Unsupported { file, what } => write!(f, "{}: {what}", file.display()),
+            Warning::LitPerFragment { shading } => write!(
+                f,
+                "a bump or normal map perturbs the normal per fragment, so the object is lit per fragment (phong); shading = \"{shading}\" has no effect"
+            ),
             Warning::Object { object, warning } => write!(f, "object[{object}]: {warning}"),
         }
     }

@@ -59,6 +59,8 @@ fn gltf_nodes_samplers_and_texture_transform() {
     let mut bytes = Vec::new();
     for f in [
         0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0,
+        // TANGENT: (1, 0, 0) with a left-handed frame (w = -1) at each vertex.
+        1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0,
     ] {
         bytes.extend_from_slice(&f.to_le_bytes());
     }
@@ -71,18 +73,19 @@ fn gltf_nodes_samplers_and_texture_transform() {
   "scenes": [{{"nodes": [0]}}],
   "nodes": [{{"mesh": 0, "translation": [2.0, 0.0, 0.0]}}],
   "buffers": [{{"byteLength": {len}, "uri": "data:application/octet-stream;base64,{b64}"}}],
-  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 24}}],
+  "bufferViews": [{{"buffer": 0, "byteOffset": 0, "byteLength": 36}}, {{"buffer": 0, "byteOffset": 36, "byteLength": 24}}, {{"buffer": 0, "byteOffset": 60, "byteLength": 48}}],
   "accessors": [
     {{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0,0,0], "max": [1,1,0]}},
-    {{"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}}
+    {{"bufferView": 1, "componentType": 5126, "count": 3, "type": "VEC2"}},
+    {{"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC4"}}
   ],
   "images": [{{"uri": "tex.png"}}],
   "samplers": [{{"magFilter": 9728, "minFilter": 9729, "wrapS": 33071, "wrapT": 33648}}],
   "textures": [{{"source": 0, "sampler": 0}}],
   "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [1.0, 0.5, 0.25, 1.0],
       "baseColorTexture": {{"index": 0, "extensions": {{"KHR_texture_transform": {{"offset": [0.5, 0.0], "scale": [2.0, 2.0]}}}}}}}},
-      "normalTexture": {{"index": 0}}}}],
-  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1}}, "material": 0}}]}}]
+      "normalTexture": {{"index": 0, "scale": 0.5, "texCoord": 0}}}}],
+  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 0, "TEXCOORD_0": 1, "TANGENT": 2}}, "material": 0}}]}}]
 }}"#,
         len = bytes.len()
     );
@@ -118,9 +121,18 @@ fn gltf_nodes_samplers_and_texture_transform() {
         Encoding::Srgb8,
         "base colour textures are sRGB"
     );
-    // The normal texture is reported, not silently dropped.
+    // The normal texture is a normal map with its scale and set, and the file's tangents
+    // (handedness included) are kept.
+    let nm = p.normal_map.as_ref().expect("normalTexture is read");
+    assert_eq!((nm.scale, nm.texcoord), (0.5, 0));
+    assert!(nm.texture.levels(0).len() > 1, "with renormalised mipmaps");
+    assert!(p
+        .mesh
+        .vertices
+        .iter()
+        .all(|v| v.tangent == Vec4::new(1.0, 0.0, 0.0, -1.0)));
     assert!(
-        l.warnings
+        !l.warnings
             .iter()
             .any(|w| w.to_string().contains("normalTexture")),
         "{:?}",

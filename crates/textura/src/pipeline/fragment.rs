@@ -21,8 +21,9 @@ use super::mapped::{self, SpaceXf};
 use super::output::{store_block, write_block};
 use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
+use super::surface::{self, SurfaceKind, SurfacePlan};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
-use super::vertex::{vec4_at, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
+use super::vertex::{vec4_at, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
 use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8};
@@ -64,6 +65,8 @@ pub(crate) struct Plan {
     maps: [Option<(UnitMapping, SpaceXf)>; MAX_UNITS],
     /// Each environment unit's lookup.
     environments: [Option<EnvUnit>; MAX_UNITS],
+    /// The bump or normal map's lookup.
+    surface: Option<(SurfaceKind, SurfacePlan)>,
     envs: [(EnvLanes, Combine, BaseFormat); MAX_UNITS],
     units: usize,
     phong: bool,
@@ -138,7 +141,18 @@ impl Plan {
             }
             _ => None,
         };
-        let phong = state.shading == Shading::Phong && state.lighting.is_some();
+        let surface = state.surface.as_ref().map(|sf| {
+            (
+                sf.kind,
+                SurfacePlan {
+                    sample: sf.texture.sample8(),
+                    normal_matrix: super::vertex::normal_matrix(state),
+                },
+            )
+        });
+        // A perturbed normal is a per-fragment normal: lit per fragment.
+        let phong =
+            (state.shading == Shading::Phong || surface.is_some()) && state.lighting.is_some();
         let mut slots = PRIMARY + 4;
         if units > 0 {
             slots = slots.max(TEX + 4 * units);
@@ -148,6 +162,9 @@ impl Plan {
         }
         if phong {
             slots = slots.max(NORMAL + 3);
+        }
+        if surface.is_some() {
+            slots = slots.max(BUMP_ST + 2);
         }
         let per_fragment_env = environments[..units]
             .iter()
@@ -163,6 +180,7 @@ impl Plan {
             lookups,
             maps,
             environments,
+            surface,
             envs,
             units,
             phong,
@@ -257,6 +275,16 @@ pub(crate) fn shade_block(
     depth: &mut [f32],
     depth_tested: bool,
 ) {
+    // The fragments' normals: interpolated, or perturbed by a bump or normal map.
+    let normals = match (&plan.surface, &state.surface) {
+        (Some((kind, sp)), Some(sf)) => {
+            let mut texels = Texels8::default();
+            let (s, t) = surface::coords(b);
+            (sp.sample)(&sf.texture, &planar(s, t, [1.0; LANES]), 0.0, &mut texels);
+            surface::perturb8(*kind, sp, b, &texels)
+        }
+        _ => [b.a[NORMAL], b.a[NORMAL + 1], b.a[NORMAL + 2]],
+    };
     let mut units: [Option<Rgba<F8>>; MAX_UNITS] = [None; MAX_UNITS];
     for (u, unit) in state.units.iter().enumerate().take(plan.units) {
         let tc = TEX + 4 * u;
@@ -320,7 +348,7 @@ pub(crate) fn shade_block(
                         &e.lookup,
                         &e.space,
                         [&b.a[EYE], &b.a[EYE + 1], &b.a[EYE + 2]],
-                        [&b.a[NORMAL], &b.a[NORMAL + 1], &b.a[NORMAL + 2]],
+                        [&normals[0], &normals[1], &normals[2]],
                     )
                 } else {
                     let v: [Vec3; LANES] = std::array::from_fn(|i| b.vec3(tc, i));
@@ -378,7 +406,8 @@ pub(crate) fn shade_block(
             while m != 0 {
                 let i = m.trailing_zeros() as usize;
                 m &= m - 1;
-                let n = sign * b.vec3(NORMAL, i).normalize_or_zero();
+                let n = sign
+                    * Vec3::new(normals[0][i], normals[1][i], normals[2][i]).normalize_or_zero();
                 let c = l.shade(material, b.vec3(EYE, i), n);
                 (pc[i], sc[i]) = (c.primary, c.secondary);
             }

@@ -18,6 +18,13 @@ pub struct Vertex {
     pub color: Vec4,
     /// Texture-coordinate sets; GL's default is (0, 0, 0, 1).
     pub texcoords: [Vec4; MAX_TEXCOORDS],
+    /// The surface's tangent frame for bump and normal mapping (zero when there is none):
+    /// for a bump map, `dP/du` in `xyz` (object units per unit of the texture coordinate);
+    /// for a normal map, the unit tangent in `xyz` and the frame's handedness (±1) in `w`
+    /// (MikkTSpace's, glTF's TANGENT).
+    pub tangent: Vec4,
+    /// For a bump map, `dP/dv` (zero otherwise: a normal map's bitangent is `w N x T`).
+    pub bitangent: Vec3,
 }
 
 impl Default for Vertex {
@@ -27,6 +34,8 @@ impl Default for Vertex {
             normal: Vec3::Z,
             color: Vec4::ONE,
             texcoords: [Vec4::W; MAX_TEXCOORDS],
+            tangent: Vec4::ZERO,
+            bitangent: Vec3::ZERO,
         }
     }
 }

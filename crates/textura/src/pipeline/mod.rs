@@ -25,6 +25,7 @@ mod mapped;
 mod output;
 pub mod raster;
 pub mod state;
+pub mod surface;
 pub mod texenv;
 pub mod texgen;
 pub mod transform;
@@ -36,6 +37,7 @@ pub use lighting::{Light, Lighting, Material};
 pub use state::{
     BlendFactor, Clear, CompareFunc, Cull, DrawState, Shading, TextureUnit, MAX_UNITS,
 };
+pub use surface::{SurfaceKind, SurfaceMap};
 pub use texenv::{Combine, CombineFn, EnvMode, Operand, Source};
 pub use texgen::TexGen;
 pub use transform::Viewport;

@@ -248,6 +248,9 @@ pub struct DrawState<'a> {
     /// rows is cleared by the thread that then draws it, while the rows are in its cache,
     /// instead of in a pass of its own over the whole framebuffer. None (the default): no clear.
     pub clear: Option<Clear>,
+    /// A bump or normal map perturbing the normal per fragment ([`super::surface`]); with
+    /// one, a lit draw is lit per fragment whatever its shading.
+    pub surface: Option<super::surface::SurfaceMap<'a>>,
 }
 
 impl<'a> DrawState<'a> {
@@ -274,6 +277,7 @@ impl<'a> DrawState<'a> {
             scissor: None,
             perspective_correct: true,
             clear: None,
+            surface: None,
         }
     }
 }

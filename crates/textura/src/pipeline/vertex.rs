@@ -12,10 +12,11 @@ use crate::mapping::Per;
 
 /// Attribute slots: primary colour 0..4, then `(s, t, r, q)` of each texture unit, then the
 /// secondary colour, the eye-space position and normal, the back-face colours (two-sided
-/// lighting), padded to a multiple of eight. The order puts what nearly every draw needs
+/// lighting), the tangent frame and coordinates of a bump or normal map, padded to a
+/// multiple of eight. The order puts what nearly every draw needs
 /// first, so interpolation reads one contiguous run of whole eight-float chunks (one AVX
 /// register each).
-pub const NV: usize = 56;
+pub const NV: usize = 64;
 /// First slot of the primary colour.
 pub const PRIMARY: usize = 0;
 /// First slot of texture unit 0's coordinates.
@@ -32,7 +33,16 @@ pub const BACK_PRIMARY: usize = NORMAL + 3;
 /// First slot of the back-face secondary colour.
 pub const BACK_SECONDARY: usize = BACK_PRIMARY + 4;
 
-const _: () = assert!(BACK_SECONDARY + 4 <= NV && NV.is_multiple_of(8));
+/// First slot of the eye-space tangent (a bump map's `dP/du`, a normal map's unit tangent).
+pub const TANGENT: usize = BACK_SECONDARY + 4;
+/// First slot of the eye-space bitangent (a bump map's `dP/dv`).
+pub const BITANGENT: usize = TANGENT + 3;
+/// The slot of a normal map's handedness (±1).
+pub const HANDEDNESS: usize = BITANGENT + 3;
+/// First slot of the bump or normal map's `(s, t)`.
+pub const BUMP_ST: usize = HANDEDNESS + 1;
+
+const _: () = assert!(BUMP_ST + 2 <= NV && NV.is_multiple_of(8));
 
 /// A clip-space vertex with its attributes.
 pub type Processed = ClipVertex<NV>;
@@ -100,6 +110,16 @@ pub fn process(state: &DrawState<'_>, pd: &PerDraw, v: &Vertex) -> Processed {
     attrs[SECONDARY..SECONDARY + 4].copy_from_slice(&secondary.to_array());
     attrs[EYE..EYE + 3].copy_from_slice(&(eye.xyz() / eye.w).to_array());
     attrs[NORMAL..NORMAL + 3].copy_from_slice(&n.to_array());
+    if let Some(sf) = &state.surface {
+        // Tangents are directions on the surface: they go to the eye by the modelview's
+        // linear part (not the normal matrix).
+        let m = glam::Mat3::from_mat4(state.eye_from_object);
+        attrs[TANGENT..TANGENT + 3].copy_from_slice(&(m * v.tangent.truncate()).to_array());
+        attrs[BITANGENT..BITANGENT + 3].copy_from_slice(&(m * v.bitangent).to_array());
+        attrs[HANDEDNESS] = v.tangent.w;
+        let st = v.texcoords.get(sf.texcoord).copied().unwrap_or(Vec4::W);
+        attrs[BUMP_ST..BUMP_ST + 2].copy_from_slice(&[st.x, st.y]);
+    }
     let inp = TexGenInput {
         object,
         eye,

@@ -63,6 +63,9 @@ deserialize_by_name!(
     Direction,
     EnvFootprint,
     FramebufferCfg,
+    Signs,
+    NormalSpace,
+    Green,
 );
 
 /// A fixed-length array of numbers, exactly `N` of them: serde's arrays would take the first
@@ -1161,7 +1164,109 @@ pub struct ObjectCfg {
     pub perspective_correction: HintCfg,
     /// Texture units, unit 0 first.
     pub unit: Vec<UnitCfg>,
+    /// Blinn bump mapping by a height texture.
+    pub bump: Option<BumpCfg>,
+    /// A normal map.
+    pub normal_map: Option<NormalMapCfg>,
 }
+
+/// `bump`: Blinn bump mapping (the lecture's five steps, with the derived signs).
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BumpCfg {
+    /// The height texture: its red channel (or luminance) in [0, 1].
+    pub texture: String,
+    /// The displacement of a height of 1 along the normal, in object units (default 0.05).
+    pub scale: f32,
+    /// The texture-coordinate set the height is addressed by, and whose derivatives give the
+    /// tangents S_u, S_v (default 0).
+    pub texcoord: i64,
+    /// derived (default: N' = N + B_u (N x S_v) - B_v (N x S_u)) | lecture (the slide's step
+    /// 5, with both cross-product terms' signs flipped: the bumps look lit from the other side).
+    pub signs: Signs,
+}
+
+impl Default for BumpCfg {
+    fn default() -> Self {
+        BumpCfg {
+            texture: String::new(),
+            scale: 0.05,
+            texcoord: 0,
+            signs: Signs::Derived,
+        }
+    }
+}
+
+/// `bump.signs`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Signs {
+    /// From the derivation (default).
+    #[default]
+    Derived,
+    /// The lecture's step 5 as printed.
+    Lecture,
+}
+named!(Signs, "bump signs", {
+    Derived => "derived",
+    Lecture => "lecture",
+});
+
+/// `normal_map`: a normal per texel.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NormalMapCfg {
+    /// The normal map texture (RGB = 0.5 + 0.5 n).
+    pub texture: String,
+    /// glTF's normalTexture.scale: the normal's x and y are multiplied by it (default 1).
+    pub scale: f32,
+    /// The texture-coordinate set (default 0); tangent-space maps use its MikkTSpace tangents
+    /// (or the mesh file's own).
+    pub texcoord: i64,
+    /// tangent (default) | object.
+    pub space: NormalSpace,
+    /// up (default: OpenGL, glTF) | down (DirectX): where the green channel points.
+    pub green: Green,
+}
+
+impl Default for NormalMapCfg {
+    fn default() -> Self {
+        NormalMapCfg {
+            texture: String::new(),
+            scale: 1.0,
+            texcoord: 0,
+            space: NormalSpace::Tangent,
+            green: Green::Up,
+        }
+    }
+}
+
+/// `normal_map.space`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NormalSpace {
+    /// Relative to the surface's tangent frame (default).
+    #[default]
+    Tangent,
+    /// The object's own axes.
+    Object,
+}
+named!(NormalSpace, "normal map space", {
+    Tangent => "tangent",
+    Object => "object",
+});
+
+/// `normal_map.green`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Green {
+    /// Green points up the picture (OpenGL, glTF) (default).
+    #[default]
+    Up,
+    /// Green points down the picture (DirectX).
+    Down,
+}
+named!(Green, "green convention", {
+    Up => "up",
+    Down => "down",
+});
 
 impl Default for ObjectCfg {
     fn default() -> Self {
@@ -1184,6 +1289,8 @@ impl Default for ObjectCfg {
             alpha_test: None,
             perspective_correction: HintCfg::default(),
             unit: Vec::new(),
+            bump: None,
+            normal_map: None,
         }
     }
 }

@@ -39,6 +39,22 @@ pub struct Part {
     /// draws both sides and lights the back with the normal reversed (GL's
     /// LIGHT_MODEL_TWO_SIDE); `None` (OBJ) leaves it to the scene.
     pub double_sided: Option<bool>,
+    /// glTF's `normalTexture`: a tangent-space normal map (green up), with the mesh's
+    /// TANGENT attribute in the vertices when the file has one.
+    pub normal_map: Option<FileNormalMap>,
+}
+
+/// A mesh file's normal map (glTF's `normalTexture`).
+#[derive(Clone, Debug)]
+pub struct FileNormalMap {
+    /// The texture.
+    pub texture: Arc<Texture>,
+    /// Its sampler.
+    pub sampler: SamplerState,
+    /// `normalTexture.scale`.
+    pub scale: f32,
+    /// `normalTexture.texCoord`.
+    pub texcoord: usize,
 }
 
 /// A camera a mesh file defines (glTF's first camera in its default scene).
@@ -191,6 +207,15 @@ fn normal_groups(fs: &[usize], face_n: &[Vec3]) -> Option<Vec<(Vec3, Vec3)>> {
     Some(out)
 }
 
+/// A normal map as textura samples it: level 0 of `tex` with mipmaps whose normals are
+/// renormalised ([`crate::texture::bump::normal_map_texture`]).
+fn normal_texture(tex: Arc<Texture>) -> Arc<Texture> {
+    let level0 = &tex.levels(0)[0];
+    crate::texture::bump::normal_map_texture(level0, tex.encoding())
+        .map(Arc::new)
+        .unwrap_or(tex)
+}
+
 fn texture_from(path: &Path, srgb: bool) -> Result<Arc<Texture>> {
     let l = load_image(
         path,
@@ -273,6 +298,7 @@ pub fn load_obj(path: &Path, flip_v: bool) -> Result<Loaded> {
             material: None,
             units: Vec::new(),
             double_sided: None,
+            normal_map: None,
         };
         if let Some(mat) = mm.material_id.and_then(|k| materials.get(k)) {
             let kd = mat.diffuse.unwrap_or([0.8; 3]);
@@ -515,6 +541,16 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
             } else {
                 false
             };
+            if let Some(ts) = reader.read_tangents() {
+                // Tangents are surface directions: the node's linear part carries them.
+                let lin = Mat3::from_mat4(m);
+                let mirror = if lin.determinant() < 0.0 { -1.0 } else { 1.0 };
+                for (v, t) in mesh.vertices.iter_mut().zip(ts) {
+                    let d = (lin * Vec3::new(t[0], t[1], t[2])).normalize_or_zero();
+                    let w = if t[3] < 0.0 { -1.0 } else { 1.0 };
+                    v.tangent = d.extend(w * mirror);
+                }
+            }
             for set in 0..2u32 {
                 if let Some(tc) = reader.read_tex_coords(set) {
                     for (v, t) in mesh.vertices.iter_mut().zip(tc.into_f32()) {
@@ -562,6 +598,7 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
                 }),
                 units: Vec::new(),
                 double_sided: Some(mat.double_sided()),
+                normal_map: None,
             };
             let mut add_unit = |info_tex: gltf::texture::Texture<'_>,
                                 set: u32,
@@ -600,8 +637,14 @@ pub fn load_gltf(path: &Path) -> Result<Loaded> {
                     EnvMode::Add,
                 )?;
             }
-            if mat.normal_texture().is_some() {
-                out.warnings.push(unsupported(path, format!("material {:?} has a normalTexture; normal mapping is not applied by the fixed-function pipeline", mat.name().unwrap_or("unnamed"))));
+            if let Some(t) = mat.normal_texture() {
+                let scale = t.scale();
+                part.normal_map = Some(FileNormalMap {
+                    texture: normal_texture(texture(t.texture().source(), false)?),
+                    sampler: gl_sampler(&t.texture().sampler()),
+                    scale: if scale.is_finite() { scale } else { 1.0 },
+                    texcoord: t.tex_coord() as usize,
+                });
             }
             if pbr.metallic_roughness_texture().is_some() {
                 out.warnings.push(unsupported(

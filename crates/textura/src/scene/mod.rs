@@ -13,6 +13,7 @@ pub mod mesh_view;
 pub mod meshes;
 pub mod parse;
 pub mod primitives;
+pub mod tangents;
 pub mod uv;
 
 pub use build::{load, load_mesh, load_str, load_with, Budget, Prepared};

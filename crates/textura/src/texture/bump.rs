@@ -15,6 +15,7 @@
 use glam::Vec4;
 
 use super::image::Image;
+use super::{BaseFormat, Encoding, Texture};
 use crate::error::Result;
 
 /// `(B_u, B_v)` of the red channel of `height`, times `scale`, per unit of u and v (the whole
@@ -50,6 +51,29 @@ pub fn gradient(height: &Image, scale: f32) -> Result<Image> {
         let (bu, bv) = gradient_at(height, scale, i, j);
         Vec4::new(bu, bv, 0.0, 1.0)
     })
+}
+
+/// A normal map's texture: `level0` with a mipmap chain whose texels are renormalised unit
+/// normals (a box filter of unit vectors shortens them; lit unrenormalised, minified bumps
+/// would darken). Level 0 is kept as it is.
+pub fn normal_map_texture(level0: &Image, encoding: Encoding) -> Result<Texture> {
+    let mut levels = super::mipmap::generate(level0.clone(), encoding);
+    for l in levels.iter_mut().skip(1) {
+        let n = Image::from_fn(l.width(), l.height(), |i, j| {
+            let c = l.texel(i, j);
+            let v = (c.truncate() * 2.0 - 1.0).normalize_or(glam::Vec3::Z);
+            (v * 0.5 + 0.5).extend(c.w)
+        })?;
+        *l = n.encoded(encoding);
+    }
+    Texture::new_2d(levels, BaseFormat::Rgba, encoding)
+}
+
+/// A height texture's gradient texture for bump mapping: `(dh/du, dh/dv)` of `level0`'s red
+/// channel per unit of the texture coordinates ([`gradient`] with scale 1), in float, with
+/// its own mipmap chain (so minified bumps average out instead of sparkling).
+pub fn gradient_texture(level0: &Image) -> Result<Texture> {
+    Texture::with_mipmaps(gradient(level0, 1.0)?, BaseFormat::Rgba, Encoding::Float32)
 }
 
 #[cfg(test)]

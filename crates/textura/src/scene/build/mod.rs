@@ -385,6 +385,13 @@ impl Prepared {
                 st.depth_write = obj.depth_write;
                 st.alpha_test = obj.alpha_test;
                 st.perspective_correct = obj.perspective_correct;
+                if let Some(sf) = &part.surface {
+                    st.surface = Some(crate::pipeline::SurfaceMap {
+                        texture: sf.sampler.bind(&sf.texture)?,
+                        kind: sf.kind,
+                        texcoord: sf.texcoord,
+                    });
+                }
                 st.clear = clear.take();
                 for u in &part.units {
                     let mut unit = TextureUnit::new(u.sampler.bind(&u.texture)?);

@@ -2,6 +2,8 @@
 //! its material, transform, units and per-object state (lighting, shading, culling, blending,
 //! depth and alpha tests).
 
+use std::sync::Arc;
+
 use glam::{Mat4, Vec3, Vec4};
 
 use super::textures::Named as NamedTexture;
@@ -9,12 +11,19 @@ use super::units::{self, UnitSpec};
 use super::{file, finite, mat16, Ctx};
 use crate::error::{Result, Warning};
 use crate::names::Named;
+use crate::pipeline::SurfaceKind;
 use crate::pipeline::Vertex;
 use crate::pipeline::{self, BlendFactor, CompareFunc, Cull, Material, Mesh, Shading};
-use crate::scene::config::{BlendCfg, FacesCfg, ObjectCfg, PrimitiveCfg, PrimitiveKind, VertexCfg};
+use crate::sampler::SamplerState;
+use crate::scene::config::{
+    BlendCfg, FacesCfg, Green, NormalSpace, ObjectCfg, PrimitiveCfg, PrimitiveKind, Signs,
+    VertexCfg,
+};
 use crate::scene::meshes;
 use crate::scene::parse::Parsed;
 use crate::scene::primitives;
+use crate::scene::tangents;
+use crate::texture::{Target, Texture};
 
 /// One drawable piece of an object: a mesh with its material and units.
 #[derive(Clone, Debug)]
@@ -24,6 +33,17 @@ pub(super) struct PreparedPart {
     pub(super) units: Vec<UnitSpec>,
     /// The file's `doubleSided`, if it has one (see [`meshes::Part::double_sided`]).
     pub(super) double_sided: Option<bool>,
+    /// Its bump or normal map (the scene's, else the file's `normalTexture`).
+    pub(super) surface: Option<PartSurface>,
+}
+
+/// A part's bump or normal map, ready to bind; its mesh carries the matching tangents.
+#[derive(Clone, Debug)]
+pub(super) struct PartSurface {
+    pub(super) texture: Arc<Texture>,
+    pub(super) sampler: SamplerState,
+    pub(super) kind: SurfaceKind,
+    pub(super) texcoord: usize,
 }
 
 /// An object ready to draw: its parts and the state they share.
@@ -237,14 +257,111 @@ fn mesh_parts(
                 ));
             }
             us.extend(units.iter().cloned());
+            let surface = part.normal_map.map(|nm| PartSurface {
+                texture: nm.texture,
+                sampler: nm.sampler,
+                kind: SurfaceKind::Normal {
+                    scale: nm.scale,
+                    tangent_space: true,
+                    green_down: false,
+                },
+                texcoord: nm.texcoord.min(pipeline::geometry::MAX_TEXCOORDS - 1),
+            });
             Ok(PreparedPart {
                 mesh: part.mesh,
                 material: part.material.unwrap_or(material),
                 units: us,
                 double_sided: part.double_sided,
+                surface,
             })
         })
         .collect()
+}
+
+/// The object's `bump` or `normal_map`, built: the height's gradient texture (with its own
+/// mipmaps) or the normal map with renormalised mipmaps, under the named texture's sampler.
+fn surface(
+    p: &Parsed,
+    o: usize,
+    obj: &ObjectCfg,
+    textures: &[NamedTexture],
+    ctx: &mut Ctx,
+) -> Result<Option<PartSurface>> {
+    let f = |k: &str| format!("object[{o}].{k}");
+    let (key, name, texcoord) = match (&obj.bump, &obj.normal_map) {
+        (None, None) => return Ok(None),
+        (Some(_), Some(_)) => {
+            return Err(p.error(
+                &f("normal_map"),
+                "give bump or normal_map, not both (a normal map can hold the bumps: textura bump makes one)",
+            ))
+        }
+        (Some(b), None) => ("bump", &b.texture, b.texcoord),
+        (None, Some(n)) => ("normal_map", &n.texture, n.texcoord),
+    };
+    let Some(t) = textures.iter().find(|t| &t.name == name) else {
+        let names: Vec<&str> = textures.iter().map(|t| t.name.as_str()).collect();
+        return Err(p.error(
+            &f(&format!("{key}.texture")),
+            format!(
+                "no texture named \"{name}\" (textures: {})",
+                names.join(", ")
+            ),
+        ));
+    };
+    if t.texture.target() != Target::Texture2D || t.layout.is_environment() {
+        return Err(p.error(
+            &f(&format!("{key}.texture")),
+            format!("\"{name}\" is not a 2D texture"),
+        ));
+    }
+    if !(0..pipeline::geometry::MAX_TEXCOORDS as i64).contains(&texcoord) {
+        return Err(p.error(
+            &f(&format!("{key}.texcoord")),
+            format!(
+                "{texcoord} is out of range (sets 0..{})",
+                pipeline::geometry::MAX_TEXCOORDS
+            ),
+        ));
+    }
+    let level0 =
+        &t.texture.levels(0)[(t.texture.base_level() as usize).min(t.texture.levels(0).len() - 1)];
+    let (w, h) = (level0.width() as u64, level0.height() as u64);
+    ctx.charge(
+        p,
+        &f(key),
+        &format!("the {w}x{h} {key} texture"),
+        w * h * 56,
+    )?;
+    let here = f(key);
+    let (texture, kind) = if let Some(b) = &obj.bump {
+        let scale = finite(p, &f("bump.scale"), [b.scale])?[0];
+        (
+            crate::texture::bump::gradient_texture(level0).map_err(|e| p.at(&here, e))?,
+            SurfaceKind::Bump {
+                scale,
+                lecture_signs: b.signs == Signs::Lecture,
+            },
+        )
+    } else {
+        let n = obj.normal_map.as_ref().expect("checked above");
+        let scale = finite(p, &f("normal_map.scale"), [n.scale])?[0];
+        (
+            crate::texture::bump::normal_map_texture(level0, t.texture.encoding())
+                .map_err(|e| p.at(&here, e))?,
+            SurfaceKind::Normal {
+                scale,
+                tangent_space: n.space == NormalSpace::Tangent,
+                green_down: n.green == Green::Down,
+            },
+        )
+    };
+    Ok(Some(PartSurface {
+        texture: Arc::new(texture),
+        sampler: t.sampler,
+        kind,
+        texcoord: texcoord as usize,
+    }))
 }
 
 /// The model matrix: glTranslate * glRotate * glScale, or an explicit matrix.
@@ -316,12 +433,14 @@ pub(super) fn build(
             material,
             units,
             double_sided: None,
+            surface: None,
         }],
         (None, None, Some(vs)) => vec![PreparedPart {
             mesh: inline(p, o, vs, obj.faces, ctx)?,
             material,
             units,
             double_sided: None,
+            surface: None,
         }],
         _ => {
             return Err(p.error(
@@ -330,6 +449,47 @@ pub(super) fn build(
             ))
         }
     };
+    let mut parts = parts;
+    if let Some(sf) = surface(p, o, obj, textures, ctx)? {
+        for part in &mut parts {
+            part.surface = Some(sf.clone());
+        }
+    }
+    for (k, part) in parts.iter_mut().enumerate() {
+        let Some(sf) = &part.surface else { continue };
+        let m = &mut part.mesh;
+        match sf.kind {
+            SurfaceKind::Bump { .. } => tangents::parametric(m, sf.texcoord),
+            SurfaceKind::Normal {
+                tangent_space: true,
+                ..
+            } => {
+                // A mesh file's own tangents (glTF's TANGENT) are kept; otherwise MikkTSpace.
+                let given = m
+                    .vertices
+                    .iter()
+                    .all(|v| v.tangent.truncate() != Vec3::ZERO);
+                if !given && !tangents::mikktspace(m, sf.texcoord) {
+                    return Err(p.error(
+                        &f("normal_map"),
+                        format!("part {k}: no tangents can be made from texture coordinate set {} (are they all the same?)", sf.texcoord),
+                    ));
+                }
+            }
+            SurfaceKind::Normal { .. } => {}
+        }
+    }
+    if obj.lighting
+        && obj.shading != Shading::Phong
+        && parts.iter().any(|part| part.surface.is_some())
+    {
+        warnings.push(Warning::Object {
+            object: o,
+            warning: Box::new(Warning::LitPerFragment {
+                shading: obj.shading.name(),
+            }),
+        });
+    }
     let blend = match obj.blend {
         BlendCfg::None => None,
         BlendCfg::Alpha => Some((BlendFactor::SrcAlpha, BlendFactor::OneMinusSrcAlpha)),
