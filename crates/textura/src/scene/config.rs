@@ -212,6 +212,8 @@ pub enum ProceduralKind {
     Bench,
     /// A room seen from its centre, for environment layouts only (`lamp`).
     Room,
+    /// Round pits in square cells, a height map for bumps (`cells`, `seed`).
+    Dimples,
 }
 named!(ProceduralKind, "procedural kind", {
     Random => "random",
@@ -224,6 +226,7 @@ named!(ProceduralKind, "procedural kind", {
     Perlin => "perlin",
     Spot => "spot",
     Room => "room",
+    Dimples => "dimples",
     Bench => "bench",
 });
 

@@ -108,6 +108,15 @@ pub enum Procedural {
         /// Centre (s, t).
         center: [f32; 2],
     },
+    /// A height map of round pits, one per square cell of `width / cells` texels, jittered by
+    /// `seed` (an orange's skin as a bump map): 1 on the surface, falling smoothly to 0 at
+    /// each pit's centre. It tiles: the cells wrap around both edges.
+    Dimples {
+        /// Cells across the width (the rows follow from the height, cells stay square).
+        cells: u32,
+        /// Seed.
+        seed: u32,
+    },
     /// The benchmark texture of `shared/bench/common.py` (`make_texture(w, h, seed)`):
     /// seeded noise, gradients and a 16-texel checker, reproduced bit for bit.
     BenchPattern {
@@ -352,6 +361,38 @@ impl Procedural {
                     c.map(q8)
                 })
             }
+            Procedural::Dimples { cells, seed } => {
+                positive("cells", *cells)?;
+                let cols = (*cells).min(w);
+                let size = w as f32 / cols as f32;
+                let rows = ((h as f32 / size).round() as u32).max(1);
+                let cell_h = h as f32 / rows as f32;
+                let jitter = |cx: u32, cy: u32, k: u32| {
+                    (lowbias32(cx.wrapping_mul(0x9E37_79B9) ^ lowbias32(cy ^ seed.wrapping_add(k)))
+                        >> 8) as f32
+                        / (1u32 << 24) as f32
+                };
+                Image::from_fn(w, h, |i, j| {
+                    let (x, y) = ((i as f32 + 0.5) / size, (j as f32 + 0.5) / cell_h);
+                    let (cx, cy) = (x.floor() as i64, y.floor() as i64);
+                    let mut v = 1.0f32;
+                    for dy in -1..=1 {
+                        for dx in -1..=1 {
+                            let (nx, ny) = (cx + dx, cy + dy);
+                            let (wx, wy) = (
+                                nx.rem_euclid(cols as i64) as u32,
+                                ny.rem_euclid(rows as i64) as u32,
+                            );
+                            let px = nx as f32 + 0.25 + 0.5 * jitter(wx, wy, 0);
+                            let py = ny as f32 + 0.25 + 0.5 * jitter(wx, wy, 1);
+                            let r = 0.35 + 0.2 * jitter(wx, wy, 2);
+                            let d = (((x - px).powi(2) + (y - py).powi(2)).sqrt() / r).min(1.0);
+                            v = v.min(d * d * (3.0 - 2.0 * d));
+                        }
+                    }
+                    Vec4::new(v, v, v, 1.0).map(q8)
+                })
+            }
             Procedural::BenchPattern { seed } => {
                 let hs = lowbias32(*seed);
                 Image::from_fn(w, h, |x, y| {
@@ -407,6 +448,26 @@ fn perlin2(x: f32, y: f32, f: u32, s: u32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dimples_are_pits_in_a_flat_surface_and_tile() {
+        let img = Procedural::Dimples { cells: 8, seed: 3 }
+            .generate(64, 32)
+            .unwrap();
+        let v: Vec<f32> = img.texels().iter().map(|t| t.x).collect();
+        let min = v.iter().cloned().fold(1.0, f32::min);
+        let flat = v.iter().filter(|&&x| x == 1.0).count();
+        assert!(min < 0.05, "pit bottoms reach 0: {min}");
+        assert!(flat > v.len() / 4, "most of the surface is flat");
+        // Tiling: the first and last columns differ no more than neighbouring columns do.
+        let diff = |a: u32, b: u32| -> f32 {
+            (0..32)
+                .map(|j| (img.texel(a, j).x - img.texel(b, j).x).abs())
+                .sum()
+        };
+        let (seam, inner) = (diff(0, 63), diff(30, 31));
+        assert!(seam < 3.0 * inner.max(0.5), "{seam} vs {inner}");
+    }
 
     #[test]
     fn generators_are_deterministic_and_seeded() {

@@ -104,6 +104,7 @@ fn procedural_keys(kind: ProceduralKind) -> &'static [&'static str] {
         ProceduralKind::ValueNoise | ProceduralKind::Perlin => &["frequency", "octaves", "seed"],
         ProceduralKind::Spot => &["color_a", "color_b", "radius", "center"],
         ProceduralKind::Room => &["lamp"],
+        ProceduralKind::Dimples => &["cells", "seed"],
     }
 }
 
@@ -188,6 +189,10 @@ fn procedural(p: &Parsed, ctx: &mut Ctx, field: &str, c: &ProceduralCfg) -> Resu
             center: c.center,
         },
         ProceduralKind::Bench => Procedural::BenchPattern { seed: c.seed },
+        ProceduralKind::Dimples => Procedural::Dimples {
+            cells: c.cells,
+            seed: c.seed,
+        },
         ProceduralKind::Room => {
             return Err(p.error(
                 &format!("{field}.kind"),
