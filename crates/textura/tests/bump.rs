@@ -280,3 +280,73 @@ material = {{ ambient = [0.0, 0.0, 0.0, 1.0], diffuse = [0.3, 0.3, 0.3, 1.0], sp
         "without mipmaps the far bumps sparkle: {sparkly} vs {plain}"
     );
 }
+
+#[test]
+fn bump_and_normal_map_keys_are_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    textures(dir.path());
+    let cases = [
+        ("bump = { texture = \"nope\" }", "no texture named \"nope\""),
+        (
+            "bump = { texture = \"ramp\", texcoord = 9 }",
+            "out of range",
+        ),
+        ("bump = { texture = \"ramp\", scale = nan }", "finite"),
+        (
+            "bump = { texture = \"ramp\" }\nnormal_map = { texture = \"flat\" }",
+            "not both",
+        ),
+        (
+            "normal_map = { texture = \"flat\", green = \"sideways\" }",
+            "green",
+        ),
+        ("bump = { texture = \"ramp\", signs = \"mine\" }", "signs"),
+    ];
+    for (extra, want) in cases {
+        let e = scene::load_str(
+            &square(extra),
+            &dir.path().join("t.toml"),
+            &[],
+            &Budget::default(),
+        )
+        .map(|_| ())
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains(want), "{extra}\n-> {e}");
+    }
+    // A lit object with a bump map but Gouraud shading says it is lit per fragment, once.
+    let p = scene::load_str(
+        &square("bump = { texture = \"ramp\" }").replace("shading = \"phong\"", ""),
+        &dir.path().join("t.toml"),
+        &[],
+        &Budget::default(),
+    )
+    .unwrap();
+    let w: Vec<String> = p.warnings.iter().map(|w| w.to_string()).collect();
+    assert_eq!(
+        w.iter().filter(|w| w.contains("lit per fragment")).count(),
+        1,
+        "{w:?}"
+    );
+}
+
+#[test]
+fn normal_map_mipmaps_hold_unit_normals() {
+    // A map of normals tilted alternately left and right: averaged, they shorten; each level
+    // is renormalised.
+    let img = Image::from_fn(16, 16, |i, _| {
+        let n = Vec3::new(if i % 2 == 0 { 0.6 } else { -0.6 }, 0.0, 0.8);
+        (n * 0.5 + 0.5).extend(1.0)
+    })
+    .unwrap();
+    let t = textura::texture::bump::normal_map_texture(&img, textura::texture::Encoding::Float32)
+        .unwrap();
+    let levels = t.levels(0);
+    assert_eq!(levels.len(), 5);
+    for l in &levels[1..] {
+        for c in l.texels().iter() {
+            let n = c.truncate() * 2.0 - 1.0;
+            assert!((n.length() - 1.0).abs() < 1e-5, "{n}");
+        }
+    }
+}
