@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
 use clap::Args;
+use textura::environment::Layout;
 use textura::glam::{Vec2, Vec3, Vec4};
+use textura::mapping::V3;
 use textura::sampler::{Footprint, MagFilter, MinFilter, SamplerState, Wrap};
 use textura::texture::{load_texture, LoadOptions, Source, Texture};
 
@@ -24,12 +26,18 @@ pub struct TextureArgs {
     /// Treat 8-bit colour as sRGB-encoded (results are linear).
     #[arg(long)]
     srgb: bool,
-    /// TEXTURE_WRAP_S: repeat, mirrored_repeat, clamp_to_edge, clamp_to_border, mirror_clamp_to_edge, clamp.
-    #[arg(long, default_value = "repeat", value_parser = parse_wrap)]
-    wrap_s: Wrap,
+    /// The --texture image is an environment map in this layout (sphere_map, latlong,
+    /// paraboloid): records are then nine numbers (a direction and its derivatives), looked
+    /// up through the layout's formula as a scene's unit does, with its wraps by default.
+    #[arg(long, value_parser = crate::named::<Layout>, requires = "texture")]
+    layout: Option<Layout>,
+    /// TEXTURE_WRAP_S: repeat (default; a --layout's own otherwise), mirrored_repeat,
+    /// clamp_to_edge, clamp_to_border, mirror_clamp_to_edge, clamp.
+    #[arg(long, value_parser = parse_wrap)]
+    wrap_s: Option<Wrap>,
     /// TEXTURE_WRAP_T.
-    #[arg(long, default_value = "repeat", value_parser = parse_wrap)]
-    wrap_t: Wrap,
+    #[arg(long, value_parser = parse_wrap)]
+    wrap_t: Option<Wrap>,
     /// TEXTURE_MIN_FILTER: nearest, linear, nearest_mipmap_nearest, linear_mipmap_nearest, nearest_mipmap_linear, linear_mipmap_linear.
     #[arg(long, default_value = "nearest_mipmap_linear", value_parser = parse_min)]
     min_filter: MinFilter,
@@ -55,7 +63,7 @@ pub struct TextureArgs {
     #[arg(long)]
     no_seamless: bool,
     /// Coordinates file: little-endian f32 records of (s, t, ds/dx, dt/dx, ds/dy, dt/dy),
-    /// or for --cube (x, y, z, dx/dx, dy/dx, dz/dx, dx/dy, dy/dy, dz/dy).
+    /// or for --cube and --layout (x, y, z, dx/dx, dy/dx, dz/dx, dx/dy, dy/dy, dz/dy).
     #[arg(long)]
     coords: PathBuf,
 }
@@ -170,9 +178,12 @@ pub(crate) fn parse_color(s: &str) -> Result<Vec4, String> {
 
 impl TextureArgs {
     fn state(&self) -> SamplerState {
+        let (ws, wt) = self
+            .layout
+            .map_or((Wrap::Repeat, Wrap::Repeat), Layout::wrap);
         SamplerState {
-            wrap_s: self.wrap_s,
-            wrap_t: self.wrap_t,
+            wrap_s: self.wrap_s.unwrap_or(ws),
+            wrap_t: self.wrap_t.unwrap_or(wt),
             min_filter: self.min_filter,
             mag_filter: self.mag_filter,
             border_color: self.border_color,
@@ -221,7 +232,7 @@ impl TextureArgs {
     }
 
     fn record_len(&self) -> usize {
-        if self.cube.is_some() {
+        if self.cube.is_some() || self.layout.is_some() {
             9
         } else {
             6
@@ -272,7 +283,16 @@ pub fn run(a: &SampleArgs) -> Result<()> {
     let recs = read_records(&a.tex.coords, n)?;
     let mut out = Vec::with_capacity(recs.len() / n * 16);
     for (k, r) in recs.chunks_exact(n).enumerate() {
-        let (c, e) = if n == 9 {
+        let (c, e) = if let Some(layout) = a.tex.layout {
+            // The direction through the layout's formula, as a scene's unit looks it up.
+            let d = V3::with_derivatives(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]));
+            let f = layout.footprint(d).unwrap_or_default();
+            let fp = Footprint::new(f[0], f[1], f[2], f[3], f[4], f[5]);
+            (
+                bound.sample(&fp, 0.0),
+                a.explain.then(|| bound.explain(&fp, 0.0)),
+            )
+        } else if n == 9 {
             let (d, dx, dy) = (v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]));
             (
                 bound.sample_cube(d, dx, dy, 0.0),
@@ -286,7 +306,23 @@ pub fn run(a: &SampleArgs) -> Result<()> {
             )
         };
         if let Some(e) = e {
-            println!("record {k}: {r:?}\n{e}");
+            println!("record {k}: {r:?}");
+            if let Some(layout) = a.tex.layout {
+                // The 2D lookup the direction became, as a unit with this layout makes it.
+                let d = V3::with_derivatives(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]));
+                let f = layout.footprint(d).unwrap_or_default();
+                println!(
+                    "  {} layout: (s, t) = ({}, {}), d/dx = ({}, {}), d/dy = ({}, {})",
+                    textura::Named::name(layout),
+                    f[0],
+                    f[1],
+                    f[2],
+                    f[3],
+                    f[4],
+                    f[5]
+                );
+            }
+            println!("{e}");
         }
         for ch in c.to_array() {
             out.extend_from_slice(&ch.to_le_bytes());
@@ -301,8 +337,19 @@ pub fn bench(a: &BenchSampleArgs) -> Result<()> {
     use rayon::prelude::*;
     let tex = a.tex.load()?;
     let bound = a.tex.bind(&tex)?;
-    let n = a.tex.record_len();
-    let recs = read_records(&a.tex.coords, n)?;
+    let mut n = a.tex.record_len();
+    let mut recs = read_records(&a.tex.coords, n)?;
+    if let Some(layout) = a.tex.layout {
+        // Directions become the 2D footprints of the layout (before timing, like cv2's maps).
+        recs = recs
+            .chunks_exact(9)
+            .flat_map(|r| {
+                let d = V3::with_derivatives(v3(&r[0..3]), v3(&r[3..6]), v3(&r[6..9]));
+                layout.footprint(d).unwrap_or_default()
+            })
+            .collect();
+        n = 6;
+    }
     let count = recs.len() / n;
     if count == 0 {
         bail!("{}: no records", a.tex.coords.display());

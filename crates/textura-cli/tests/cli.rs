@@ -616,3 +616,63 @@ min_filter = "linear"
         img.image.texel(4, 4)
     );
 }
+
+#[test]
+fn sample_looks_directions_up_through_an_environment_layout() {
+    let dir = tempfile::tempdir().unwrap();
+    let scenes = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/room_latlong.png");
+    let dirs = [
+        [0.0f32, 0.0, -1.0],
+        [0.7, 0.7, 0.1],
+        [-0.2, -0.9, 0.3],
+        [0.0, 0.1, 1.0],
+    ];
+    let mut recs = Vec::new();
+    for d in dirs {
+        recs.extend_from_slice(&d);
+        recs.extend_from_slice(&[1e-4, 0.0, 0.0, 0.0, 1e-4, 0.0]);
+    }
+    let coords = dir.path().join("dirs.f32");
+    write_f32(&coords, &recs);
+    let out = dir.path().join("out.f32");
+    let (c, _, err) = run(&[
+        "sample",
+        "--texture",
+        scenes.to_str().unwrap(),
+        "--layout",
+        "latlong",
+        "--min-filter",
+        "linear",
+        "--coords",
+        coords.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    let bytes = std::fs::read(&out).unwrap();
+    let got: Vec<f32> = bytes
+        .chunks_exact(4)
+        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+        .collect();
+    // The same bilinear lookup as the library's conversions make (the layout's wraps: the
+    // last direction sits on the longitude seam).
+    let img = textura::texture::load_image(&scenes, &Default::default()).unwrap();
+    let map = textura::environment::EnvMap::new(
+        textura::environment::Layout::LatLong,
+        vec![img.image],
+        img.encoding,
+    )
+    .unwrap();
+    for (k, d) in dirs.iter().enumerate() {
+        let want = map
+            .lookup(textura::glam::Vec3::from(*d).as_dvec3())
+            .unwrap();
+        for ch in 0..4 {
+            assert!(
+                (got[4 * k + ch] - want[ch]).abs() < 1e-6,
+                "record {k}: {:?} vs {want}",
+                &got[4 * k..4 * k + 4]
+            );
+        }
+    }
+}

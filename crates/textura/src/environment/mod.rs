@@ -135,6 +135,24 @@ impl Layout {
         })
     }
 
+    /// The 2D lookup of direction `d` carrying its screen derivatives: `[s, t, ds/dx, dt/dx,
+    /// ds/dy, dt/dy]` (None for `2d` and `cube`). The derivatives are the chain rule's
+    /// ([`Footprint::Analytic`]) except that a lat-long row at colatitude θ, `2π sin θ` long,
+    /// is measured in the sphere's own lengths: its s-derivatives are multiplied by `sin θ`,
+    /// so the level of detail follows the solid angle the pixel sees and the poles are not
+    /// smeared by a level chosen for the whole row.
+    #[must_use]
+    pub fn footprint(self, d: V3<crate::mapping::Dual>) -> Option<[f32; 6]> {
+        let (s, t) = self.st(d)?;
+        let k = if self == Layout::LatLong {
+            let u = d.value().normalize_or_zero();
+            (1.0 - u.y * u.y).max(0.0).sqrt()
+        } else {
+            1.0
+        };
+        Some([s.v, t.v, s.dx * k, t.dx, s.dy * k, t.dy])
+    }
+
     /// The unit direction at `(s, t)` of a 2D layout's image, or of cube face `face` (0..6,
     /// GL's order; ignored by the other layouts). Points of the sphere map outside its disc
     /// take the nearest rim direction (-z); a `2d` layout has no directions and gives +z.

@@ -215,22 +215,9 @@ pub(crate) fn env_sample8(
     let Some(sample) = sample else { return };
     let mut l = Lanes8::default();
     for i in 0..LANES {
-        let (s, t) = env
-            .layout
-            .st(d[i])
-            .unwrap_or((Dual::default(), Dual::default()));
-        // A lat-long row at colatitude θ is 2π sin θ long: its texels shrink towards the
-        // poles, where s's derivative grows as 1 / sin θ. Measured along the row in the
-        // sphere's own lengths (times sin θ), the footprint is the solid angle the pixel sees,
-        // so the poles are not smeared by a level chosen for the whole row.
-        let k = if env.layout == Layout::LatLong {
-            let u = d[i].value().normalize_or_zero();
-            (1.0 - u.y * u.y).max(0.0).sqrt()
-        } else {
-            1.0
-        };
-        (l.s[i], l.t[i]) = (s.v, t.v);
-        (l.ds_dx[i], l.dt_dx[i], l.ds_dy[i], l.dt_dy[i]) = (s.dx * k, t.dx, s.dy * k, t.dy);
+        let f = env.layout.footprint(d[i]).unwrap_or_default();
+        (l.s[i], l.t[i]) = (f[0], f[1]);
+        (l.ds_dx[i], l.dt_dx[i], l.ds_dy[i], l.dt_dy[i]) = (f[2], f[3], f[4], f[5]);
     }
     if env.footprint == Footprint::Quad {
         ((l.ds_dx, l.ds_dy), (l.dt_dx, l.dt_dy)) = (derivs8(&l.s), derivs8(&l.t));
