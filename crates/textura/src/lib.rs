@@ -55,6 +55,7 @@
 // the kernels take (level, coordinates, border, trace) and a few more by value for speed.
 #![allow(clippy::needless_range_loop, clippy::too_many_arguments)]
 
+pub mod bake;
 pub mod cpu;
 pub mod environment;
 pub mod error;

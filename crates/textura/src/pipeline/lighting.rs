@@ -50,6 +50,35 @@ impl Default for Light {
 }
 
 impl Light {
+    /// From point `p` (in the light's space): the unit vector `VP` towards the light and the
+    /// factor `att * spot` of section 12.2.1 (attenuation for positional lights, the spot
+    /// cone and exponent), and the distance to the light (infinite for a directional one).
+    #[must_use]
+    pub fn toward(&self, p: Vec3) -> (Vec3, f32, f32) {
+        let (vp, att, dist) = if self.position.w != 0.0 {
+            let d = self.position.xyz() / self.position.w - p;
+            let dist = d.length();
+            let att = 1.0
+                / (self.constant_attenuation
+                    + self.linear_attenuation * dist
+                    + self.quadratic_attenuation * dist * dist);
+            (d.normalize_or_zero(), att, dist)
+        } else {
+            (self.position.xyz().normalize_or_zero(), 1.0, f32::INFINITY)
+        };
+        let spot = if self.spot_cutoff == 180.0 {
+            1.0
+        } else {
+            let c = (-vp).dot(self.spot_direction.normalize_or_zero());
+            if c >= self.spot_cutoff.to_radians().cos() {
+                c.max(0.0).powf(self.spot_exponent)
+            } else {
+                0.0
+            }
+        };
+        (vp, att * spot, dist)
+    }
+
     /// GL's light 0: white diffuse and specular, directional along +z.
     #[must_use]
     pub fn white() -> Self {
@@ -133,29 +162,7 @@ impl Lighting {
         let mut color = m.emission.xyz() + m.ambient.xyz() * self.global_ambient.xyz();
         let mut spec = Vec3::ZERO;
         for l in &self.lights {
-            // VP: unit vector from the point to the light; attenuation for positional lights.
-            let (vp, att) = if l.position.w != 0.0 {
-                let d = l.position.xyz() / l.position.w - p;
-                let dist = d.length();
-                let att = 1.0
-                    / (l.constant_attenuation
-                        + l.linear_attenuation * dist
-                        + l.quadratic_attenuation * dist * dist);
-                (d.normalize_or_zero(), att)
-            } else {
-                (l.position.xyz().normalize_or_zero(), 1.0)
-            };
-            let spot = if l.spot_cutoff == 180.0 {
-                1.0
-            } else {
-                let c = (-vp).dot(l.spot_direction.normalize_or_zero());
-                if c >= l.spot_cutoff.to_radians().cos() {
-                    c.max(0.0).powf(l.spot_exponent)
-                } else {
-                    0.0
-                }
-            };
-            let k = att * spot;
+            let (vp, k, _) = l.toward(p);
             let ndl = n.dot(vp);
             let mut term = m.ambient.xyz() * l.ambient.xyz()
                 + ndl.max(0.0) * m.diffuse.xyz() * l.diffuse.xyz();

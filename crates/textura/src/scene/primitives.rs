@@ -6,7 +6,7 @@
 
 use std::f32::consts::{PI, TAU};
 
-use glam::{Vec2, Vec3};
+use glam::{Vec2, Vec3, Vec4};
 
 use crate::error::{Error, Result};
 use crate::pipeline::{Mesh, Vertex};
@@ -36,7 +36,11 @@ fn grid(nu: u32, nv: u32, f: impl Fn(f32, f32) -> (Vec3, Vec3, Vec2)) -> Mesh {
     for j in 0..=nv {
         for i in 0..=nu {
             let (p, n, st) = f(i as f32 / nu as f32, j as f32 / nv as f32);
-            m.vertices.push(Vertex::new(p, n, st));
+            let mut v = Vertex::new(p, n, st);
+            // The light-map set (1): the same coordinates, which do not overlap on a grid
+            // (the plane and the cube give their own below).
+            v.texcoords[1] = v.texcoords[0];
+            m.vertices.push(v);
         }
     }
     let idx = |i: u32, j: u32| j * (nu + 1) + i;
@@ -86,13 +90,22 @@ pub fn quad(size: f32) -> Mesh {
 /// `t = 0` at the far edge (-z).
 #[must_use]
 pub fn plane(size: f32, repeat: f32) -> Mesh {
-    grid(1, 1, |u, v| {
+    let mut m = grid(1, 1, |u, v| {
         (
             Vec3::new((u - 0.5) * size, 0.0, (v - 0.5) * size),
             Vec3::Y,
             Vec2::new(u * repeat, v * repeat),
         )
-    })
+    });
+    // The light-map set: one copy of the plane over [0, 1].
+    if repeat != 0.0 {
+        for v in &mut m.vertices {
+            v.texcoords[1] = (v.texcoords[0].truncate().truncate() / repeat)
+                .extend(0.0)
+                .extend(1.0);
+        }
+    }
+    m
 }
 
 /// A cube of edge `size` centred at the origin; every face carries the whole texture.
@@ -109,14 +122,26 @@ pub fn cube(size: f32) -> Mesh {
         (Vec3::Z, Vec3::X, Vec3::Y),
         (-Vec3::Z, -Vec3::X, Vec3::Y),
     ];
-    for (n, r, up) in faces {
-        let f = grid(1, 1, |u, v| {
+    for (k, (n, r, up)) in faces.into_iter().enumerate() {
+        let mut f = grid(1, 1, |u, v| {
             (
                 (n + r * (2.0 * u - 1.0) + up * (1.0 - 2.0 * v)) * h,
                 n,
                 Vec2::new(u, v),
             )
         });
+        // The light-map set: the six faces side by side in a 3 x 2 atlas, each cell with a
+        // margin so that bilinear lookups and dilation stay inside it.
+        let (col, row, pad) = ((k % 3) as f32, (k / 3) as f32, 1.0 / 32.0);
+        for v in &mut f.vertices {
+            let st = v.texcoords[0];
+            v.texcoords[1] = Vec4::new(
+                (col + pad + st.x * (1.0 - 2.0 * pad)) / 3.0,
+                (row + pad + st.y * (1.0 - 2.0 * pad)) / 2.0,
+                0.0,
+                1.0,
+            );
+        }
         m.append(&f);
     }
     m
