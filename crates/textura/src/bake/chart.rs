@@ -38,7 +38,11 @@ pub fn texels(target: &Target, n: u32) -> Vec<Option<(Vec3, Vec3)>> {
                         w
                     } else if pass == 1 {
                         match nearest(q, c) {
-                            Some((w, d)) if d <= std::f32::consts::FRAC_1_SQRT_2 => w,
+                            // Pulled a little inside, off the edge: a point on an edge that
+                            // two walls share would send rays through the crack between them.
+                            Some((w, d)) if d <= std::f32::consts::FRAC_1_SQRT_2 => {
+                                w * 0.999 + Vec3::splat(0.001 / 3.0)
+                            }
                             _ => continue,
                         }
                     } else {

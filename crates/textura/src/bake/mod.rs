@@ -118,6 +118,10 @@ pub const MAX_SIZE: u32 = 8192;
 /// Offset of ray origins along the normal, against self-intersection.
 const EPS: f32 = 1e-4;
 
+/// The nearest hit a ray takes (its origin is already off its surface by [`EPS`]): near zero,
+/// so that a corner's other wall, closer than `EPS`, is not skipped.
+const T_MIN: f32 = 1e-7;
+
 impl BakeScene<'_> {
     /// GL's direct terms at `p` (normal `n`), each light's diffuse part shadowed.
     fn direct(&self, p: Vec3, n: Vec3, rays: &mut u64) -> Vec3 {
@@ -137,7 +141,7 @@ impl BakeScene<'_> {
                 } else {
                     f32::INFINITY
                 };
-                if !self.bvh.occluded(o, vp, EPS, far) {
+                if !self.bvh.occluded(o, vp, T_MIN, far) {
                     e += k * ndl * l.diffuse.truncate();
                 }
             }
@@ -148,7 +152,7 @@ impl BakeScene<'_> {
     /// The radiosity seen along the ray `o + t d`, with `depth` bounces left.
     fn radiosity(&self, o: Vec3, d: Vec3, depth: u32, rng: &mut Rng, rays: &mut u64) -> Vec3 {
         *rays += 1;
-        let Some(h) = self.bvh.closest(o, d, EPS, f32::INFINITY) else {
+        let Some(h) = self.bvh.closest(o, d, T_MIN, f32::INFINITY) else {
             return Vec3::ZERO;
         };
         let s = &self.surfaces[h.triangle];

@@ -7,6 +7,7 @@
 
 mod camera;
 mod capture;
+mod lightmap;
 mod objects;
 mod textures;
 mod units;

@@ -1,0 +1,168 @@
+//! Baking a prepared scene's light maps ([`crate::bake`]): the scene's triangles in world
+//! space as rays see them, its lights carried back from eye space to the world, and the
+//! selected objects' light-map coordinates (set 1).
+
+use glam::{Mat3, Vec2, Vec3, Vec4Swizzles};
+
+use super::Prepared;
+use crate::bake::{self, Albedo, BakeScene, Baked, Settings, Surface, Target};
+use crate::error::{Error, Result};
+use crate::pipeline::EnvMode;
+
+/// The light-map coordinate set.
+const SET: usize = 1;
+
+impl Prepared {
+    /// The names of the objects, in order.
+    #[must_use]
+    pub fn object_names(&self) -> Vec<String> {
+        self.objects.iter().map(|o| o.name.clone()).collect()
+    }
+
+    /// Whether object `name` has light-map coordinates (texture coordinate set 1 that are not
+    /// all the same).
+    #[must_use]
+    pub fn has_lightmap_coords(&self, name: &str) -> bool {
+        self.objects.iter().filter(|o| o.name == name).any(|o| {
+            let mut first = None;
+            o.parts
+                .iter()
+                .flat_map(|p| p.mesh.vertices.iter())
+                .any(|v| {
+                    let c = v.texcoords[SET];
+                    match first {
+                        None => {
+                            first = Some(c);
+                            false
+                        }
+                        Some(f) => f != c,
+                    }
+                })
+        })
+    }
+
+    /// Bakes the light map of each object named in `names`, in order; `progress` is told the
+    /// rows done, counted over all of them.
+    pub fn bake(
+        &self,
+        names: &[String],
+        set: &Settings,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Vec<(String, Baked)>> {
+        for n in names {
+            if !self.objects.iter().any(|o| &o.name == n) {
+                return Err(Error::invalid(
+                    "bake objects",
+                    format!(
+                        "no object named \"{n}\" (objects: {})",
+                        self.object_names().join(", ")
+                    ),
+                ));
+            }
+            if !self.has_lightmap_coords(n) {
+                return Err(Error::invalid(
+                    format!("object \"{n}\""),
+                    "has no light-map coordinates (texture coordinate set 1) to bake into: give its vertices texcoord1, or use a built-in primitive",
+                ));
+            }
+        }
+        let mut textures = Vec::new();
+        let mut bound = Vec::new();
+        for o in &self.objects {
+            for part in &o.parts {
+                if let Some(u) = part.units.first() {
+                    if matches!(u.env, EnvMode::Modulate | EnvMode::Replace) {
+                        textures.push((u.texture.clone(), u.sampler));
+                    }
+                }
+            }
+        }
+        for (t, s) in &textures {
+            bound.push(s.bind(t)?);
+        }
+        let mut tris = Vec::new();
+        let mut surfaces = Vec::new();
+        let mut tex_index = 0;
+        for o in &self.objects {
+            let nm = Mat3::from_mat4(o.model).inverse().transpose();
+            for part in &o.parts {
+                let textured = part
+                    .units
+                    .first()
+                    .filter(|u| matches!(u.env, EnvMode::Modulate | EnvMode::Replace));
+                let diffuse = if o.lighting {
+                    part.material.diffuse.xyz()
+                } else {
+                    o.color.xyz()
+                };
+                let emission = if o.lighting {
+                    part.material.emission.xyz()
+                } else {
+                    Vec3::ZERO
+                };
+                for t in &part.mesh.triangles {
+                    let v = t.map(|i| &part.mesh.vertices[i as usize]);
+                    tris.push(v.map(|v| o.model.transform_point3(v.position)));
+                    let texture = textured.map(|u| {
+                        (
+                            tex_index,
+                            v.map(|v| {
+                                let c = u.matrix * v.texcoords[u.texcoord];
+                                Vec2::new(c.x, c.y) / if c.w != 0.0 { c.w } else { 1.0 }
+                            }),
+                        )
+                    });
+                    surfaces.push(Surface {
+                        normals: v.map(|v| (nm * v.normal).normalize_or_zero()),
+                        albedo: Albedo { diffuse, texture },
+                        emission,
+                    });
+                }
+                if textured.is_some() {
+                    tex_index += 1;
+                }
+            }
+        }
+        // GL placed the lights in eye space with the view; the rays are in the world.
+        let world = self.view.inverse();
+        let wl = Mat3::from_mat4(world);
+        let lights = self
+            .lighting
+            .lights
+            .iter()
+            .map(|l| crate::pipeline::Light {
+                position: world * l.position,
+                spot_direction: wl * l.spot_direction,
+                ..*l
+            })
+            .collect();
+        let scene = BakeScene {
+            bvh: bake::bvh::Bvh::new(tris),
+            surfaces,
+            lights,
+            ambient: self.lighting.global_ambient.xyz(),
+            textures: bound,
+        };
+        let mut out = Vec::new();
+        for (k, name) in names.iter().enumerate() {
+            let mut target = Target::default();
+            for o in self.objects.iter().filter(|o| &o.name == name) {
+                let nm = Mat3::from_mat4(o.model).inverse().transpose();
+                for part in &o.parts {
+                    for t in &part.mesh.triangles {
+                        let v = t.map(|i| &part.mesh.vertices[i as usize]);
+                        target.triangles.push((
+                            v.map(|v| o.model.transform_point3(v.position)),
+                            v.map(|v| (nm * v.normal).normalize_or_zero()),
+                            v.map(|v| Vec2::new(v.texcoords[SET].x, v.texcoords[SET].y)),
+                        ));
+                    }
+                }
+            }
+            let base = k as u64 * set.size as u64;
+            let baked = bake::bake(&scene, &target, set, &|rows| progress(base + rows))?;
+            out.push((name.clone(), baked));
+        }
+        Ok(out)
+    }
+}
