@@ -3,6 +3,7 @@
 //! Every failure is reported as one `error: ...` line naming the file and the field, with a
 //! non-zero exit; the library's typed errors are carried through `anyhow`.
 
+mod bake;
 mod bump;
 mod envmap;
 mod gallery;
@@ -68,6 +69,14 @@ enum Command {
     ///   textura bump height.png -o gradient.exr --gradient
     #[command(verbatim_doc_comment)]
     Bump(bump::BumpArgs),
+    /// Bake light maps: the irradiance at each texel of objects' light-map coordinates (set
+    /// 1), from the scene's GL lights with shadows and bounced light.
+    ///
+    /// Examples:
+    ///   textura bake scenes/bake_cornell.toml --objects floor --size 256 --samples 64 -o maps/
+    ///   textura bake room.toml --bounces 0 --png -o maps/
+    #[command(verbatim_doc_comment)]
+    Bake(bake::BakeArgs),
     /// Convert an environment map between layouts (cube, sphere_map, latlong, paraboloid),
     /// integrating each output texel's solid angle; 8-bit or HDR (.hdr, .exr).
     ///
@@ -208,6 +217,7 @@ fn main() -> ExitCode {
         Command::Uv(a) => uv::run(&a),
         Command::Bump(a) => bump::run(&a),
         Command::Envmap(a) => envmap::run(&a),
+        Command::Bake(a) => bake::run(&a),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
         Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };

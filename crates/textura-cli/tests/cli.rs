@@ -676,3 +676,56 @@ fn sample_looks_directions_up_through_an_environment_layout() {
         }
     }
 }
+
+#[test]
+fn bake_writes_a_light_map_per_object() {
+    let dir = tempfile::tempdir().unwrap();
+    let s = scene(
+        dir.path(),
+        "room.toml",
+        r#"
+[lighting]
+global_ambient = [0.0, 0.0, 0.0, 1.0]
+[[light]]
+position = [0.0, 1.0, 0.0, 1.0]
+[[object]]
+name = "floor"
+primitive = { kind = "plane", size = 2.0, repeat = 4.0 }
+[[object]]
+name = "ball"
+primitive = { kind = "sphere" }
+transform = { translate = [0.0, 0.5, 0.0], scale = [0.2, 0.2, 0.2] }
+"#,
+    );
+    let out = dir.path().join("maps");
+    let (c, stdout, err) = run(&[
+        "bake",
+        s.to_str().unwrap(),
+        "--objects",
+        "floor",
+        "--size",
+        "32",
+        "--samples",
+        "4",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    assert!(stdout.contains("Mrays/s"), "{stdout}");
+    let img = textura::texture::load_image(&out.join("floor.exr"), &Default::default()).unwrap();
+    assert_eq!((img.image.width(), img.image.height()), (32, 32));
+    // The ball's shadow falls on the floor's middle, under the light: darker than around it.
+    let (mid, side) = (img.image.texel(16, 16).x, img.image.texel(16, 4).x);
+    assert!(mid < 0.5 * side, "shadow {mid} vs {side}");
+    // Unknown objects and objects without light-map coordinates are refused by name.
+    let (c, _, err) = run(&[
+        "bake",
+        s.to_str().unwrap(),
+        "--objects",
+        "lamp",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 1);
+    assert!(err.contains("no object named \"lamp\""), "{err}");
+}

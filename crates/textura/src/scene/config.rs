@@ -783,6 +783,37 @@ pub struct TextureCfg {
     pub size: Option<i64>,
     /// Rendered from the scene itself: the other objects seen from a point.
     pub capture: Option<CaptureCfg>,
+    /// Baked on load: an object's light map ([`crate::bake`]).
+    pub bake: Option<BakeCfg>,
+}
+
+/// `bake`: a light map baked when the scene loads, the irradiance over one object's
+/// light-map coordinates (texture coordinate set 1), as `textura bake` computes it.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct BakeCfg {
+    /// The object whose light map this is, by name (one: each object has its own map).
+    pub objects: Vec<String>,
+    /// Width and height (default 256).
+    pub size: i64,
+    /// Paths per texel for the bounced light (default 64).
+    pub samples: i64,
+    /// Bounces (default 2; 0 for direct light and shadows only).
+    pub bounces: i64,
+    /// Texels of dilation around the charts (default 4).
+    pub margin: i64,
+}
+
+impl Default for BakeCfg {
+    fn default() -> Self {
+        BakeCfg {
+            objects: Vec::new(),
+            size: 256,
+            samples: 64,
+            bounces: 2,
+            margin: 4,
+        }
+    }
 }
 
 /// `capture`: an environment rendered from the scene (the lecture's "eye at the centre of
@@ -849,6 +880,7 @@ impl Default for TextureCfg {
             image_layout: None,
             size: None,
             capture: None,
+            bake: None,
         }
     }
 }

@@ -4,10 +4,14 @@
 
 use glam::{Mat3, Vec2, Vec3, Vec4Swizzles};
 
+use std::sync::Arc;
+
+use super::textures::Named;
 use super::Prepared;
 use crate::bake::{self, Albedo, BakeScene, Baked, Settings, Surface, Target};
 use crate::error::{Error, Result};
 use crate::pipeline::EnvMode;
+use crate::scene::parse::Parsed;
 
 /// The light-map coordinate set.
 const SET: usize = 1;
@@ -165,4 +169,47 @@ impl Prepared {
         }
         Ok(out)
     }
+}
+
+/// Bakes every `bake` texture of `textures` and puts the light maps where the stand-ins
+/// were (after the captures: a light map is diffuse light, which no environment changes).
+pub(super) fn bake_all(p: &Parsed, textures: &[Named], prepared: &mut Prepared) -> Result<()> {
+    for (i, t) in textures.iter().enumerate() {
+        let Some((c, mipmaps)) = &t.bake else {
+            continue;
+        };
+        let set = Settings {
+            size: c.size as u32,
+            samples: c.samples as u32,
+            bounces: c.bounces as u32,
+            margin: c.margin as u32,
+            ..Settings::default()
+        };
+        let baked = prepared
+            .bake(&c.objects, &set, &|_| {})
+            .map_err(|e| p.at(&format!("texture[{i}].bake.objects"), e))?;
+        let image = baked.into_iter().next().map(|(_, b)| b.image);
+        let Some(image) = image else { continue };
+        let levels = if *mipmaps {
+            crate::texture::mipmap::generate(image, crate::texture::Encoding::Float32)
+        } else {
+            vec![image]
+        };
+        let tex = Arc::new(crate::texture::Texture::new_2d(
+            levels,
+            crate::texture::BaseFormat::Rgba,
+            crate::texture::Encoding::Float32,
+        )?);
+        let stand_in = t.texture.clone();
+        for o in &mut prepared.objects {
+            for part in &mut o.parts {
+                for u in &mut part.units {
+                    if Arc::ptr_eq(&u.texture, &stand_in) {
+                        u.texture = tex.clone();
+                    }
+                }
+            }
+        }
+    }
+    Ok(())
 }

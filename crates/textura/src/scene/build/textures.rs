@@ -12,7 +12,7 @@ use crate::error::Result;
 use crate::names::Named as _;
 use crate::sampler::SamplerState;
 use crate::scene::config::{
-    CaptureCfg, FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
+    BakeCfg, CaptureCfg, FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
 };
 use crate::scene::parse::{parse_file, Parsed};
 use crate::texture::{self, procedural::Procedural, Encoding, Image, LoadOptions, Texture};
@@ -38,6 +38,9 @@ pub(super) struct Named {
     /// What a capture renders into it, once the objects exist ([`super::capture`]), and
     /// whether it then generates mipmaps.
     pub(super) capture: Option<(CaptureCfg, bool)>,
+    /// What bake makes of it, once the objects exist ([`super::lightmap`]), and whether it
+    /// then generates mipmaps.
+    pub(super) bake: Option<(BakeCfg, bool)>,
 }
 
 /// Every texture of the scene, in order, names checked.
@@ -64,6 +67,7 @@ pub(super) fn build_all(p: &Parsed, ctx: &mut Ctx) -> Result<Vec<Named>> {
             sampler,
             layout,
             capture: t.capture.clone().map(|c| (c, mipmaps)),
+            bake: t.bake.clone().map(|c| (c, mipmaps)),
         });
     }
     Ok(textures)
@@ -279,6 +283,7 @@ fn build(
         t.cube.is_some(),
         t.copy.is_some(),
         t.capture.is_some(),
+        t.bake.is_some(),
     ]
     .iter()
     .filter(|&&b| b)
@@ -286,8 +291,45 @@ fn build(
     if sources != 1 {
         return Err(p.error(
             &here,
-            "give exactly one of image, procedural, levels, cube, copy, capture",
+            "give exactly one of image, procedural, levels, cube, copy, capture, bake",
         ));
+    }
+    if let Some(b) = &t.bake {
+        // A stand-in until the objects exist to be baked ([`super::lightmap`]).
+        if layout.is_environment() {
+            return Err(p.error(&f("layout"), "a light map is a 2D texture"));
+        }
+        if b.objects.len() != 1 {
+            return Err(p.error(
+                &f("bake.objects"),
+                format!(
+                    "names {} objects; a light map is one object's (give one name, a texture per object)",
+                    b.objects.len()
+                ),
+            ));
+        }
+        let lim = crate::bake::MAX_SIZE as i64;
+        for (k, v, lo, hi) in [
+            ("size", b.size, 1, lim),
+            ("samples", b.samples, 0, 1 << 16),
+            ("bounces", b.bounces, 0, 64),
+            ("margin", b.margin, 0, 64),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(p.error(
+                    &f(&format!("bake.{k}")),
+                    format!("{v} is outside {lo}..={hi}"),
+                ));
+            }
+        }
+        charge(p, ctx, &f("bake"), b.size as u64, b.size as u64)?;
+        let tex = Texture::new_2d(
+            vec![Image::filled(1, 1, Vec4::ONE).map_err(|e| p.at(&here, e))?],
+            texture::BaseFormat::Rgba,
+            Encoding::Float32,
+        )
+        .map_err(|e| p.at(&here, e))?;
+        return Ok((Arc::new(tex), sampler, layout));
     }
     if let Some(tex) = environment_texture(p, i, t, layout, mipmaps, &opts, ctx)? {
         let mut tex = tex;
