@@ -42,6 +42,11 @@ pub struct BakeArgs {
     /// Override a scene key (as for render).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Unwrap the objects that have no light-map coordinates (charts by normal direction,
+    /// packed into the square) before baking; the maps then go with those coordinates, which
+    /// a scene gets with `[[object]] unwrap = true`.
+    #[arg(long)]
+    unwrap: bool,
     /// Worker threads, 1 to 256 (default: all cores).
     #[arg(long, value_parser = crate::threads())]
     threads: Option<u16>,
@@ -52,7 +57,12 @@ pub fn run(a: &BakeArgs) -> Result<()> {
     if !(a.png_scale.is_finite() && a.png_scale > 0.0) {
         bail!("--png-scale {}: not a positive finite number", a.png_scale);
     }
-    let prepared = textura::scene::load(&a.scene, &a.set)?;
+    let mut prepared = textura::scene::load(&a.scene, &a.set)?;
+    if a.unwrap {
+        for name in prepared.unwrap_missing(a.size) {
+            println!("{name}: unwrapped into light-map charts");
+        }
+    }
     let names = match &a.objects {
         Some(n) => n.clone(),
         None => prepared

@@ -1199,6 +1199,9 @@ pub struct ObjectCfg {
     pub perspective_correction: HintCfg,
     /// Texture units, unit 0 first.
     pub unit: Vec<UnitCfg>,
+    /// Generate light-map coordinates (set 1) by unwrapping the mesh into charts
+    /// ([`crate::scene::unwrap`]; default false: the mesh's own set 1).
+    pub unwrap: bool,
     /// Blinn bump mapping by a height texture.
     pub bump: Option<BumpCfg>,
     /// A normal map.
@@ -1324,6 +1327,7 @@ impl Default for ObjectCfg {
             alpha_test: None,
             perspective_correction: HintCfg::default(),
             unit: Vec::new(),
+            unwrap: false,
             bump: None,
             normal_map: None,
         }

@@ -14,6 +14,7 @@ pub mod meshes;
 pub mod parse;
 pub mod primitives;
 pub mod tangents;
+pub mod unwrap;
 pub mod uv;
 
 pub use build::{load, load_mesh, load_str, load_with, Budget, Prepared};

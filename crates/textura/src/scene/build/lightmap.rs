@@ -45,6 +45,26 @@ impl Prepared {
         })
     }
 
+    /// Gives every object without light-map coordinates an unwrapped set 1
+    /// ([`crate::scene::unwrap`]) for a `size x size` map; returns their names.
+    pub fn unwrap_missing(&mut self, size: u32) -> Vec<String> {
+        let missing: Vec<String> = self
+            .object_names()
+            .into_iter()
+            .filter(|n| !self.has_lightmap_coords(n))
+            .collect();
+        for o in self
+            .objects
+            .iter_mut()
+            .filter(|o| missing.contains(&o.name))
+        {
+            for part in &mut o.parts {
+                crate::scene::unwrap::unwrap(&mut part.mesh, SET, size, 2);
+            }
+        }
+        missing
+    }
+
     /// Bakes the light map of each object named in `names`, in order; `progress` is told the
     /// rows done, counted over all of them.
     pub fn bake(

@@ -450,6 +450,11 @@ pub(super) fn build(
         }
     };
     let mut parts = parts;
+    if obj.unwrap {
+        for part in &mut parts {
+            crate::scene::unwrap::unwrap(&mut part.mesh, 1, 256, 2);
+        }
+    }
     if let Some(sf) = surface(p, o, obj, textures, ctx)? {
         for part in &mut parts {
             part.surface = Some(sf.clone());
