@@ -14,6 +14,9 @@ use glam::{Vec2, Vec3, Vec4};
 
 use crate::pipeline::{Mesh, Vertex};
 
+/// A vertex position rounded to a lattice, so that split vertices meet.
+type Key = (i32, i32, i32);
+
 /// The cosine of the largest angle between a chart's first normal and any of its triangles'.
 const CONE: f32 = 0.5;
 
@@ -26,7 +29,7 @@ pub fn unwrap(mesh: &mut Mesh, set: usize, size: u32, padding: u32) -> usize {
     let normal = |t: &[u32; 3]| (pos(t[1]) - pos(t[0])).cross(pos(t[2]) - pos(t[0]));
     // Triangles sharing an edge, by position (files split vertices at UV seams).
     let key = |p: Vec3| (p * 1e5).round().as_ivec3();
-    let mut edges: HashMap<((i32, i32, i32), (i32, i32, i32)), Vec<usize>> = HashMap::new();
+    let mut edges: HashMap<(Key, Key), Vec<usize>> = HashMap::new();
     for (k, t) in tris.iter().enumerate() {
         for e in 0..3 {
             let (a, b) = (
