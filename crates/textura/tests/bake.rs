@@ -264,3 +264,27 @@ fn the_same_bake_for_any_thread_count() {
     assert_eq!(a.image.texels(), b.image.texels());
     assert!(a.rays > 32 * 32 * 8);
 }
+
+#[test]
+fn bake_on_load_is_cached_by_what_it_depends_on() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("wall.toml");
+    let src = format!(
+        "{}\n[[texture]]\nname = \"lm\"\nbake = {{ objects = [\"floor\"], size = 16, samples = 0, bounces = 0 }}\nmin_filter = \"linear\"\n[[object.unit]]\ntexture = \"lm\"\ntexcoord = 1\n",
+        point_light("")
+    );
+    let load = |set: &[String]| scene::load_str(&src, &path, set, &Budget::default()).unwrap();
+    let first = load(&[]).render().unwrap().0;
+    let cache = dir.path().join(".textura-cache");
+    let files = || std::fs::read_dir(&cache).map(|d| d.count()).unwrap_or(0);
+    assert_eq!(files(), 1, "the bake is cached next to the scene");
+    let second = load(&[]).render().unwrap().0;
+    assert_eq!(
+        first.read_pixels(),
+        second.read_pixels(),
+        "the cached map is the baked one"
+    );
+    // Another light is another bake, under another name.
+    let _ = load(&["light.0.position=[0.0, 1.0, 0.0, 1.0]".into()]);
+    assert_eq!(files(), 2);
+}

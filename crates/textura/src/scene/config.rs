@@ -802,6 +802,9 @@ pub struct BakeCfg {
     pub bounces: i64,
     /// Texels of dilation around the charts (default 4).
     pub margin: i64,
+    /// Keep the result next to the scene (`.textura-cache/`), named by a hash of the scene
+    /// and the files it reads, so that a second render does not bake again (default true).
+    pub cache: bool,
 }
 
 impl Default for BakeCfg {
@@ -812,6 +815,7 @@ impl Default for BakeCfg {
             samples: 64,
             bounces: 2,
             margin: 4,
+            cache: true,
         }
     }
 }

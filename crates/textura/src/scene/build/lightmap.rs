@@ -193,7 +193,12 @@ impl Prepared {
 
 /// Bakes every `bake` texture of `textures` and puts the light maps where the stand-ins
 /// were (after the captures: a light map is diffuse light, which no environment changes).
-pub(super) fn bake_all(p: &Parsed, textures: &[Named], prepared: &mut Prepared) -> Result<()> {
+pub(super) fn bake_all(
+    p: &Parsed,
+    textures: &[Named],
+    inputs: &[std::path::PathBuf],
+    prepared: &mut Prepared,
+) -> Result<()> {
     for (i, t) in textures.iter().enumerate() {
         let Some((c, mipmaps)) = &t.bake else {
             continue;
@@ -205,11 +210,34 @@ pub(super) fn bake_all(p: &Parsed, textures: &[Named], prepared: &mut Prepared) 
             margin: c.margin as u32,
             ..Settings::default()
         };
-        let baked = prepared
-            .bake(&c.objects, &set, &|_| {})
-            .map_err(|e| p.at(&format!("texture[{i}].bake.objects"), e))?;
-        let image = baked.into_iter().next().map(|(_, b)| b.image);
-        let Some(image) = image else { continue };
+        let cache = c.cache.then(|| cache_path(p, &t.name, inputs));
+        let cached = cache.as_ref().and_then(|path| {
+            crate::texture::load_image(path, &Default::default())
+                .ok()
+                .filter(|l| l.image.width() == set.size && l.image.height() == set.size)
+                .map(|l| l.image)
+        });
+        let image = match cached {
+            Some(img) => img,
+            None => {
+                let baked = prepared
+                    .bake(&c.objects, &set, &|_| {})
+                    .map_err(|e| p.at(&format!("texture[{i}].bake.objects"), e))?;
+                let Some(image) = baked.into_iter().next().map(|(_, b)| b.image) else {
+                    continue;
+                };
+                if let Some(path) = &cache {
+                    // A cache that cannot be written (a read-only folder) only costs a bake.
+                    let _ = path
+                        .parent()
+                        .map(std::fs::create_dir_all)
+                        .transpose()
+                        .ok()
+                        .and_then(|_| crate::texture::save_exr(path, &image).ok());
+                }
+                image
+            }
+        };
         let levels = if *mipmaps {
             crate::texture::mipmap::generate(image, crate::texture::Encoding::Float32)
         } else {
@@ -232,4 +260,41 @@ pub(super) fn bake_all(p: &Parsed, textures: &[Named], prepared: &mut Prepared) 
         }
     }
     Ok(())
+}
+
+/// Where texture `name`'s baked light map is cached: `.textura-cache/<scene>-<name>-<hash>.exr`
+/// next to the scene, the hash (FNV-1a, 64 bits) taken over the scene as parsed (overrides
+/// included: geometry, lights, materials and the bake's own settings) and the bytes of every
+/// file it reads.
+fn cache_path(p: &Parsed, name: &str, inputs: &[std::path::PathBuf]) -> std::path::PathBuf {
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    h.write(format!("{:?}", p.scene).as_bytes());
+    h.write(name.as_bytes());
+    for f in inputs.iter().filter(|f| **f != p.path) {
+        h.write(f.to_string_lossy().as_bytes());
+        if let Ok(bytes) = std::fs::read(f) {
+            h.write(&bytes);
+        }
+    }
+    let stem = p
+        .path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "scene".into());
+    p.dir()
+        .join(".textura-cache")
+        .join(format!("{stem}-{name}-{:016x}.exr", h.0))
+}
+
+/// FNV-1a: a stable hash (std's may change between releases, which would only cost a bake,
+/// but a cache named by it would grow for nothing).
+struct Fnv(u64);
+
+impl Fnv {
+    fn write(&mut self, bytes: &[u8]) {
+        for b in bytes {
+            self.0 ^= *b as u64;
+            self.0 = self.0.wrapping_mul(0x0100_0000_01b3);
+        }
+    }
 }

@@ -296,7 +296,7 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
         background_env,
     };
     capture::run_all(p, &textures, &mut prepared)?;
-    lightmap::bake_all(p, &textures, &mut prepared)?;
+    lightmap::bake_all(p, &textures, &ctx.inputs, &mut prepared)?;
     Ok(prepared)
 }
 
