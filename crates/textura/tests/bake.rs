@@ -288,3 +288,57 @@ fn bake_on_load_is_cached_by_what_it_depends_on() {
     let _ = load(&["light.0.position=[0.0, 1.0, 0.0, 1.0]".into()]);
     assert_eq!(files(), 2);
 }
+
+#[test]
+fn modulating_by_the_light_map_reproduces_gls_per_fragment_lighting() {
+    // A floor under a point light with attenuation, seen from above: lit per fragment by GL's
+    // equation (diffuse white, ambient 1 under a global ambient), and unlit with its baked light
+    // map MODULATEd: the same picture to within what bilinear filtering of a 128 x 128 map adds.
+    let lit = r#"
+[output]
+width = 96
+height = 96
+[camera]
+projection = "ortho"
+near = -5.0
+far = 5.0
+eye = [0.0, 2.0, 0.0]
+center = [0.0, 0.0, 0.0]
+up = [0.0, 0.0, -1.0]
+[lighting]
+global_ambient = [0.1, 0.1, 0.1, 1.0]
+[[light]]
+position = [0.3, 1.2, -0.2, 1.0]
+diffuse = [0.8, 0.8, 0.8, 1.0]
+ambient = [0.05, 0.05, 0.05, 1.0]
+linear_attenuation = 0.5
+[[object]]
+name = "floor"
+primitive = { kind = "plane", size = 2.0 }
+shading = "phong"
+material = { diffuse = [1.0, 1.0, 1.0, 1.0], ambient = [1.0, 1.0, 1.0, 1.0] }
+"#;
+    let baked = format!(
+        "{}\n[[texture]]\nname = \"lm\"\nbake = {{ objects = [\"floor\"], size = 128, samples = 0, bounces = 0, cache = false }}\nmin_filter = \"linear\"\n",
+        lit.replace("shading = \"phong\"", "lighting = false")
+    ) + "[[object.unit]]\ntexture = \"lm\"\ntexcoord = 1\nenv = \"modulate\"\n";
+    let (a, b) = (
+        prepared(lit).render().unwrap().0,
+        prepared(&baked).render().unwrap().0,
+    );
+    let mut worst = 0f32;
+    for y in 2..94 {
+        for x in 2..94 {
+            worst = worst.max(
+                (a.pixel_f32(x, y) - b.pixel_f32(x, y))
+                    .truncate()
+                    .abs()
+                    .max_element(),
+            );
+        }
+    }
+    assert!(worst <= 2.0 / 255.0, "worst {}", worst * 255.0);
+    // And the picture is not trivially flat: the light's pool against a corner.
+    let (c, k) = (a.pixel_f32(55, 45).x, a.pixel_f32(2, 93).x);
+    assert!(c > 0.5 && c - k > 0.2, "{c} {k}");
+}
