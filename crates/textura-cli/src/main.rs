@@ -10,6 +10,7 @@ mod gallery;
 mod render;
 mod sample;
 mod strip;
+mod tile;
 mod uv;
 
 use std::process::ExitCode;
@@ -77,6 +78,13 @@ enum Command {
     ///   textura bake room.toml --bounces 0 --png -o maps/
     #[command(verbatim_doc_comment)]
     Bake(bake::BakeArgs),
+    /// Seamless tiling: check a texture's seams and repetition, or make it tileable.
+    ///
+    /// Examples:
+    ///   textura tile check scenes/brick.png
+    ///   textura tile make scenes/grass.png --method blend -o grass_tile.png
+    #[command(subcommand, verbatim_doc_comment)]
+    Tile(tile::TileCommand),
     /// Convert an environment map between layouts (cube, sphere_map, latlong, paraboloid),
     /// integrating each output texel's solid angle; 8-bit or HDR (.hdr, .exr).
     ///
@@ -218,6 +226,7 @@ fn main() -> ExitCode {
         Command::Bump(a) => bump::run(&a),
         Command::Envmap(a) => envmap::run(&a),
         Command::Bake(a) => bake::run(&a),
+        Command::Tile(c) => tile::run(&c),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
         Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };

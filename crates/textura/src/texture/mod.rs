@@ -13,6 +13,7 @@ pub mod mipmap;
 pub mod procedural;
 pub mod source;
 pub mod srgb;
+pub mod tiling;
 
 pub use cube::CubeFace;
 pub use format::{BaseFormat, Encoding};

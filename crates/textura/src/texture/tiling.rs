@@ -1,0 +1,233 @@
+//! Seamless tiling: how visible a texture's wrap seams are, and making it tileable.
+//!
+//! **Seam ratio** ([`seams`]): the mean colour step across the wrap (column `w - 1` to column 0,
+//! row `h - 1` to row 0) divided by the mean step between the neighbouring texels on either
+//! side of it (columns 0 to 1 and `w - 2` to `w - 1`): the steps a smooth wrap would continue.
+//! 1 means the seam is as smooth as the image next to it; a photograph cut from a larger one is
+//! typically 2 or more. **Repetition** ([`repetition`]): the image tiled 2 x 2, its
+//! normalised autocorrelation at a shift of one period against the mean over shifts a few
+//! texels off it: a REPEAT tiling correlates perfectly with itself one period on, a texture
+//! without structure at that scale does not correlate with itself a few texels off, so the
+//! ratio is large for textures whose repetition is easy to see.
+//!
+//! Making a texture tileable ([`make_tileable`]):
+//! - `mirror`: the image and its mirror images in a 2w x 2h image, seamless by construction (with
+//!   the mirror symmetry to see as the price);
+//! - `blend`: the classic offset and cross-fade: the image shifted by half its size (its
+//!   borders are now inner texels, which wrap smoothly) and, across the middle cross where the
+//!   shift put the old seams, the unshifted image faded in over a quarter of each side, the
+//!   fade itself falling to zero towards the borders (where the unshifted image has its seams):
+//!   the wraps are seamless; the cross's ends near the borders and the ghosting of the fade are
+//!   the price.
+
+use glam::Vec4;
+
+use super::image::Image;
+use crate::error::{Error, Result};
+
+/// How visible an image's wrap seams are: each ratio is the mean colour step across the seam
+/// over the mean step next to it, inside the image, along the same axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SeamReport {
+    /// Left/right seam (steps along s).
+    pub horizontal: f64,
+    /// Top/bottom seam (steps along t).
+    pub vertical: f64,
+}
+
+impl SeamReport {
+    /// The worse of the two.
+    #[must_use]
+    pub fn ratio(&self) -> f64 {
+        self.horizontal.max(self.vertical)
+    }
+}
+
+/// The step between two texels: the largest channel difference of their colours.
+fn step(a: Vec4, b: Vec4) -> f64 {
+    (a - b).truncate().abs().max_element() as f64
+}
+
+/// The seam ratios of `img` (see the module's introduction).
+#[must_use]
+pub fn seams(img: &Image) -> SeamReport {
+    let (w, h) = (img.width(), img.height());
+    let t = img.texels();
+    let at = |i: u32, j: u32| t[(j * w + i) as usize];
+    let axis = |n_along: u32, n_across: u32, get: &dyn Fn(u32, u32) -> Vec4| {
+        if n_along < 2 {
+            return 1.0;
+        }
+        // The steps next to the seam on either side, where a smooth wrap would continue them.
+        let (mut inner, mut seam) = (0.0, 0.0);
+        for k in 0..n_across {
+            inner += step(get(0, k), get(1, k)) + step(get(n_along - 2, k), get(n_along - 1, k));
+            seam += step(get(n_along - 1, k), get(0, k));
+        }
+        let inner = inner / (2 * n_across) as f64;
+        let seam = seam / n_across as f64;
+        if inner > 0.0 {
+            seam / inner
+        } else if seam > 0.0 {
+            f64::INFINITY
+        } else {
+            1.0
+        }
+    };
+    SeamReport {
+        horizontal: axis(w, h, &|i, j| at(i, j)),
+        vertical: axis(h, w, &|j, i| at(i, j)),
+    }
+}
+
+/// How visible the repetition of `img` under REPEAT is (see the module's introduction): the
+/// autocorrelation of the 2 x 2 tiling at one period, horizontally and vertically, over its
+/// mean at shifts 2 to 4 texels off the period.
+#[must_use]
+pub fn repetition(img: &Image) -> f64 {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let t = img.texels();
+    let lum: Vec<f64> = t.iter().map(|c| ((c.x + c.y + c.z) / 3.0) as f64).collect();
+    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
+    let var = lum.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / lum.len() as f64;
+    if var <= 0.0 {
+        return 1.0;
+    }
+    // The correlation of the image with itself shifted by (dx, dy) within the tiling (a shift
+    // of one period is the image against itself).
+    let corr = |dx: i64, dy: i64| {
+        let mut s = 0.0;
+        for j in 0..h {
+            for i in 0..w {
+                let a = lum[(j * w + i) as usize] - mean;
+                let (x, y) = ((i + dx).rem_euclid(w), (j + dy).rem_euclid(h));
+                s += a * (lum[(y * w + x) as usize] - mean);
+            }
+        }
+        s / (lum.len() as f64 * var)
+    };
+    let mut off = 0.0;
+    let mut n = 0;
+    for d in [2i64, 3, 4] {
+        for (dx, dy) in [(d, 0), (-d, 0), (0, d), (0, -d)] {
+            off += corr(dx, dy).abs();
+            n += 1;
+        }
+    }
+    let off = (off / n as f64).max(1e-3);
+    corr(0, 0) / off
+}
+
+/// How [`make_tileable`] works.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum TileMethod {
+    /// Offset by half and cross-fade the middle (default).
+    #[default]
+    Blend,
+    /// The image and its mirror images, 2w x 2h.
+    Mirror,
+}
+crate::names::named!(TileMethod, "tiling method", {
+    Blend => "blend",
+    Mirror => "mirror",
+});
+
+/// A tileable version of `img` by `method` (the same size, or twice it for `mirror`).
+pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
+    let (w, h) = (img.width(), img.height());
+    if w < 4 || h < 4 {
+        return Err(Error::invalid(
+            "image",
+            format!("{w}x{h} is too small to tile (4x4 at least)"),
+        ));
+    }
+    let t = img.texels();
+    let at = |i: u32, j: u32| t[(j * w + i) as usize];
+    match method {
+        TileMethod::Mirror => Image::from_fn(2 * w, 2 * h, |i, j| {
+            let x = if i < w { i } else { 2 * w - 1 - i };
+            let y = if j < h { j } else { 2 * h - 1 - j };
+            at(x, y)
+        }),
+        TileMethod::Blend => {
+            // The fade: 1 on the middle lines (where the shifted image has the old seams),
+            // falling to 0 a quarter of the side away, smoothly.
+            let fade = |i: u32, n: u32| {
+                let d = ((i as f32 + 0.5) - n as f32 / 2.0).abs() / (n as f32 / 4.0);
+                let x = (1.0 - d).clamp(0.0, 1.0);
+                x * x * (3.0 - 2.0 * x)
+            };
+            // And 0 at the borders, where the unshifted image has its own seams: the cross is
+            // feathered towards them (what is left there is the method's trade-off).
+            let away = |i: u32, n: u32| {
+                let d = (i as f32 + 0.5).min(n as f32 - i as f32 - 0.5) / (n as f32 / 8.0);
+                let x = d.clamp(0.0, 1.0);
+                x * x * (3.0 - 2.0 * x)
+            };
+            Image::from_fn(w, h, |i, j| {
+                let shifted = at((i + w / 2) % w, (j + h / 2) % h);
+                let m = (fade(i, w) * away(j, h)).max(fade(j, h) * away(i, w));
+                shifted + (at(i, j) - shifted) * m
+            })
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A smooth periodic pattern (tileable) and the same cut off-period (seams).
+    fn waves(w: u32, h: u32, period: f32) -> Image {
+        Image::from_fn(w, h, |i, j| {
+            let v = 0.5
+                + 0.25 * (i as f32 * std::f32::consts::TAU / period).sin()
+                + 0.2 * (j as f32 * std::f32::consts::TAU / period).cos();
+            Vec4::new(v, v * 0.8, 1.0 - v, 1.0)
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn seam_ratio_is_one_for_a_periodic_image_and_large_for_a_cut() {
+        let tileable = waves(64, 64, 32.0);
+        assert!(
+            (seams(&tileable).ratio() - 1.0).abs() < 0.1,
+            "{:?}",
+            seams(&tileable)
+        );
+        let cut = waves(64, 64, 23.0);
+        assert!(seams(&cut).ratio() > 2.0, "{:?}", seams(&cut));
+        for m in [TileMethod::Blend, TileMethod::Mirror] {
+            let made = make_tileable(&cut, m).unwrap();
+            assert!(seams(&made).ratio() <= 1.2, "{m:?}: {:?}", seams(&made));
+        }
+    }
+
+    #[test]
+    fn mirror_doubles_and_blend_keeps_the_size() {
+        let img = waves(16, 8, 5.0);
+        let m = make_tileable(&img, TileMethod::Mirror).unwrap();
+        assert_eq!((m.width(), m.height()), (32, 16));
+        assert_eq!(m.texel(31, 0), img.texel(0, 0));
+        let b = make_tileable(&img, TileMethod::Blend).unwrap();
+        assert_eq!((b.width(), b.height()), (16, 8));
+        // At the borders the blend is the shifted image.
+        assert_eq!(b.texel(0, 0), img.texel(8, 4));
+        assert!(
+            make_tileable(&Image::filled(2, 2, Vec4::ONE).unwrap(), TileMethod::Blend).is_err()
+        );
+    }
+
+    #[test]
+    fn repetition_is_high_for_a_structured_image_and_low_for_noise() {
+        let noise = crate::texture::procedural::Procedural::Random { seed: 4 }
+            .generate(64, 64)
+            .unwrap();
+        let r = repetition(&noise);
+        assert!(r > 10.0, "white noise decorrelates a few texels off: {r}");
+        // A smooth image correlates with its near shifts as much as with one period on.
+        let smooth = waves(64, 64, 64.0);
+        assert!(repetition(&smooth) < 2.0, "{}", repetition(&smooth));
+    }
+}

@@ -1,0 +1,48 @@
+//! Seamless tiling on natural textures: scikit-image's CC0 brick, grass and gravel photographs.
+
+use std::path::Path;
+
+use textura::texture::tiling::{make_tileable, repetition, seams, TileMethod};
+use textura::texture::{load_image, LoadOptions};
+
+fn photo(name: &str) -> textura::texture::Image {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../scenes")
+        .join(name);
+    load_image(&p, &LoadOptions::default()).unwrap().image
+}
+
+#[test]
+fn the_photographs_have_seams_and_the_made_textures_do_not() {
+    for name in ["brick.png", "grass.png", "gravel.png"] {
+        let img = photo(name);
+        let raw = seams(&img).ratio();
+        assert!(raw > 2.0, "{name}: raw seam ratio {raw}");
+        for m in [TileMethod::Blend, TileMethod::Mirror] {
+            let made = make_tileable(&img, m).unwrap();
+            let r = seams(&made).ratio();
+            assert!(r <= 1.2, "{name} by {m:?}: seam ratio {r}");
+            // Colour statistics kept: mean and standard deviation within 2%... of the range
+            // the blend's cross-fade narrows the deviation most, where it averages two images.
+            let stats = |i: &textura::texture::Image| {
+                let v: Vec<f64> = i.texels().iter().map(|c| c.x as f64).collect();
+                let mean = v.iter().sum::<f64>() / v.len() as f64;
+                let sd =
+                    (v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64).sqrt();
+                (mean, sd)
+            };
+            let ((m0, s0), (m1, s1)) = (stats(&img), stats(&made));
+            assert!(
+                (m1 - m0).abs() / m0 < 0.02,
+                "{name} by {m:?}: mean {m0} -> {m1}"
+            );
+            if m == TileMethod::Mirror {
+                assert!(
+                    (s1 - s0).abs() / s0 < 0.02,
+                    "{name} by {m:?}: sd {s0} -> {s1}"
+                );
+            }
+        }
+        assert!(repetition(&img) > 1.0);
+    }
+}
