@@ -33,7 +33,8 @@ pub struct MakeArgs {
     /// The output (.png, .exr or .hdr).
     #[arg(short, long)]
     out: PathBuf,
-    /// blend (offset by half, cross-fade the old seams) or mirror (2w x 2h, mirrored copies).
+    /// blend (offset by half, cross-fade the old seams), mirror (2w x 2h, mirrored copies) or
+    /// poisson (gradient-domain correction of the wraps).
     #[arg(long, default_value = "blend", value_parser = crate::named::<TileMethod>)]
     method: TileMethod,
 }

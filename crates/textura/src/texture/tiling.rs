@@ -18,7 +18,11 @@
 //!   shift put the old seams, the unshifted image faded in over a quarter of each side, the
 //!   fade itself falling to zero towards the borders (where the unshifted image has its seams):
 //!   the wraps are seamless; the cross's ends near the borders and the ghosting of the fade are
-//!   the price.
+//!   the price;
+//! - `poisson`: a gradient-domain correction: the least-squares image whose steps are the
+//!   input's inside and, across each wrap, the smooth continuation of the steps either side
+//!   (conjugate gradients on the torus). It evens out brightness and colour across the wraps;
+//!   structure that does not line up (courses of bricks cut at different heights) stays.
 
 use glam::Vec4;
 
@@ -126,10 +130,14 @@ pub enum TileMethod {
     Blend,
     /// The image and its mirror images, 2w x 2h.
     Mirror,
+    /// Gradient-domain correction: the closest image (in least squares) whose gradients are
+    /// the input's inside and, across the wraps, the smooth continuation of the steps either side.
+    Poisson,
 }
 crate::names::named!(TileMethod, "tiling method", {
     Blend => "blend",
     Mirror => "mirror",
+    Poisson => "poisson",
 });
 
 /// A tileable version of `img` by `method` (the same size, or twice it for `mirror`).
@@ -149,6 +157,7 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
             let y = if j < h { j } else { 2 * h - 1 - j };
             at(x, y)
         }),
+        TileMethod::Poisson => poisson(img),
         TileMethod::Blend => {
             // The fade: 1 on the middle lines (where the shifted image has the old seams),
             // falling to 0 a quarter of the side away, smoothly.
@@ -171,6 +180,108 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
             })
         }
     }
+}
+
+/// The gradient-domain correction ([`TileMethod::Poisson`]). The output `I + c` keeps every
+/// step of the input inside the image; across each wrap the target step is that of the
+/// steps on either side continued smoothly (a cubic through two steps on each side). `c` minimises the
+/// squared misfit over all steps on the torus: `L c = b`, with `L` the torus's 5-point
+/// Laplacian and `b` the misfit of the wrap steps, solved by conjugate gradients per channel
+/// (the constant `c` that `L` cannot see is fixed by a zero mean). An image already smooth
+/// across its wraps has (nearly) no misfit and comes out (nearly) unchanged.
+fn poisson(img: &Image) -> Result<Image> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let t = img.texels();
+    let mut out: Vec<Vec4> = t.to_vec();
+    for ch in 0..3 {
+        let v: Vec<f64> = t.iter().map(|c| c[ch] as f64).collect();
+        let at = |i: usize, j: usize| v[j * w + i];
+        // b: the wrap steps' misfit, accumulated on both texels of each wrap step.
+        let mut b = vec![0.0f64; w * h];
+        // The smooth continuation of the steps either side (cubic through two on each side:
+        // weights -1/6, 2/3, 2/3, -1/6), exact enough that a smooth periodic image is kept.
+        let cont = |s1: f64, s2: f64, t1: f64, t2: f64| (7.0 / 12.0) * (s1 + t1) - (s2 + t2) / 12.0;
+        for j in 0..h {
+            let (a, z) = (at(0, j), at(w - 1, j));
+            let target = cont(
+                at(1, j) - a,
+                at(2, j) - at(1, j),
+                z - at(w - 2, j),
+                at(w - 2, j) - at(w - 3, j),
+            );
+            let r = target - (a - z); // wanted a - z, has (a - z)
+            b[j * w] += r;
+            b[j * w + w - 1] -= r;
+        }
+        for i in 0..w {
+            let (a, z) = (at(i, 0), at(i, h - 1));
+            let target = cont(
+                at(i, 1) - a,
+                at(i, 2) - at(i, 1),
+                z - at(i, h - 2),
+                at(i, h - 2) - at(i, h - 3),
+            );
+            let r = target - (a - z);
+            b[i] += r;
+            b[(h - 1) * w + i] -= r;
+        }
+        let c = solve_torus(&b, w, h);
+        for k in 0..w * h {
+            out[k][ch] = (v[k] + c[k]) as f32;
+        }
+    }
+    Image::new(img.width(), img.height(), out)
+}
+
+/// Solves `L c = b` on a `w x h` torus (`L` the graph Laplacian: 4 c - the four neighbours)
+/// by conjugate gradients, for `b` summing to zero; the solution with zero mean.
+fn solve_torus(b: &[f64], w: usize, h: usize) -> Vec<f64> {
+    let apply = |x: &[f64], y: &mut [f64]| {
+        for j in 0..h {
+            let (up, dn) = ((j + h - 1) % h, (j + 1) % h);
+            for i in 0..w {
+                let (l, r) = ((i + w - 1) % w, (i + 1) % w);
+                y[j * w + i] = 4.0 * x[j * w + i]
+                    - x[j * w + l]
+                    - x[j * w + r]
+                    - x[up * w + i]
+                    - x[dn * w + i];
+            }
+        }
+    };
+    let n = w * h;
+    let mut x = vec![0.0; n];
+    let mut r = b.to_vec();
+    let mean = r.iter().sum::<f64>() / n as f64;
+    r.iter_mut().for_each(|v| *v -= mean);
+    let mut p = r.clone();
+    let mut ap = vec![0.0; n];
+    let mut rr: f64 = r.iter().map(|v| v * v).sum();
+    let tol = 1e-14 * (1.0 + rr);
+    for _ in 0..4 * (w + h) {
+        if rr <= tol {
+            break;
+        }
+        apply(&p, &mut ap);
+        let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
+        if pap <= 0.0 {
+            break;
+        }
+        let alpha = rr / pap;
+        for k in 0..n {
+            x[k] += alpha * p[k];
+            r[k] -= alpha * ap[k];
+        }
+        let rr2: f64 = r.iter().map(|v| v * v).sum();
+        let beta = rr2 / rr;
+        rr = rr2;
+        for k in 0..n {
+            p[k] = r[k] + beta * p[k];
+        }
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    x.iter_mut().for_each(|v| *v -= mean);
+    x
 }
 
 #[cfg(test)]
@@ -198,9 +309,23 @@ mod tests {
         );
         let cut = waves(64, 64, 23.0);
         assert!(seams(&cut).ratio() > 2.0, "{:?}", seams(&cut));
-        for m in [TileMethod::Blend, TileMethod::Mirror] {
+        for m in [TileMethod::Blend, TileMethod::Mirror, TileMethod::Poisson] {
             let made = make_tileable(&cut, m).unwrap();
             assert!(seams(&made).ratio() <= 1.2, "{m:?}: {:?}", seams(&made));
+        }
+    }
+
+    #[test]
+    fn poisson_leaves_a_tileable_texture_unchanged() {
+        // Tileable already: a periodic pattern and the mirror of a cut one.
+        for img in [
+            waves(64, 48, 16.0),
+            make_tileable(&waves(32, 24, 13.0), TileMethod::Mirror).unwrap(),
+        ] {
+            let p = make_tileable(&img, TileMethod::Poisson).unwrap();
+            for (a, b) in img.texels().iter().zip(p.texels().iter()) {
+                assert!((*a - *b).abs().max_element() < 1.0 / 255.0, "{a} -> {b}");
+            }
         }
     }
 
