@@ -33,8 +33,9 @@ pub struct MakeArgs {
     /// The output (.png, .exr or .hdr).
     #[arg(short, long)]
     out: PathBuf,
-    /// blend (offset by half, cross-fade the old seams), mirror (2w x 2h, mirrored copies) or
-    /// poisson (gradient-domain correction of the wraps).
+    /// blend (offset by half, cross-fade the old seams), mirror (2w x 2h, mirrored copies),
+    /// poisson (gradient-domain correction of the wraps) or quilt (re-synthesis by image
+    /// quilting, whose output wraps).
     #[arg(long, default_value = "blend", value_parser = crate::named::<TileMethod>)]
     method: TileMethod,
 }

@@ -22,7 +22,8 @@
 //! - `poisson`: a gradient-domain correction: the least-squares image whose steps are the
 //!   input's inside and, across each wrap, the smooth continuation of the steps either side
 //!   (conjugate gradients on the torus). It evens out brightness and colour across the wraps;
-//!   structure that does not line up (courses of bricks cut at different heights) stays.
+//!   structure that does not line up (courses of bricks cut at different heights) stays;
+//! - `quilt`: re-synthesis by image quilting ([`quilt`]) into an output that wraps.
 
 use glam::Vec4;
 
@@ -133,20 +134,23 @@ pub enum TileMethod {
     /// Gradient-domain correction: the closest image (in least squares) whose gradients are
     /// the input's inside and, across the wraps, the smooth continuation of the steps either side.
     Poisson,
+    /// Re-synthesis by image quilting (Efros and Freeman 2001) on a torus.
+    Quilt,
 }
 crate::names::named!(TileMethod, "tiling method", {
     Blend => "blend",
     Mirror => "mirror",
     Poisson => "poisson",
+    Quilt => "quilt",
 });
 
 /// A tileable version of `img` by `method` (the same size, or twice it for `mirror`).
 pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
     let (w, h) = (img.width(), img.height());
-    if w < 4 || h < 4 {
+    if w < 4 || h < 4 || (method == TileMethod::Quilt && w.min(h) < 24) {
         return Err(Error::invalid(
             "image",
-            format!("{w}x{h} is too small to tile (4x4 at least)"),
+            format!("{w}x{h} is too small to tile (4x4 at least, 24x24 to quilt)"),
         ));
     }
     let t = img.texels();
@@ -158,6 +162,7 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
             at(x, y)
         }),
         TileMethod::Poisson => poisson(img),
+        TileMethod::Quilt => quilt(img, w.min(h), 1),
         TileMethod::Blend => {
             // The fade: 1 on the middle lines (where the shifted image has the old seams),
             // falling to 0 a quarter of the side away, smoothly.
@@ -180,6 +185,142 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
             })
         }
     }
+}
+
+/// Image quilting (Efros and Freeman, "Image quilting for texture synthesis and transfer",
+/// SIGGRAPH 2001) into a `size x size` (rounded to whole patch steps) output that wraps:
+/// patches of a third of the exemplar's shorter side (8 to 64 texels) overlapping by a sixth
+/// of a patch, laid in raster order
+/// on a torus, each chosen at random (seeded) among the candidates whose overlap with what is
+/// already there errs at most 10% more than the best, and cut along the minimum-error path
+/// through each overlap (dynamic programming), the last column and row also against the first
+/// ones, so the output's own borders join.
+pub fn quilt(img: &Image, size: u32, seed: u32) -> Result<Image> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let p = (w.min(h) / 3).clamp(8, 64);
+    let o = (p / 6).max(2);
+    let step = p - o;
+    let k = ((size as usize).max(p) / step).max(2);
+    let n = k * step;
+    let src = img.texels();
+    let mut out = vec![Vec4::ZERO; n * n];
+    let mut done = vec![false; n * n];
+    let mut rng = super::procedural::lowbias32(seed ^ 0x51ED_2701) | 1;
+    let mut next = || {
+        rng ^= rng << 13;
+        rng ^= rng >> 17;
+        rng ^= rng << 5;
+        rng
+    };
+    let d2 = |a: Vec4, b: Vec4| (a - b).truncate().length_squared();
+    for gy in 0..k {
+        for gx in 0..k {
+            let (x0, y0) = (gx * step, gy * step);
+            // The overlap error of the patch at (sx, sy) against what is already there.
+            let err = |sx: usize, sy: usize| {
+                let mut e = 0.0f32;
+                for j in 0..p {
+                    for i in 0..p {
+                        let q = ((y0 + j) % n) * n + (x0 + i) % n;
+                        if done[q] {
+                            e += d2(src[(sy + j) * w + sx + i], out[q]);
+                        }
+                    }
+                }
+                e
+            };
+            let cands: Vec<(usize, usize)> = (0..160)
+                .map(|_| (next() as usize % (w - p + 1), next() as usize % (h - p + 1)))
+                .collect();
+            let errs: Vec<f32> = cands.iter().map(|&(x, y)| err(x, y)).collect();
+            let best = errs.iter().cloned().fold(f32::INFINITY, f32::min);
+            let ok: Vec<usize> = (0..cands.len())
+                .filter(|&c| errs[c] <= best * 1.1 + 1e-9)
+                .collect();
+            let (sx, sy) = cands[ok[next() as usize % ok.len()]];
+            // Keep mask: true where the patch replaces nothing or wins the cut.
+            let mut take = vec![true; p * p];
+            let cut = |take: &mut [bool], vertical: bool, far_side: bool| {
+                // The overlap band: columns 0..o (or p-o..p on the far side) for a vertical cut.
+                let band = |a: usize| if far_side { p - o + a } else { a };
+                let e = |along: usize, a: usize| {
+                    let (i, j) = if vertical {
+                        (band(a), along)
+                    } else {
+                        (along, band(a))
+                    };
+                    let q = ((y0 + j) % n) * n + (x0 + i) % n;
+                    if done[q] {
+                        d2(src[(sy + j) * w + sx + i], out[q])
+                    } else {
+                        0.0
+                    }
+                };
+                // Dynamic programming of the cheapest path through the band, along the patch.
+                let mut cost = vec![vec![0.0f32; o]; p];
+                for along in 0..p {
+                    for a in 0..o {
+                        let prev = if along == 0 {
+                            0.0
+                        } else {
+                            let lo = a.saturating_sub(1);
+                            let hi = (a + 1).min(o - 1);
+                            (lo..=hi)
+                                .map(|b| cost[along - 1][b])
+                                .fold(f32::INFINITY, f32::min)
+                        };
+                        cost[along][a] = e(along, a) + prev;
+                    }
+                }
+                let mut a = (0..o)
+                    .min_by(|&x, &y| cost[p - 1][x].total_cmp(&cost[p - 1][y]))
+                    .unwrap_or(0);
+                for along in (0..p).rev() {
+                    if along < p - 1 {
+                        let lo = a.saturating_sub(1);
+                        let hi = (a + 1).min(o - 1);
+                        a = (lo..=hi)
+                            .min_by(|&x, &y| cost[along][x].total_cmp(&cost[along][y]))
+                            .unwrap_or(a);
+                    }
+                    // The old texels keep the side of the path away from the patch's body.
+                    for b in 0..o {
+                        let keep_old = if far_side { b > a } else { b < a };
+                        if keep_old {
+                            let (i, j) = if vertical {
+                                (band(b), along)
+                            } else {
+                                (along, band(b))
+                            };
+                            take[j * p + i] = false;
+                        }
+                    }
+                }
+            };
+            if gx > 0 {
+                cut(&mut take, true, false);
+            }
+            if gy > 0 {
+                cut(&mut take, false, false);
+            }
+            if gx == k - 1 {
+                cut(&mut take, true, true);
+            }
+            if gy == k - 1 {
+                cut(&mut take, false, true);
+            }
+            for j in 0..p {
+                for i in 0..p {
+                    let q = ((y0 + j) % n) * n + (x0 + i) % n;
+                    if take[j * p + i] || !done[q] {
+                        out[q] = src[(sy + j) * w + sx + i];
+                        done[q] = true;
+                    }
+                }
+            }
+        }
+    }
+    Image::new(n as u32, n as u32, out)
 }
 
 /// The gradient-domain correction ([`TileMethod::Poisson`]). The output `I + c` keeps every
