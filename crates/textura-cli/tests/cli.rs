@@ -729,3 +729,48 @@ transform = { translate = [0.0, 0.5, 0.0], scale = [0.2, 0.2, 0.2] }
     assert_eq!(c, 1);
     assert!(err.contains("no object named \"lamp\""), "{err}");
 }
+
+#[test]
+fn tile_check_and_make() {
+    let dir = tempfile::tempdir().unwrap();
+    let grass = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/grass.png");
+    let (c, out, err) = run(&["tile", "check", grass.to_str().unwrap()]);
+    assert_eq!(c, 0, "{err}");
+    assert!(
+        out.contains("seam ratio: left/right 1.9") && out.contains("repetition"),
+        "{out}"
+    );
+    let made = dir.path().join("g.png");
+    let (c, out, err) = run(&[
+        "tile",
+        "make",
+        grass.to_str().unwrap(),
+        "--method",
+        "mirror",
+        "-o",
+        made.to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{err}");
+    assert!(
+        out.contains("1024x1024 by mirror, seam ratio 0.000"),
+        "{out}"
+    );
+    let (c, _, err) = run(&[
+        "tile",
+        "check",
+        dir.path().join("missing.png").to_str().unwrap(),
+    ]);
+    assert_eq!(c, 1);
+    assert!(err.contains("missing.png"), "{err}");
+    let (c, _, err) = run(&[
+        "tile",
+        "make",
+        grass.to_str().unwrap(),
+        "--method",
+        "wave",
+        "-o",
+        "x.png",
+    ]);
+    assert_ne!(c, 0);
+    assert!(err.contains("tiling method"), "{err}");
+}
