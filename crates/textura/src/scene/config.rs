@@ -14,6 +14,7 @@ use crate::mapping::{Convention, Per, Space, Surface, Via};
 use crate::names::{named, Named};
 use crate::pipeline::{Combine, CombineFn, CompareFunc, Cull, Operand, Shading, Source};
 use crate::sampler::{MagFilter, MinFilter, Wrap};
+use crate::texture::tiling::TileMethod;
 use crate::texture::BaseFormat;
 
 /// Reads each type by its name ([`Named::from_name`]); anything else is an error that lists
@@ -63,6 +64,7 @@ deserialize_by_name!(
     Direction,
     EnvFootprint,
     FramebufferCfg,
+    TileMethod,
     Signs,
     NormalSpace,
     Green,
@@ -785,6 +787,9 @@ pub struct TextureCfg {
     pub capture: Option<CaptureCfg>,
     /// Baked on load: an object's light map ([`crate::bake`]).
     pub bake: Option<BakeCfg>,
+    /// Made tileable on load ([`crate::texture::tiling`]): blend | mirror | poisson | quilt
+    /// (default: as it is).
+    pub tileable: Option<TileMethod>,
 }
 
 /// `bake`: a light map baked when the scene loads, the irradiance over one object's
@@ -885,6 +890,7 @@ impl Default for TextureCfg {
             size: None,
             capture: None,
             bake: None,
+            tileable: None,
         }
     }
 }

@@ -351,11 +351,42 @@ fn build(
             vec![img]
         }
     };
+    if t.tileable.is_some() && t.image.is_none() && t.procedural.is_none() {
+        return Err(p.error(
+            &f("tileable"),
+            "has no effect: it makes an image or a procedural texture tileable",
+        ));
+    }
+    // Level 0 made tileable before its mipmaps (mirror doubles it: charged again, 3 more).
+    let tile = |img: Image, ctx: &mut Ctx| -> Result<Image> {
+        match t.tileable {
+            None => Ok(img),
+            Some(m) => {
+                if m == texture::tiling::TileMethod::Mirror {
+                    charge(
+                        p,
+                        ctx,
+                        &f("tileable"),
+                        img.width() as u64 * 3,
+                        img.height() as u64,
+                    )?;
+                }
+                texture::tiling::make_tileable(&img, m).map_err(|e| p.at(&f("tileable"), e))
+            }
+        }
+    };
     let mut tex = if let Some(img) = &t.image {
         let path = file(p, img);
         probe(p, ctx, &f("image"), &path, &opts)?;
-        texture::load_texture(&texture::Source::Image(path), &opts, mipmaps)
-            .map_err(|e| p.at(&f("image"), e))?
+        if t.tileable.is_some() {
+            let l = texture::load_image(&path, &opts).map_err(|e| p.at(&f("image"), e))?;
+            let (fmt, enc) = (l.base_format, l.encoding);
+            Texture::new_2d(chain(tile(l.image, ctx)?, enc), fmt, enc)
+                .map_err(|e| p.at(&here, e))?
+        } else {
+            texture::load_texture(&texture::Source::Image(path), &opts, mipmaps)
+                .map_err(|e| p.at(&f("image"), e))?
+        }
     } else if let Some(levels) = &t.levels {
         let paths: Vec<_> = levels.iter().map(|l| file(p, l)).collect();
         for (k, path) in paths.iter().enumerate() {
@@ -365,6 +396,7 @@ fn build(
             .map_err(|e| p.at(&f("levels"), e))?
     } else if let Some(c) = &t.procedural {
         let img = flip(expand(procedural(p, ctx, &f("procedural"), c)?)?);
+        let img = tile(img, ctx)?;
         Texture::new_2d(chain(img, Encoding::Unorm8), format, Encoding::Unorm8)
             .map_err(|e| p.at(&here, e))?
     } else if let Some(c) = &t.cube {
@@ -497,6 +529,12 @@ fn layout_of(p: &Parsed, i: usize, t: &TextureCfg) -> Result<Layout> {
         return bad(
             "layout",
             "a cube table makes a cube map: its layout is cube",
+        );
+    }
+    if t.tileable.is_some() && layout.is_environment() {
+        return bad(
+            "tileable",
+            "makes a 2D picture tileable; an environment has no wrap seams to fix",
         );
     }
     if t.capture.is_some() && !layout.is_environment() {
