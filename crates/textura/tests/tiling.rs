@@ -63,3 +63,77 @@ fn the_photographs_have_seams_and_the_made_textures_do_not() {
         assert!(repetition(&img) > 1.0);
     }
 }
+
+#[test]
+fn the_tileable_key_makes_a_scene_texture_seamless() {
+    // A quad showing the grass texture once, texel for texel, through REPEAT across the
+    // picture's seam at its middle: the step across it against the steps beside it.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let scene = |extra: &str| {
+        format!(
+            r#"
+[output]
+width = 128
+height = 64
+[camera]
+projection = "ortho"
+left = 0.0
+right = 128.0
+bottom = 0.0
+top = 64.0
+near = -1.0
+far = 1.0
+eye = [0.0, 0.0, 0.0]
+center = [0.0, 0.0, -1.0]
+[[texture]]
+name = "g"
+image = "grass.png"
+min_filter = "nearest"
+mag_filter = "nearest"
+{extra}
+[[object]]
+faces = "quads"
+lighting = false
+vertices = [
+  {{ position = [0.0, 0.0, 0.0], texcoord = [0.875, 0.125] }},
+  {{ position = [128.0, 0.0, 0.0], texcoord = [1.125, 0.125] }},
+  {{ position = [128.0, 64.0, 0.0], texcoord = [1.125, 0.0] }},
+  {{ position = [0.0, 64.0, 0.0], texcoord = [0.875, 0.0] }},
+]
+[[object.unit]]
+texture = "g"
+env = "replace"
+"#
+        )
+    };
+    let render = |extra: &str| {
+        textura::scene::load_str(&scene(extra), &dir.join("t.toml"), &[], &Default::default())
+            .unwrap()
+            .render()
+            .unwrap()
+            .0
+    };
+    // The seam sits between columns 63 and 64 (s = 1); the ratio of the step there to the
+    // steps either side, over the rows.
+    let ratio = |fb: &textura::pipeline::Framebuffer| {
+        let (mut seam, mut side) = (0.0, 0.0);
+        for y in 0..64 {
+            let px = |x: u32| fb.pixel_f32(x, y).x;
+            seam += (px(64) - px(63)).abs();
+            side += ((px(63) - px(62)).abs() + (px(65) - px(64)).abs()) / 2.0;
+        }
+        seam / side
+    };
+    let raw = ratio(&render(""));
+    let made = ratio(&render("tileable = \"blend\""));
+    assert!(raw > 1.5 && made < 1.2, "raw {raw}, blend {made}");
+    let e = textura::scene::load_str(
+        &scene("tileable = \"blend\"\nlayout = \"latlong\""),
+        &dir.join("t.toml"),
+        &[],
+        &Default::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("tileable"), "{e}");
+}
