@@ -222,7 +222,7 @@ pub fn bake(
                     None => Vec4::ZERO,
                     Some((p, nn)) => {
                         let mut rng = Rng::new(set.seed, j * n + i);
-                        set_alpha(scene.irradiance(p, nn, set, &mut rng, &mut r))
+                        scene.irradiance(p, nn, set, &mut rng, &mut r).extend(1.0)
                     }
                 })
                 .collect();
@@ -234,7 +234,8 @@ pub fn bake(
     let covered: Vec<bool> = points.iter().map(Option::is_some).collect();
     let mut texels = rows.concat();
     chart::dilate(&mut texels, &covered, n, set.margin);
-    for t in &mut texels {
+    // Texels no chart reaches, even after dilation, are black and opaque like the rest.
+    for t in texels.iter_mut().filter(|t| t.w == 0.0) {
         t.w = 1.0;
     }
     Ok(Baked {
@@ -242,10 +243,6 @@ pub fn bake(
         covered,
         rays: rays.into_inner(),
     })
-}
-
-fn set_alpha(e: Vec3) -> Vec4 {
-    e.extend(1.0)
 }
 
 /// A small random number generator (xorshift, seeded by a hash of the seed and the texel).

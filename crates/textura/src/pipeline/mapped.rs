@@ -77,14 +77,7 @@ pub(crate) fn eval8(
     p: [&[f32; LANES]; 3],
     n: [&[f32; LANES]; 3],
 ) -> Mapped8 {
-    // The position and normal in the mapping's space, lane by lane, then their derivatives.
-    let ps: [Vec3; LANES] = std::array::from_fn(|i| {
-        xf.from_eye
-            .transform_point3(Vec3::new(p[0][i], p[1][i], p[2][i]))
-    });
-    let ns: [Vec3; LANES] =
-        std::array::from_fn(|i| xf.normal_from_eye * Vec3::new(n[0][i], n[1][i], n[2][i]));
-    let (dp, dn) = (duals8(&ps), duals8(&ns));
+    let (dp, dn) = space_duals8(xf, p, n);
     let mut out = Mapped8 {
         sets: [Lanes8::default(); 3],
         weights: [[0.0; LANES]; 3],
@@ -156,14 +149,24 @@ pub(crate) fn env_fragment8(
     p: [&[f32; LANES]; 3],
     n: [&[f32; LANES]; 3],
 ) -> [V3<Dual>; LANES] {
+    let (dp, dn) = space_duals8(xf, p, n);
+    std::array::from_fn(|i| env.direction(dp[i], dn[i], xf.eye))
+}
+
+/// Eight fragments' eye-space positions `p` and normals `n` carried into the space `xf`,
+/// lane by lane, as duals with their quad derivatives.
+fn space_duals8(
+    xf: &SpaceXf,
+    p: [&[f32; LANES]; 3],
+    n: [&[f32; LANES]; 3],
+) -> ([V3<Dual>; LANES], [V3<Dual>; LANES]) {
     let ps: [Vec3; LANES] = std::array::from_fn(|i| {
         xf.from_eye
             .transform_point3(Vec3::new(p[0][i], p[1][i], p[2][i]))
     });
     let ns: [Vec3; LANES] =
         std::array::from_fn(|i| xf.normal_from_eye * Vec3::new(n[0][i], n[1][i], n[2][i]));
-    let (dp, dn) = (duals8(&ps), duals8(&ns));
-    std::array::from_fn(|i| env.direction(dp[i], dn[i], xf.eye))
+    (duals8(&ps), duals8(&ns))
 }
 
 /// Eight vectors as duals carrying their quad derivatives.

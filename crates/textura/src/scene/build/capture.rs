@@ -91,23 +91,7 @@ pub(super) fn run_all(p: &Parsed, textures: &[Named], prepared: &mut Prepared) -
                 .convert(t.layout, n)
                 .map_err(|e| p.at(&f("layout"), e))?;
         }
-        let mut tex = map.texture(*mipmaps)?;
-        tex.set_level_range(stand_in.base_level(), stand_in.max_level());
-        let tex = Arc::new(tex);
-        for o in &mut prepared.objects {
-            for part in &mut o.parts {
-                for u in &mut part.units {
-                    if Arc::ptr_eq(&u.texture, &stand_in) {
-                        u.texture = tex.clone();
-                    }
-                }
-            }
-        }
-        if let Some(bg) = prepared.background_env.as_mut() {
-            if Arc::ptr_eq(&bg.texture, &stand_in) {
-                bg.texture = tex.clone();
-            }
-        }
+        prepared.replace_texture(&stand_in, map.texture(*mipmaps)?);
     }
     Ok(())
 }

@@ -4,8 +4,6 @@
 
 use glam::{Mat3, Vec2, Vec3, Vec4Swizzles};
 
-use std::sync::Arc;
-
 use super::textures::Named;
 use super::Prepared;
 use crate::bake::{self, Albedo, BakeScene, Baked, Settings, Surface, Target};
@@ -90,63 +88,49 @@ impl Prepared {
                 ));
             }
         }
+        // One pass over the parts: each triangle as rays see it, and the unit-0 textures its
+        // albedo reads (bound once, after, since the binding borrows them).
         let mut textures = Vec::new();
-        let mut bound = Vec::new();
-        for o in &self.objects {
-            for part in &o.parts {
-                if let Some(u) = part.units.first() {
-                    if matches!(u.env, EnvMode::Modulate | EnvMode::Replace) {
-                        textures.push((u.texture.clone(), u.sampler));
-                    }
-                }
-            }
-        }
-        for (t, s) in &textures {
-            bound.push(s.bind(t)?);
-        }
         let mut tris = Vec::new();
         let mut surfaces = Vec::new();
-        let mut tex_index = 0;
         for o in &self.objects {
-            let nm = Mat3::from_mat4(o.model).inverse().transpose();
             for part in &o.parts {
                 let textured = part
                     .units
                     .first()
                     .filter(|u| matches!(u.env, EnvMode::Modulate | EnvMode::Replace));
-                let diffuse = if o.lighting {
-                    part.material.diffuse.xyz()
+                if let Some(u) = textured {
+                    textures.push((u.texture.clone(), u.sampler));
+                }
+                let (diffuse, emission) = if o.lighting {
+                    (part.material.diffuse.xyz(), part.material.emission.xyz())
                 } else {
-                    o.color.xyz()
+                    (o.color.xyz(), Vec3::ZERO)
                 };
-                let emission = if o.lighting {
-                    part.material.emission.xyz()
-                } else {
-                    Vec3::ZERO
-                };
-                for t in &part.mesh.triangles {
+                for (t, (p, n, _)) in part.mesh.triangles.iter().zip(world_triangles(o, part)) {
                     let v = t.map(|i| &part.mesh.vertices[i as usize]);
-                    tris.push(v.map(|v| o.model.transform_point3(v.position)));
                     let texture = textured.map(|u| {
                         (
-                            tex_index,
+                            textures.len() - 1,
                             v.map(|v| {
                                 let c = u.matrix * v.texcoords[u.texcoord];
                                 Vec2::new(c.x, c.y) / if c.w != 0.0 { c.w } else { 1.0 }
                             }),
                         )
                     });
+                    tris.push(p);
                     surfaces.push(Surface {
-                        normals: v.map(|v| (nm * v.normal).normalize_or_zero()),
+                        normals: n,
                         albedo: Albedo { diffuse, texture },
                         emission,
                     });
                 }
-                if textured.is_some() {
-                    tex_index += 1;
-                }
             }
         }
+        let bound = textures
+            .iter()
+            .map(|(t, s)| s.bind(t))
+            .collect::<Result<Vec<_>>>()?;
         // GL placed the lights in eye space with the view; the rays are in the world.
         let world = self.view.inverse();
         let wl = Mat3::from_mat4(world);
@@ -171,16 +155,8 @@ impl Prepared {
         for (k, name) in names.iter().enumerate() {
             let mut target = Target::default();
             for o in self.objects.iter().filter(|o| &o.name == name) {
-                let nm = Mat3::from_mat4(o.model).inverse().transpose();
                 for part in &o.parts {
-                    for t in &part.mesh.triangles {
-                        let v = t.map(|i| &part.mesh.vertices[i as usize]);
-                        target.triangles.push((
-                            v.map(|v| o.model.transform_point3(v.position)),
-                            v.map(|v| (nm * v.normal).normalize_or_zero()),
-                            v.map(|v| Vec2::new(v.texcoords[SET].x, v.texcoords[SET].y)),
-                        ));
-                    }
+                    target.triangles.extend(world_triangles(o, part));
                 }
             }
             let base = k as u64 * set.size as u64;
@@ -189,6 +165,22 @@ impl Prepared {
         }
         Ok(out)
     }
+}
+
+/// A part's triangles in world space: positions, unit normals and light-map coordinates.
+fn world_triangles<'a>(
+    o: &'a super::objects::PreparedObject,
+    part: &'a super::objects::PreparedPart,
+) -> impl Iterator<Item = ([Vec3; 3], [Vec3; 3], [Vec2; 3])> + 'a {
+    let nm = Mat3::from_mat4(o.model).inverse().transpose();
+    part.mesh.triangles.iter().map(move |t| {
+        let v = t.map(|i| &part.mesh.vertices[i as usize]);
+        (
+            v.map(|v| o.model.transform_point3(v.position)),
+            v.map(|v| (nm * v.normal).normalize_or_zero()),
+            v.map(|v| Vec2::new(v.texcoords[SET].x, v.texcoords[SET].y)),
+        )
+    })
 }
 
 /// Bakes every `bake` texture of `textures` and puts the light maps where the stand-ins
@@ -243,21 +235,12 @@ pub(super) fn bake_all(
         } else {
             vec![image]
         };
-        let tex = Arc::new(crate::texture::Texture::new_2d(
+        let tex = crate::texture::Texture::new_2d(
             levels,
             crate::texture::BaseFormat::Rgba,
             crate::texture::Encoding::Float32,
-        )?);
-        let stand_in = t.texture.clone();
-        for o in &mut prepared.objects {
-            for part in &mut o.parts {
-                for u in &mut part.units {
-                    if Arc::ptr_eq(&u.texture, &stand_in) {
-                        u.texture = tex.clone();
-                    }
-                }
-            }
-        }
+        )?;
+        prepared.replace_texture(&t.texture, tex);
     }
     Ok(())
 }

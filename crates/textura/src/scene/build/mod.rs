@@ -423,6 +423,34 @@ impl Prepared {
         Ok(warnings)
     }
 
+    /// Puts `tex` wherever the scene uses `stand_in` (a capture's or a bake's placeholder,
+    /// built before the objects it is made from existed), with the stand-in's level range.
+    fn replace_texture(
+        &mut self,
+        stand_in: &std::sync::Arc<crate::texture::Texture>,
+        tex: crate::texture::Texture,
+    ) {
+        use std::sync::Arc;
+        let mut tex = tex;
+        tex.set_level_range(stand_in.base_level(), stand_in.max_level());
+        let tex = Arc::new(tex);
+        let units = self
+            .objects
+            .iter_mut()
+            .flat_map(|o| o.parts.iter_mut())
+            .flat_map(|p| p.units.iter_mut());
+        for u in units.filter(|u| Arc::ptr_eq(&u.texture, stand_in)) {
+            u.texture = tex.clone();
+        }
+        if let Some(bg) = self
+            .background_env
+            .as_mut()
+            .filter(|bg| Arc::ptr_eq(&bg.texture, stand_in))
+        {
+            bg.texture = tex;
+        }
+    }
+
     /// Draws the background environment: a quad over the whole view at one eye-space depth
     /// (so that its eye positions interpolate exactly), each fragment looking its view ray up
     /// in world space, with REPLACE and no depth test or write.
