@@ -16,6 +16,22 @@ pub enum TileCommand {
     Check(CheckArgs),
     /// Make a texture tileable.
     Make(MakeArgs),
+    /// Quilt the 16 Wang tiles of an exemplar into their 4 x 4 atlas (what `tiling = "wang"`
+    /// samples), to look at.
+    Wang(WangArgs),
+}
+
+/// `textura tile wang`.
+#[derive(Args, Debug)]
+pub struct WangArgs {
+    /// The exemplar.
+    image: PathBuf,
+    /// The atlas (.png, .exr or .hdr).
+    #[arg(short, long)]
+    out: PathBuf,
+    /// The seed of the quilting (a texture's `tiling_seed`).
+    #[arg(long, default_value_t = 0)]
+    seed: u32,
 }
 
 /// `textura tile check`.
@@ -38,6 +54,10 @@ pub struct MakeArgs {
     /// quilting, whose output wraps).
     #[arg(long, default_value = "blend", value_parser = crate::named::<TileMethod>)]
     method: TileMethod,
+    /// For `quilt`: the output's size (default the input's shorter side), rounded to whole
+    /// patch steps.
+    #[arg(long)]
+    size: Option<u32>,
 }
 
 /// `textura tile`.
@@ -59,7 +79,13 @@ pub fn run(c: &TileCommand) -> Result<()> {
         TileCommand::Make(a) => {
             crate::not_an_input(&a.out, [a.image.as_path()])?;
             let l = load_image(&a.image, &LoadOptions::default())?;
-            let made = tiling::make_tileable(&l.image, a.method)?;
+            let made = match (a.method, a.size) {
+                (TileMethod::Quilt, Some(size)) => tiling::quilt(&l.image, size, 1)?,
+                (_, Some(_)) => {
+                    anyhow::bail!("--size is for --method quilt (the others keep the input's size)")
+                }
+                _ => tiling::make_tileable(&l.image, a.method)?,
+            };
             save_image(&a.out, &made, l.encoding)?;
             let s = tiling::seams(&made);
             println!(
@@ -69,6 +95,20 @@ pub fn run(c: &TileCommand) -> Result<()> {
                 made.height(),
                 textura::Named::name(a.method),
                 s.ratio()
+            );
+        }
+        TileCommand::Wang(a) => {
+            crate::not_an_input(&a.out, [a.image.as_path()])?;
+            let l = load_image(&a.image, &LoadOptions::default())?;
+            let (atlas, sz) = textura::texture::wang::atlas(&l.image, a.seed)?;
+            save_image(&a.out, &atlas, l.encoding)?;
+            println!(
+                "{}: 16 Wang tiles of {t}x{t} in a 4 x 4 atlas ({}x{}), guard band {} texels",
+                a.out.display(),
+                atlas.width(),
+                atlas.height(),
+                sz.guard,
+                t = sz.tile
             );
         }
     }

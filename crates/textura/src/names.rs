@@ -101,6 +101,8 @@ mod tests {
         round_trip::<crate::mapping::Per>();
         round_trip::<crate::mapping::Space>();
         round_trip::<crate::mapping::Convention>();
+        round_trip::<crate::texture::TilingMode>();
+        round_trip::<crate::texture::tiling::TileMethod>();
         // GL's own names for a few, as the lecture writes them.
         assert_eq!(Wrap::ClampToBorder.name(), "clamp_to_border");
         assert_eq!(MinFilter::LinearMipmapLinear.name(), "linear_mipmap_linear");

@@ -206,6 +206,12 @@ impl BoundTexture<'_> {
             out.iter_mut().for_each(|o| *o = INCOMPLETE_COLOR);
             return;
         }
+        if self.texture().tiling().is_some() {
+            for (fp, o) in fps.iter().zip(out.iter_mut()) {
+                *o = self.sample(fp, unit_bias);
+            }
+            return;
+        }
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd() {
             // SAFETY: the CPU has the features the functions are compiled for.
@@ -275,7 +281,7 @@ impl BoundTexture<'_> {
             return;
         }
         #[cfg(target_arch = "x86_64")]
-        if self.lanes_ok() && crate::cpu::simd() {
+        if self.lanes_ok() && self.texture().tiling().is_none() && crate::cpu::simd() {
             let run = self.run_levels(d_dx, d_dy, unit_bias);
             // SAFETY: the CPU has the features the functions are compiled for.
             let done = unsafe {
@@ -324,6 +330,15 @@ impl BoundTexture<'_> {
     /// The eight-lane lookup of this binding, compiled for AVX2 and FMA where the CPU has
     /// them: a rasteriser calls it once per eight fragments.
     pub(crate) fn sample8<O: Sink8>(&self) -> Sample8<O> {
+        if self.texture().tiling().is_some() {
+            return super::tiling::eight::<O>;
+        }
+        self.sample8_untiled()
+    }
+
+    /// [`BoundTexture::sample8`] reading the levels as GL does, whatever the texture's tiling
+    /// (the lookups a tiled texture is made of).
+    pub(super) fn sample8_untiled<O: Sink8>(&self) -> Sample8<O> {
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd() {
             return if self.repeats() {
@@ -341,7 +356,7 @@ impl BoundTexture<'_> {
 #[cold]
 #[inline(never)]
 fn one_by_one(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [Vec4; LANES] {
-    std::array::from_fn(|k| b.sample(&fp.footprint(k), unit_bias))
+    std::array::from_fn(|k| b.sample_untiled(&fp.footprint(k), unit_bias))
 }
 
 /// Eight lookups: all at once where the lanes share their levels, else one by one.
@@ -449,6 +464,27 @@ fn level_lanes<K: Kernels, O: Sink8>(
     }
 }
 
+/// The isotropic level of detail of eight 2D footprints, each as [`BoundTexture::lambda`]
+/// computes it (the same operations, so the same bits), in a loop the compiler vectorises.
+#[inline(always)]
+pub(super) fn lambdas(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [f32; LANES] {
+    let st = b.state();
+    let base_img = &b.texture().levels(0)[b.base_level() as usize];
+    let (w, h) = (base_img.width() as f32, base_img.height() as f32);
+    let bias = st.lod_bias + unit_bias;
+    let mut lam = [0f32; LANES];
+    for k in 0..LANES {
+        let r2 = lod::rho_sq(
+            fp.ds_dx[k] * w,
+            fp.dt_dx[k] * h,
+            fp.ds_dy[k] * w,
+            fp.dt_dy[k] * h,
+        );
+        lam[k] = lod::lambda_sq(r2, bias, st.min_lod, st.max_lod);
+    }
+    lam
+}
+
 /// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
 /// takes the one-at-a-time path).
 #[inline(always)]
@@ -461,20 +497,8 @@ fn lanes<K: Kernels, O: Sink8>(
     let st = b.state();
     let levels = b.texture().levels(0);
     let base = b.base_level();
-    let base_img = &levels[base as usize];
-    let (w, h) = (base_img.width() as f32, base_img.height() as f32);
-    let bias = st.lod_bias + unit_bias;
-    let mut lam = [0f32; LANES];
+    let lam = lambdas(b, fp, unit_bias);
     let (s, t) = (&fp.s, &fp.t);
-    for k in 0..LANES {
-        let r2 = lod::rho_sq(
-            fp.ds_dx[k] * w,
-            fp.dt_dx[k] * h,
-            fp.ds_dy[k] * w,
-            fp.dt_dy[k] * h,
-        );
-        lam[k] = lod::lambda_sq(r2, bias, st.min_lod, st.max_lod);
-    }
     let first = lod::select(lam[0], st.min_filter, base, b.last_level());
     match first {
         Levels::Magnify | Levels::One(_) => {

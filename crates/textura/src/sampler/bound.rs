@@ -58,6 +58,14 @@ impl SamplerState {
     }
 }
 
+/// The anisotropic probes of one lookup.
+struct Probes {
+    rho_max: f32,
+    lambda: f32,
+    probes: u32,
+    axis: Vec2,
+}
+
 /// A [`SamplerState`] paired with a [`Texture`] (GL's texture unit binding): completeness is
 /// known, the border colour is in the texture's format and the kernels are chosen.
 #[derive(Clone)]
@@ -85,6 +93,8 @@ impl<'a> BoundTexture<'a> {
             // Seamless cube filtering ignores the wrap modes (8.13.1): NEAREST clamps to edge,
             // LINEAR reads across faces (filter::cube_linear).
             Target::CubeMap if seamless => (Wrap::ClampToEdge, Wrap::ClampToEdge),
+            // A tiled texture's lookups tile the plane themselves (crate::texture::Tiling).
+            _ if texture.tiling().is_some() => (Wrap::Repeat, Wrap::Repeat),
             _ => (state.wrap_s, state.wrap_t),
         };
         let kernels = [
@@ -148,6 +158,16 @@ impl<'a> BoundTexture<'a> {
         if self.incomplete.is_some() || self.texture.target() == Target::CubeMap {
             return INCOMPLETE_COLOR;
         }
+        match self.texture.tiling() {
+            Some(t) => super::tiling::sample(self, t, fp, unit_bias),
+            None => self.sample_untiled(fp, unit_bias),
+        }
+    }
+
+    /// [`BoundTexture::sample`] of a complete 1D or 2D texture, reading its levels as GL does
+    /// (a tiled texture's lookups are made of these).
+    #[inline]
+    pub(super) fn sample_untiled(&self, fp: &Footprint, unit_bias: f32) -> Vec4 {
         let fp = self.planar(fp);
         self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut NoTrace)
     }
@@ -189,49 +209,69 @@ impl<'a> BoundTexture<'a> {
         unit_bias: f32,
         o: &mut O,
     ) -> Vec4 {
-        let levels = self.texture.levels(face);
-        let base_img = &levels[self.base as usize];
+        if let Some(a) = self.anisotropy(face, dx, dy, unit_bias) {
+            o.lod(a.rho_max, a.lambda, a.probes);
+            let n = a.probes as f32;
+            let mut acc = Vec4::ZERO;
+            for i in 1..=a.probes {
+                let off = i as f32 / (n + 1.0) - 0.5;
+                acc += self.at_lambda(face, st + a.axis * off, a.lambda, o);
+            }
+            return acc / n;
+        }
+        let (r2, lam) = self.lambda(face, dx, dy, unit_bias);
+        o.lod(r2.sqrt(), lam, 1);
+        self.at_lambda(face, st, lam, o)
+    }
+
+    /// Anisotropic filtering (section 8.14, EXT_texture_filter_anisotropic) where it applies
+    /// to derivatives `dx`, `dy`: N probes along the major axis at the level of rho_max / N.
+    #[inline(always)]
+    fn anisotropy(&self, face: usize, dx: Vec2, dy: Vec2, unit_bias: f32) -> Option<Probes> {
+        if !(self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps()) {
+            return None;
+        }
+        let base_img = &self.texture.levels(face)[self.base as usize];
         let (w, h) = (base_img.width() as f32, base_img.height() as f32);
         // Texel-space derivatives of the base level (eq. 8.11).
         let (ux, vx, uy, vy) = (dx.x * w, dx.y * h, dy.x * w, dy.y * h);
         let bias = self.state.lod_bias + unit_bias;
         let (min_lod, max_lod) = (self.state.min_lod, self.state.max_lod);
-
-        if self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps() {
-            // Anisotropic filtering (section 8.14, EXT_texture_filter_anisotropic): N probes
-            // along the major axis at the level of rho_max / N.
-            let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
-            let rx = nan_inf((ux * ux + vx * vx).sqrt());
-            let ry = nan_inf((uy * uy + vy * vy).sqrt());
-            let (pmax, pmin) = (rx.max(ry), rx.min(ry));
-            if lod::lambda(pmax, bias, min_lod, max_lod) > 0.0 {
-                let max_n = self
-                    .state
-                    .max_anisotropy
-                    .min(MAX_TEXTURE_MAX_ANISOTROPY)
-                    .floor();
-                let ratio = (pmax / pmin).ceil();
-                let n = if ratio.is_nan() {
-                    1.0
-                } else {
-                    ratio.min(max_n).max(1.0)
-                };
-                if n > 1.0 && pmax.is_finite() {
-                    let lam = lod::lambda(pmax / n, bias, min_lod, max_lod);
-                    o.lod(pmax, lam, n as u32);
-                    let axis = if rx > ry { dx } else { dy };
-                    let mut acc = Vec4::ZERO;
-                    for i in 1..=n as u32 {
-                        let off = i as f32 / (n + 1.0) - 0.5;
-                        acc += self.at_lambda(face, st + axis * off, lam, o);
-                    }
-                    return acc / n;
-                }
-            }
+        let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
+        let rx = nan_inf((ux * ux + vx * vx).sqrt());
+        let ry = nan_inf((uy * uy + vy * vy).sqrt());
+        let (pmax, pmin) = (rx.max(ry), rx.min(ry));
+        if lod::lambda(pmax, bias, min_lod, max_lod) <= 0.0 {
+            return None;
         }
-        let (r2, lam) = self.lambda(face, dx, dy, unit_bias);
-        o.lod(r2.sqrt(), lam, 1);
-        self.at_lambda(face, st, lam, o)
+        let max_n = self
+            .state
+            .max_anisotropy
+            .min(MAX_TEXTURE_MAX_ANISOTROPY)
+            .floor();
+        let ratio = (pmax / pmin).ceil();
+        let n = if ratio.is_nan() {
+            1.0
+        } else {
+            ratio.min(max_n).max(1.0)
+        };
+        (n > 1.0 && pmax.is_finite()).then(|| Probes {
+            rho_max: pmax,
+            lambda: lod::lambda(pmax / n, bias, min_lod, max_lod),
+            probes: n as u32,
+            axis: if rx > ry { dx } else { dy },
+        })
+    }
+
+    /// The level(s) a lookup with derivatives `dx`, `dy` reads (section 8.14.3): at the
+    /// anisotropic probes' level of detail where they apply, else the isotropic one.
+    #[inline]
+    pub(super) fn levels_read(&self, dx: Vec2, dy: Vec2, unit_bias: f32) -> Levels {
+        let lam = match self.anisotropy(0, dx, dy, unit_bias) {
+            Some(a) => a.lambda,
+            None => self.lambda(0, dx, dy, unit_bias).1,
+        };
+        lod::select(lam, self.state.min_filter, self.base, self.q)
     }
 
     /// The squared scale factor and the isotropic level of detail for derivatives `dx`, `dy`

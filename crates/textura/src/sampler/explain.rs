@@ -126,10 +126,13 @@ impl BoundTexture<'_> {
                 rec.note("a cube map is sampled with a direction (--cube)".into());
                 INCOMPLETE_COLOR
             }
-            (None, _) => {
-                let fp = self.planar(fp);
-                self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut rec)
-            }
+            (None, _) => match self.texture().tiling() {
+                Some(t) => super::tiling::explain(self, t, fp, unit_bias, &mut rec),
+                None => {
+                    let fp = self.planar(fp);
+                    self.lookup(0, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut rec)
+                }
+            },
         };
         rec.finish(color)
     }

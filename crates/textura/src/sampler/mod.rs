@@ -36,7 +36,9 @@
 // scalar level filters (`filter`, the twin of the SIMD arithmetic), the lane types (`lanes`),
 // the AVX2 kernels (`simd`), the binding and its reference lookup (`bound`), then the
 // eight-lane and batch paths (`batch`) and the explanation (`explain`), which both build on
-// the reference lookup. (The spec reference itself, in plain f64, is in the tests.)
+// the reference lookup. (The spec reference itself, in plain f64, is in the tests.) The
+// lookups of tiled textures (`tiling`) are made of the untiled ones of `bound` and `batch`,
+// whose `sample` and `sample8` hand them out for a texture with a tiling: the one way back.
 mod batch;
 mod bound;
 pub mod explain;
@@ -45,6 +47,7 @@ mod lanes;
 pub mod lod;
 #[cfg(target_arch = "x86_64")]
 mod simd;
+mod tiling;
 pub mod wrap;
 
 pub(crate) use batch::Sample8;

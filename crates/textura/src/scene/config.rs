@@ -15,7 +15,7 @@ use crate::names::{named, Named};
 use crate::pipeline::{Combine, CombineFn, CompareFunc, Cull, Operand, Shading, Source};
 use crate::sampler::{MagFilter, MinFilter, Wrap};
 use crate::texture::tiling::TileMethod;
-use crate::texture::BaseFormat;
+use crate::texture::{BaseFormat, TilingMode};
 
 /// Reads each type by its name ([`Named::from_name`]); anything else is an error that lists
 /// the names.
@@ -65,6 +65,7 @@ deserialize_by_name!(
     EnvFootprint,
     FramebufferCfg,
     TileMethod,
+    TilingMode,
     Signs,
     NormalSpace,
     Green,
@@ -790,6 +791,14 @@ pub struct TextureCfg {
     /// Made tileable on load ([`crate::texture::tiling`]): blend | mirror | poisson | quilt
     /// (default: as it is).
     pub tileable: Option<TileMethod>,
+    /// How lookups tile the plane ([`crate::texture::Tiling`]): repeat (default: GL's wrap
+    /// modes) | stochastic (histogram-preserving blending of three randomly offset lookups,
+    /// Heitz and Neyret 2018) | wang (16 Wang tiles quilted from the picture, laid by a hash,
+    /// one per unit of s and t). Both replace the wrap modes by an endless, non-repeating
+    /// tiling.
+    pub tiling: TilingMode,
+    /// The seed of the stochastic offsets or of the Wang tiles and their layout (default 0).
+    pub tiling_seed: u32,
 }
 
 /// `bake`: a light map baked when the scene loads, the irradiance over one object's
@@ -891,6 +900,8 @@ impl Default for TextureCfg {
             capture: None,
             bake: None,
             tileable: None,
+            tiling: TilingMode::Repeat,
+            tiling_seed: 0,
         }
     }
 }

@@ -13,7 +13,9 @@ pub mod mipmap;
 pub mod procedural;
 pub mod source;
 pub mod srgb;
+pub mod stochastic;
 pub mod tiling;
+pub mod wang;
 
 pub use cube::CubeFace;
 pub use format::{BaseFormat, Encoding};
@@ -64,6 +66,49 @@ pub struct Texture {
     faces: Vec<Vec<Image>>,
     base_level: u32,
     max_level: u32,
+    /// How lookups tile the plane (None: GL's own wrap modes).
+    tiling: Option<std::sync::Arc<Tiling>>,
+}
+
+/// A texture that tiles the plane without visible repetition: what its levels hold and how a
+/// lookup reads them (`[[texture]] tiling`; the sampler does the lookups, [`crate::sampler`]).
+/// Both tile with REPEAT whatever the wrap modes say, and both are deterministic.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tiling {
+    /// Histogram-preserving blending of three offset lookups on a triangle grid
+    /// ([`stochastic`]): the levels are the Gaussianised exemplar, the histograms map back.
+    Stochastic {
+        /// The inverse transformations, per level.
+        histograms: stochastic::Histograms,
+        /// The seed of the grid's offsets.
+        seed: u32,
+    },
+    /// Wang tiles ([`wang`]): the levels are the 4 x 4 atlas.
+    Wang {
+        /// Which tile each cell takes.
+        layout: wang::Layout,
+        /// Cells per unit of `s` and of `t`: the exemplar's size over the tile's, so that a
+        /// texel covers as much of the plane as one of the exemplar under REPEAT.
+        cells: (f32, f32),
+    },
+}
+
+crate::names::named!(TilingMode, "tiling", {
+    Repeat => "repeat",
+    Stochastic => "stochastic",
+    Wang => "wang",
+});
+
+/// The `tiling` key's values: GL's REPEAT (the default) or one of the [`Tiling`]s.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+pub enum TilingMode {
+    /// The wrap modes as GL has them.
+    #[default]
+    Repeat,
+    /// [`Tiling::Stochastic`].
+    Stochastic,
+    /// [`Tiling::Wang`].
+    Wang,
 }
 
 impl Texture {
@@ -83,7 +128,66 @@ impl Texture {
             faces: vec![levels],
             base_level: 0,
             max_level: 1000,
+            tiling: None,
         })
+    }
+
+    /// A 2D texture that tiles without repetition, built from `exemplar` (level 0, in the
+    /// texture's base format already) by `mode` with `seed`: for `stochastic`, the
+    /// Gaussianised exemplar (8-bit) and its histograms; for `wang`, the atlas of 16 Wang tiles
+    /// quilted from it (in `encoding`). `mipmaps` gives the levels a mipmapping filter needs.
+    /// [`TilingMode::Repeat`] gives the plain texture.
+    pub fn tiled(
+        exemplar: Image,
+        base_format: BaseFormat,
+        encoding: Encoding,
+        mipmaps: bool,
+        mode: TilingMode,
+        seed: u32,
+    ) -> Result<Self> {
+        let chain = |img: Image, enc| {
+            if mipmaps {
+                mipmap::generate(img, enc)
+            } else {
+                vec![img.encoded(enc)]
+            }
+        };
+        match mode {
+            TilingMode::Repeat => Texture::new_2d(chain(exemplar, encoding), base_format, encoding),
+            TilingMode::Stochastic => {
+                let (levels, histograms) = stochastic::prepare(exemplar, encoding, mipmaps)?;
+                let mut t = Texture::new_2d(levels, base_format, Encoding::Unorm8)?;
+                t.tiling = Some(std::sync::Arc::new(Tiling::Stochastic { histograms, seed }));
+                Ok(t)
+            }
+            TilingMode::Wang => {
+                let (atlas, sz) = wang::atlas(&exemplar, seed)?;
+                let cells = (
+                    exemplar.width() as f32 / sz.tile as f32,
+                    exemplar.height() as f32 / sz.tile as f32,
+                );
+                let mut t = Texture::new_2d(chain(atlas, encoding), base_format, encoding)?;
+                let layout = wang::Layout { seed };
+                t.tiling = Some(std::sync::Arc::new(Tiling::Wang { layout, cells }));
+                Ok(t)
+            }
+        }
+    }
+
+    /// How lookups tile the plane: None for GL's wrap modes.
+    #[must_use]
+    pub fn tiling(&self) -> Option<&Tiling> {
+        self.tiling.as_deref()
+    }
+
+    /// The encoding of what lookups return: the levels' own, except for a stochastic texture,
+    /// whose Gaussianised levels map back to its exemplar's colours.
+    #[must_use]
+    pub fn values_encoding(&self) -> Encoding {
+        match self.tiling() {
+            Some(Tiling::Stochastic { histograms, .. }) => histograms.encoding(),
+            _ => self.encoding,
+        }
     }
 
     /// A 1D texture from the levels of a row of texels (each level has height 1).
@@ -143,6 +247,7 @@ impl Texture {
             faces,
             base_level: 0,
             max_level: 1000,
+            tiling: None,
         })
     }
 

@@ -123,6 +123,49 @@ pub fn repetition(img: &Image) -> f64 {
     corr(0, 0) / off
 }
 
+/// How strongly a picture (a render, not necessarily periodic) repeats with period
+/// `(px, py)` texels: its normalised autocorrelation at a shift of one period (horizontally
+/// and vertically, averaged) less its mean at shifts 8 to 16 texels off the period (where
+/// the texture itself has mostly decorrelated), each over the part of the picture that
+/// overlaps its shifted self. 0 where nothing repeats at that period: no peak stands out of
+/// its neighbourhood; towards 1 for an exact repetition.
+#[must_use]
+pub fn periodicity(img: &Image, px: u32, py: u32) -> f64 {
+    let (w, h) = (img.width() as i64, img.height() as i64);
+    let t = img.texels();
+    let lum: Vec<f64> = t.iter().map(|c| ((c.x + c.y + c.z) / 3.0) as f64).collect();
+    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
+    let var = lum.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / lum.len() as f64;
+    if var <= 0.0 {
+        return 1.0;
+    }
+    let corr = |dx: i64, dy: i64| {
+        let (mut s, mut n) = (0.0, 0usize);
+        for j in 0.max(-dy)..h.min(h - dy) {
+            for i in 0.max(-dx)..w.min(w - dx) {
+                let a = lum[(j * w + i) as usize] - mean;
+                s += a * (lum[((j + dy) * w + i + dx) as usize] - mean);
+                n += 1;
+            }
+        }
+        if n == 0 {
+            0.0
+        } else {
+            s / (n as f64 * var)
+        }
+    };
+    let (px, py) = (px as i64, py as i64);
+    let mut off = 0.0;
+    let mut k = 0;
+    for d in [8i64, 12, 16] {
+        for (dx, dy) in [(px + d, 0), (px - d, 0), (0, py + d), (0, py - d)] {
+            off += corr(dx, dy);
+            k += 1;
+        }
+    }
+    (corr(px, 0) + corr(0, py)) / 2.0 - off / k as f64
+}
+
 /// How [`make_tileable`] works.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum TileMethod {
@@ -178,11 +221,13 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
                 let x = d.clamp(0.0, 1.0);
                 x * x * (3.0 - 2.0 * x)
             };
-            Image::from_fn(w, h, |i, j| {
+            let faded = Image::from_fn(w, h, |i, j| {
                 let shifted = at((i + w / 2) % w, (j + h / 2) % h);
                 let m = (fade(i, w) * away(j, h)).max(fade(j, h) * away(i, w));
                 shifted + (at(i, j) - shifted) * m
-            })
+            })?;
+            // The fade averages two images, which narrows the histogram where it acts.
+            Ok(match_histogram(&faded, img))
         }
     }
 }
@@ -194,7 +239,8 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
 /// on a torus, each chosen at random (seeded) among the candidates whose overlap with what is
 /// already there errs at most 10% more than the best, and cut along the minimum-error path
 /// through each overlap (dynamic programming), the last column and row also against the first
-/// ones, so the output's own borders join.
+/// ones, so the output's own borders join; then the exemplar's histogram is given back
+/// ([`match_histogram`]).
 pub fn quilt(img: &Image, size: u32, seed: u32) -> Result<Image> {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let p = (w.min(h) / 3).clamp(8, 64);
@@ -256,33 +302,8 @@ pub fn quilt(img: &Image, size: u32, seed: u32) -> Result<Image> {
                         0.0
                     }
                 };
-                // Dynamic programming of the cheapest path through the band, along the patch.
-                let mut cost = vec![vec![0.0f32; o]; p];
-                for along in 0..p {
-                    for a in 0..o {
-                        let prev = if along == 0 {
-                            0.0
-                        } else {
-                            let lo = a.saturating_sub(1);
-                            let hi = (a + 1).min(o - 1);
-                            (lo..=hi)
-                                .map(|b| cost[along - 1][b])
-                                .fold(f32::INFINITY, f32::min)
-                        };
-                        cost[along][a] = e(along, a) + prev;
-                    }
-                }
-                let mut a = (0..o)
-                    .min_by(|&x, &y| cost[p - 1][x].total_cmp(&cost[p - 1][y]))
-                    .unwrap_or(0);
-                for along in (0..p).rev() {
-                    if along < p - 1 {
-                        let lo = a.saturating_sub(1);
-                        let hi = (a + 1).min(o - 1);
-                        a = (lo..=hi)
-                            .min_by(|&x, &y| cost[along][x].total_cmp(&cost[along][y]))
-                            .unwrap_or(a);
-                    }
+                let path = min_cut(p, o, e);
+                for (along, &a) in path.iter().enumerate() {
                     // The old texels keep the side of the path away from the patch's body.
                     for b in 0..o {
                         let keep_old = if far_side { b > a } else { b < a };
@@ -320,7 +341,76 @@ pub fn quilt(img: &Image, size: u32, seed: u32) -> Result<Image> {
             }
         }
     }
-    Image::new(n as u32, n as u32, out)
+    // Patches are chosen by how well they fit, which leans towards the exemplar's smoother
+    // parts: the histogram is given back.
+    Ok(match_histogram(&Image::new(n as u32, n as u32, out)?, img))
+}
+
+/// `img` with each channel's histogram made `exemplar`'s (histogram matching by rank, as
+/// Heeger and Bergen's pyramid synthesis does): the texel of rank `k` of `n` takes the
+/// exemplar's value of the same quantile, `(k + 1/2) / n` (texels of equal value the quantile of
+/// their middle rank, so they stay equal), so the mean and standard deviation of every channel
+/// become the exemplar's (exactly, for the same size and distinct values) while the order of
+/// the values, and so the structure, stays.
+#[must_use]
+pub fn match_histogram(img: &Image, exemplar: &Image) -> Image {
+    let (t, e) = (img.texels(), exemplar.texels());
+    let mut out = t.to_vec();
+    let mut order: Vec<usize> = (0..t.len()).collect();
+    for c in 0..4 {
+        let mut values: Vec<f32> = e.iter().map(|v| v[c]).collect();
+        values.sort_by(f32::total_cmp);
+        order.sort_by(|&a, &b| t[a][c].total_cmp(&t[b][c]).then(a.cmp(&b)));
+        let (n, m) = (t.len(), values.len());
+        // A run of equal values (ranks a..b) takes the quantile of its middle rank: equal
+        // texels stay equal.
+        let mut a = 0;
+        while a < n {
+            let v = t[order[a]][c];
+            let b = a + order[a..].iter().take_while(|&&i| t[i][c] == v).count();
+            let q = ((a + b) * m / (2 * n)).min(m - 1);
+            for &i in &order[a..b] {
+                out[i][c] = values[q];
+            }
+            a = b;
+        }
+    }
+    Image::from_texels_unchecked(img.width(), img.height(), out)
+}
+
+/// The minimum-error boundary cut (Efros and Freeman 2001, section 2.1) through an overlap
+/// band `o` texels across and `len` long: the path, one position across the band per step
+/// along it, moving at most one texel across per step, whose summed error `e(along, across)`
+/// is least (dynamic programming, then the path traced back from its cheapest end).
+pub(crate) fn min_cut(len: usize, o: usize, e: impl Fn(usize, usize) -> f32) -> Vec<usize> {
+    let mut cost = vec![0.0f32; len * o];
+    let near = |a: usize| a.saturating_sub(1)..=(a + 1).min(o - 1);
+    for along in 0..len {
+        for a in 0..o {
+            let prev = if along == 0 {
+                0.0
+            } else {
+                near(a)
+                    .map(|b| cost[(along - 1) * o + b])
+                    .fold(f32::INFINITY, f32::min)
+            };
+            cost[along * o + a] = e(along, a) + prev;
+        }
+    }
+    let row = |along: usize| &cost[along * o..(along + 1) * o];
+    let mut path = vec![0; len];
+    let mut a = (0..o)
+        .min_by(|&x, &y| row(len - 1)[x].total_cmp(&row(len - 1)[y]))
+        .unwrap_or(0);
+    for along in (0..len).rev() {
+        if along < len - 1 {
+            a = near(a)
+                .min_by(|&x, &y| row(along)[x].total_cmp(&row(along)[y]))
+                .unwrap_or(a);
+        }
+        path[along] = a;
+    }
+    path
 }
 
 /// The gradient-domain correction ([`TileMethod::Poisson`]). The output `I + c` keeps every
@@ -478,8 +568,9 @@ mod tests {
         assert_eq!(m.texel(31, 0), img.texel(0, 0));
         let b = make_tileable(&img, TileMethod::Blend).unwrap();
         assert_eq!((b.width(), b.height()), (16, 8));
-        // At the borders the blend is the shifted image.
-        assert_eq!(b.texel(0, 0), img.texel(8, 4));
+        // At the borders the blend is the shifted image (its histogram given back moves the
+        // values by a rounding).
+        assert!((b.texel(0, 0) - img.texel(8, 4)).abs().max_element() < 1e-5);
         assert!(
             make_tileable(&Image::filled(2, 2, Vec4::ONE).unwrap(), TileMethod::Blend).is_err()
         );

@@ -229,7 +229,7 @@ fn prepare(p: &Parsed, ctx: &mut Ctx) -> Result<Prepared> {
         FramebufferCfg::Rgba32f => true,
         FramebufferCfg::Auto => textures
             .iter()
-            .any(|t| t.texture.encoding() == crate::texture::Encoding::Float32),
+            .any(|t| t.texture.values_encoding() == crate::texture::Encoding::Float32),
     };
     if hdr {
         // The float colour plane besides the RGBA8 one.

@@ -15,7 +15,9 @@ use crate::scene::config::{
     BakeCfg, CaptureCfg, FaceCfg, Mipmaps, ProceduralCfg, ProceduralKind, TargetCfg, TextureCfg,
 };
 use crate::scene::parse::{parse_file, Parsed};
-use crate::texture::{self, procedural::Procedural, Encoding, Image, LoadOptions, Texture};
+use crate::texture::{
+    self, procedural::Procedural, Encoding, Image, LoadOptions, Texture, TilingMode,
+};
 
 /// Largest output side, and largest side of a procedural texture.
 pub const MAX_OUTPUT: i64 = 16384;
@@ -481,6 +483,9 @@ fn build(
         )
         .map_err(|e| p.at(&here, e))?
     };
+    if t.tiling != TilingMode::Repeat {
+        tex = tiled(p, i, t, ctx, &tex, mipmaps)?;
+    }
     if t.target == TargetCfg::Texture1D {
         if t.cube.is_some() {
             return Err(p.error(&f("target"), "a cube map is not a 1D texture"));
@@ -499,6 +504,59 @@ fn build(
     }
     tex.set_level_range(t.base_level, t.max_level);
     Ok((Arc::new(tex), sampler, layout))
+}
+
+/// Texture `i` (a 2D picture, `tex`) rebuilt to tile without repetition by its `tiling` key
+/// ([`Texture::tiled`]) from its level 0.
+fn tiled(
+    p: &Parsed,
+    i: usize,
+    t: &TextureCfg,
+    ctx: &mut Ctx,
+    tex: &Texture,
+    mipmaps: bool,
+) -> Result<Texture> {
+    let f = |k: &str| format!("texture[{i}].{k}");
+    let mode = t.tiling.name();
+    if t.levels.is_some() || t.target == TargetCfg::Texture1D {
+        return Err(p.error(
+            &f("tiling"),
+            format!("\"{mode}\" builds its own levels from one 2D picture (give an image, a procedural or a copy)"),
+        ));
+    }
+    for k in ["wrap_s", "wrap_t"] {
+        if p.present(&f(k)) {
+            return Err(p.error(
+                &f(k),
+                format!("has no effect with tiling = \"{mode}\", which tiles the plane endlessly by itself"),
+            ));
+        }
+    }
+    let l0 = tex.levels(0)[0].clone();
+    if t.tiling == TilingMode::Wang {
+        let sz = crate::texture::wang::Tiles::for_exemplar(l0.width(), l0.height())
+            .map_err(|e| p.at(&f("tiling"), e))?;
+        let n = (sz.tile * crate::texture::wang::ATLAS) as u64;
+        charge(p, ctx, &f("tiling"), n, n)?;
+    } else {
+        // The float Gaussianised levels besides the picture's.
+        charge(
+            p,
+            ctx,
+            &f("tiling"),
+            l0.width() as u64 * 4,
+            l0.height() as u64,
+        )?;
+    }
+    Texture::tiled(
+        l0,
+        tex.base_format(),
+        tex.encoding(),
+        mipmaps,
+        t.tiling,
+        t.tiling_seed,
+    )
+    .map_err(|e| p.at(&f("tiling"), e))
 }
 
 /// Texture `i`'s layout: its `layout` key, else `capture.layout`, else cube for a `cube`
@@ -535,6 +593,12 @@ fn layout_of(p: &Parsed, i: usize, t: &TextureCfg) -> Result<Layout> {
         return bad(
             "tileable",
             "makes a 2D picture tileable; an environment has no wrap seams to fix",
+        );
+    }
+    if t.tiling != TilingMode::Repeat && layout.is_environment() {
+        return bad(
+            "tiling",
+            "tiles a 2D picture across the plane; an environment is looked up by direction",
         );
     }
     if t.capture.is_some() && !layout.is_environment() {
