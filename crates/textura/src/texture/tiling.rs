@@ -21,7 +21,7 @@
 //!   the price;
 //! - `poisson`: a gradient-domain correction: the least-squares image whose steps are the
 //!   input's inside and, across each wrap, the smooth continuation of the steps either side
-//!   (conjugate gradients on the torus). It evens out brightness and colour across the wraps;
+//!   (solved exactly on the torus by the FFT). It evens out brightness and colour across the wraps;
 //!   structure that does not line up (courses of bricks cut at different heights) stays;
 //! - `quilt`: re-synthesis by image quilting ([`quilt`]) into an output that wraps.
 
@@ -417,8 +417,8 @@ pub(crate) fn min_cut(len: usize, o: usize, e: impl Fn(usize, usize) -> f32) -> 
 /// step of the input inside the image; across each wrap the target step is that of the
 /// steps on either side continued smoothly (a cubic through two steps on each side). `c` minimises the
 /// squared misfit over all steps on the torus: `L c = b`, with `L` the torus's 5-point
-/// Laplacian and `b` the misfit of the wrap steps, solved by conjugate gradients per channel
-/// (the constant `c` that `L` cannot see is fixed by a zero mean). An image already smooth
+/// Laplacian and `b` the misfit of the wrap steps, solved exactly per channel by the 2D FFT
+/// that diagonalises `L` (the constant `c` that `L` cannot see is fixed by a zero mean). An image already smooth
 /// across its wraps has (nearly) no misfit and comes out (nearly) unchanged.
 fn poisson(img: &Image) -> Result<Image> {
     let (w, h) = (img.width() as usize, img.height() as usize);
@@ -465,54 +465,52 @@ fn poisson(img: &Image) -> Result<Image> {
 }
 
 /// Solves `L c = b` on a `w x h` torus (`L` the graph Laplacian: 4 c - the four neighbours)
-/// by conjugate gradients, for `b` summing to zero; the solution with zero mean.
+/// by the 2D FFT, for `b` summing to zero; the solution with zero mean.
 fn solve_torus(b: &[f64], w: usize, h: usize) -> Vec<f64> {
-    let apply = |x: &[f64], y: &mut [f64]| {
+    use rustfft::{num_complex::Complex, FftPlanner};
+    // The torus's 5-point operator `4 x - (the four neighbours)` is a circulant, diagonal in
+    // the 2D Fourier basis with eigenvalues 4 - 2 cos(2 pi k / w) - 2 cos(2 pi l / h): the
+    // solve is a forward transform, a division and an inverse transform, exact and
+    // O(n log n) (2048 x 2048 in well under a second). The zero frequency, which the operator
+    // cannot see, is set to 0: the zero-mean solution.
+    let mut planner = FftPlanner::<f64>::new();
+    let (fw, iw) = (planner.plan_fft_forward(w), planner.plan_fft_inverse(w));
+    let (fh, ih) = (planner.plan_fft_forward(h), planner.plan_fft_inverse(h));
+    let mut x: Vec<Complex<f64>> = b.iter().map(|&v| Complex::new(v, 0.0)).collect();
+    // Rows, then columns (through a transposed copy).
+    let columns = |x: &mut Vec<Complex<f64>>, f: &dyn rustfft::Fft<f64>| {
+        let mut t = vec![Complex::new(0.0, 0.0); w * h];
         for j in 0..h {
-            let (up, dn) = ((j + h - 1) % h, (j + 1) % h);
             for i in 0..w {
-                let (l, r) = ((i + w - 1) % w, (i + 1) % w);
-                y[j * w + i] = 4.0 * x[j * w + i]
-                    - x[j * w + l]
-                    - x[j * w + r]
-                    - x[up * w + i]
-                    - x[dn * w + i];
+                t[i * h + j] = x[j * w + i];
+            }
+        }
+        t.chunks_exact_mut(h).for_each(|c| f.process(c));
+        for j in 0..h {
+            for i in 0..w {
+                x[j * w + i] = t[i * h + j];
             }
         }
     };
-    let n = w * h;
-    let mut x = vec![0.0; n];
-    let mut r = b.to_vec();
-    let mean = r.iter().sum::<f64>() / n as f64;
-    r.iter_mut().for_each(|v| *v -= mean);
-    let mut p = r.clone();
-    let mut ap = vec![0.0; n];
-    let mut rr: f64 = r.iter().map(|v| v * v).sum();
-    let tol = 1e-14 * (1.0 + rr);
-    for _ in 0..4 * (w + h) {
-        if rr <= tol {
-            break;
-        }
-        apply(&p, &mut ap);
-        let pap: f64 = p.iter().zip(&ap).map(|(a, b)| a * b).sum();
-        if pap <= 0.0 {
-            break;
-        }
-        let alpha = rr / pap;
-        for k in 0..n {
-            x[k] += alpha * p[k];
-            r[k] -= alpha * ap[k];
-        }
-        let rr2: f64 = r.iter().map(|v| v * v).sum();
-        let beta = rr2 / rr;
-        rr = rr2;
-        for k in 0..n {
-            p[k] = r[k] + beta * p[k];
+    x.chunks_exact_mut(w).for_each(|r| fw.process(r));
+    columns(&mut x, fh.as_ref());
+    let tau = std::f64::consts::TAU;
+    for l in 0..h {
+        for k in 0..w {
+            let lam = 4.0
+                - 2.0 * (tau * k as f64 / w as f64).cos()
+                - 2.0 * (tau * l as f64 / h as f64).cos();
+            x[l * w + k] = if k == 0 && l == 0 {
+                Complex::new(0.0, 0.0)
+            } else {
+                x[l * w + k] / lam
+            };
         }
     }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    x.iter_mut().for_each(|v| *v -= mean);
-    x
+    x.chunks_exact_mut(w).for_each(|r| iw.process(r));
+    columns(&mut x, ih.as_ref());
+    let n = (w * h) as f64;
+    x.iter().map(|c| c.re / n).collect()
 }
 
 #[cfg(test)]
@@ -558,6 +556,31 @@ mod tests {
                 assert!((*a - *b).abs().max_element() < 1.0 / 255.0, "{a} -> {b}");
             }
         }
+    }
+
+    #[test]
+    fn the_torus_solve_satisfies_its_equation() {
+        // A zero-sum right-hand side on a torus of odd and even sides: 4 c - neighbours = b.
+        let (w, h) = (37usize, 24usize);
+        let mut next = crate::sampler::xorshift(11);
+        let mut b: Vec<f64> = (0..w * h)
+            .map(|_| next() as f64 / u32::MAX as f64)
+            .collect();
+        let mean = b.iter().sum::<f64>() / b.len() as f64;
+        b.iter_mut().for_each(|v| *v -= mean);
+        let c = solve_torus(&b, w, h);
+        for j in 0..h {
+            for i in 0..w {
+                let at = |di: usize, dj: usize| c[((j + dj) % h) * w + (i + di) % w];
+                let lc = 4.0 * at(0, 0) - at(1, 0) - at(w - 1, 0) - at(0, 1) - at(0, h - 1);
+                assert!(
+                    (lc - b[j * w + i]).abs() < 1e-9,
+                    "{i},{j}: {lc} vs {}",
+                    b[j * w + i]
+                );
+            }
+        }
+        assert!(c.iter().sum::<f64>().abs() < 1e-9);
     }
 
     #[test]
