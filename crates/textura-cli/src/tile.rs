@@ -54,8 +54,8 @@ pub struct MakeArgs {
     /// quilting, whose output wraps).
     #[arg(long, default_value = "blend", value_parser = crate::named::<TileMethod>)]
     method: TileMethod,
-    /// For `quilt`: the output's size (default the input's shorter side), rounded to whole
-    /// patch steps.
+    /// For `quilt`: the output's size (default the input's shorter side), rounded to the nearest
+    /// whole number of patch steps.
     #[arg(long)]
     size: Option<u32>,
 }

@@ -773,4 +773,37 @@ fn tile_check_and_make() {
     ]);
     assert_ne!(c, 0);
     assert!(err.contains("tiling method"), "{err}");
+    // Quilting to another size; --size is refused for the methods that keep the input's.
+    let g = grass.to_str().unwrap();
+    let q = dir.path().join("q.png");
+    let q = q.to_str().unwrap();
+    let (c, out, err) = run(&[
+        "tile", "make", g, "--method", "quilt", "--size", "300", "-o", q,
+    ]);
+    assert_eq!(c, 0, "{err}");
+    let side: u32 = out
+        .split(": ")
+        .nth(1)
+        .unwrap()
+        .split('x')
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!((270..=330).contains(&side), "{out}");
+    let (c, _, err) = run(&[
+        "tile", "make", g, "--method", "blend", "--size", "300", "-o", q,
+    ]);
+    assert_ne!(c, 0);
+    assert!(err.contains("--size"), "{err}");
+    // The Wang atlas: 4 x 4 tiles of 256.
+    let a = dir.path().join("atlas.png");
+    let (c, out, err) = run(&["tile", "wang", g, "-o", a.to_str().unwrap()]);
+    assert_eq!(c, 0, "{err}");
+    assert!(
+        out.contains("16 Wang tiles of 256x256") && out.contains("(1024x1024)"),
+        "{out}"
+    );
+    let img = image::open(&a).unwrap();
+    assert_eq!((img.width(), img.height()), (1024, 1024));
 }

@@ -233,7 +233,7 @@ pub fn make_tileable(img: &Image, method: TileMethod) -> Result<Image> {
 }
 
 /// Image quilting (Efros and Freeman, "Image quilting for texture synthesis and transfer",
-/// SIGGRAPH 2001) into a `size x size` (rounded to whole patch steps) output that wraps:
+/// SIGGRAPH 2001) into a `size x size` (rounded to the nearest whole number of patch steps) output that wraps:
 /// patches of a third of the exemplar's shorter side (8 to 64 texels) overlapping by a sixth
 /// of a patch, laid in raster order
 /// on a torus, each chosen at random (seeded) among the candidates whose overlap with what is
@@ -246,7 +246,9 @@ pub fn quilt(img: &Image, size: u32, seed: u32) -> Result<Image> {
     let p = (w.min(h) / 3).clamp(8, 64);
     let o = (p / 6).max(2);
     let step = p - o;
-    let k = ((size as usize).max(p) / step).max(2);
+    let k = ((size as usize).max(p) as f64 / step as f64)
+        .round()
+        .max(2.0) as usize;
     let n = k * step;
     let src = img.texels();
     let mut out = vec![Vec4::ZERO; n * n];
