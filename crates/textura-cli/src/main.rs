@@ -101,6 +101,14 @@ enum Command {
     ///   textura uv model.glb --surface sphere --center 0,0.5,0 -o globe.obj
     #[command(verbatim_doc_comment)]
     Uv(uv::UvArgs),
+    /// Write a scene as a standalone C program that renders it with legacy OpenGL (the
+    /// calls the lecture teaches) into an OSMesa context, saves the frame and times it.
+    ///
+    /// Examples:
+    ///   textura export-gl scenes/bench_floor.toml -o floor.c
+    ///   cc -O2 floor.c -o floor -lOSMesa -lGL && LP_NUM_THREADS=2 ./floor 20 floor.ppm
+    #[command(verbatim_doc_comment)]
+    ExportGl(render::ExportGlArgs),
     /// Measure speed: `bench sample` (sampling rate) and `bench render` (frame time).
     #[command(subcommand)]
     Bench(BenchCommand),
@@ -227,6 +235,7 @@ fn main() -> ExitCode {
         Command::Envmap(a) => envmap::run(&a),
         Command::Bake(a) => bake::run(&a),
         Command::Tile(c) => tile::run(&c),
+        Command::ExportGl(a) => render::export_gl(&a),
         Command::Bench(BenchCommand::Sample(a)) => sample::bench(&a),
         Command::Bench(BenchCommand::Render(a)) => render::bench_render(&a),
     };

@@ -52,6 +52,22 @@ pub struct BenchRenderArgs {
     max_memory: Option<u64>,
 }
 
+/// `textura export-gl`.
+#[derive(Args, Debug)]
+pub struct ExportGlArgs {
+    /// The scene file (or a mesh file, as for render).
+    scene: PathBuf,
+    /// The C program to write.
+    #[arg(short, long)]
+    out: PathBuf,
+    /// Scene overrides, as for render.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// The scene's memory budget, as for render.
+    #[arg(long, value_parser = crate::bytes, value_name = "SIZE")]
+    max_memory: Option<u64>,
+}
+
 /// `textura info`.
 #[derive(Args, Debug)]
 pub struct InfoArgs {
@@ -185,6 +201,25 @@ pub fn bench_render(a: &BenchRenderArgs) -> Result<()> {
         textura::cpu::describe()
     );
     println!("{:.3} ms/frame", median * 1e3);
+    Ok(())
+}
+
+/// `textura export-gl`: the scene as a C program drawing it with legacy OpenGL (OSMesa).
+pub fn export_gl(a: &ExportGlArgs) -> Result<()> {
+    let prepared = load(&a.scene, &a.set, &crate::budget(a.max_memory))?;
+    crate::not_an_input(&a.out, prepared.inputs.iter().map(|p| p.as_path()))?;
+    let title = a.scene.display().to_string();
+    let c = scene::export_gl::export_gl(&prepared, &title)
+        .map_err(|e| anyhow::anyhow!("{}: cannot export to GL: {e}", a.scene.display()))?;
+    textura::texture::io::write_atomically(&a.out, |w| w.write_all(c.as_bytes()))?;
+    println!(
+        "{}: {}x{}, {} KiB of C (cc -O2 {} -o scene -lOSMesa -lGL)",
+        a.out.display(),
+        prepared.width,
+        prepared.height,
+        c.len() / 1024,
+        a.out.display()
+    );
     Ok(())
 }
 

@@ -8,6 +8,7 @@
 
 pub mod build;
 pub mod config;
+pub mod export_gl;
 mod gltf_check;
 pub mod mesh_view;
 pub mod meshes;
@@ -17,5 +18,5 @@ pub mod tangents;
 pub mod unwrap;
 pub mod uv;
 
-pub use build::{load, load_mesh, load_str, load_with, Budget, Prepared};
+pub use build::{load, load_mesh, load_str, load_with, Budget, DrawItem, Prepared};
 pub use parse::{parse_file, parse_str, Parsed};

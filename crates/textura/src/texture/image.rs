@@ -234,6 +234,16 @@ impl Image {
         }
     }
 
+    /// The stored bytes of an 8-bit image (unorm or sRGB-encoded colour), RGBA per texel, as
+    /// glTexImage2D would take them; None for a float image.
+    #[must_use]
+    pub fn stored_bytes(&self) -> Option<&[[u8; 4]]> {
+        match &self.storage {
+            Storage::Unorm8(t) | Storage::Srgb8(t) => Some(t),
+            Storage::F32(_) => None,
+        }
+    }
+
     /// How the texels are stored.
     #[must_use]
     pub fn encoding(&self) -> Encoding {

@@ -119,6 +119,18 @@ struct Eye<'a> {
     lighting: &'a Lighting,
 }
 
+/// One draw of [`Prepared::draw_list`]: a part of an object with its state.
+pub struct DrawItem<'a> {
+    /// The object's index in the scene (`object[i]`).
+    pub object: usize,
+    /// The object's name.
+    pub name: &'a str,
+    /// The part's mesh.
+    pub mesh: &'a crate::pipeline::Mesh,
+    /// Its draw state (no clear: the list's clear colour goes first).
+    pub state: DrawState<'a>,
+}
+
 /// An environment texture drawn through the camera before the objects.
 #[derive(Clone, Debug)]
 struct Background {
@@ -360,53 +372,8 @@ impl Prepared {
                 continue;
             }
             for part in &obj.parts {
-                let mut st = DrawState::new(fb.width(), fb.height());
-                st.clip_from_eye = eye.projection;
-                st.eye_from_object = eye.view * obj.model;
-                st.world_from_object = obj.model;
-                st.lighting = obj.lighting.then(|| eye.lighting.clone());
-                st.material = part.material;
-                st.shading = obj.shading;
-                st.color = Some(obj.color);
-                st.cull = obj.cull;
-                // glTF materials say whether they have a back (3.9.6): a single-sided one is
-                // culled unless the scene culls otherwise; a double-sided one is drawn and
-                // lit from both sides.
-                match part.double_sided {
-                    Some(false) if obj.cull == Cull::None => st.cull = Cull::Back,
-                    Some(true) => {
-                        st.cull = Cull::None;
-                        if let Some(l) = st.lighting.as_mut() {
-                            l.two_side = true;
-                        }
-                    }
-                    _ => {}
-                }
-                st.blend = obj.blend;
-                st.depth_test = obj.depth_test;
-                st.depth_write = obj.depth_write;
-                st.alpha_test = obj.alpha_test;
-                st.perspective_correct = obj.perspective_correct;
-                if let Some(sf) = &part.surface {
-                    st.surface = Some(crate::pipeline::SurfaceMap {
-                        texture: sf.sampler.bind(&sf.texture)?,
-                        kind: sf.kind,
-                        texcoord: sf.texcoord,
-                    });
-                }
+                let mut st = self.part_state(eye, obj, part, fb.width(), fb.height())?;
                 st.clear = clear.take();
-                for u in &part.units {
-                    let mut unit = TextureUnit::new(u.sampler.bind(&u.texture)?);
-                    unit.env = u.env;
-                    unit.env_color = u.env_color;
-                    unit.texcoord = u.texcoord;
-                    unit.texgen = u.texgen;
-                    unit.matrix = u.matrix;
-                    unit.lod_bias = u.lod_bias;
-                    unit.mapping = u.mapping;
-                    unit.environment = u.environment;
-                    st.units.push(unit);
-                }
                 let report = pipeline::draw(fb, &part.mesh, &st)?;
                 warnings.extend(report.warnings.into_iter().map(|w| Warning::Object {
                     object: o,
@@ -421,6 +388,94 @@ impl Prepared {
         }
         warnings.dedup();
         Ok(warnings)
+    }
+
+    /// The draw state of one part of an object seen by `eye` (everything but the clear).
+    fn part_state<'a>(
+        &'a self,
+        eye: &Eye<'_>,
+        obj: &'a objects::PreparedObject,
+        part: &'a objects::PreparedPart,
+        width: u32,
+        height: u32,
+    ) -> Result<DrawState<'a>> {
+        let mut st = DrawState::new(width, height);
+        st.clip_from_eye = eye.projection;
+        st.eye_from_object = eye.view * obj.model;
+        st.world_from_object = obj.model;
+        st.lighting = obj.lighting.then(|| eye.lighting.clone());
+        st.material = part.material;
+        st.shading = obj.shading;
+        st.color = Some(obj.color);
+        st.cull = obj.cull;
+        // glTF materials say whether they have a back (3.9.6): a single-sided one is
+        // culled unless the scene culls otherwise; a double-sided one is drawn and
+        // lit from both sides.
+        match part.double_sided {
+            Some(false) if obj.cull == Cull::None => st.cull = Cull::Back,
+            Some(true) => {
+                st.cull = Cull::None;
+                if let Some(l) = st.lighting.as_mut() {
+                    l.two_side = true;
+                }
+            }
+            _ => {}
+        }
+        st.blend = obj.blend;
+        st.depth_test = obj.depth_test;
+        st.depth_write = obj.depth_write;
+        st.alpha_test = obj.alpha_test;
+        st.perspective_correct = obj.perspective_correct;
+        if let Some(sf) = &part.surface {
+            st.surface = Some(crate::pipeline::SurfaceMap {
+                texture: sf.sampler.bind(&sf.texture)?,
+                kind: sf.kind,
+                texcoord: sf.texcoord,
+            });
+        }
+        for u in &part.units {
+            let mut unit = TextureUnit::new(u.sampler.bind(&u.texture)?);
+            unit.env = u.env;
+            unit.env_color = u.env_color;
+            unit.texcoord = u.texcoord;
+            unit.texgen = u.texgen;
+            unit.matrix = u.matrix;
+            unit.lod_bias = u.lod_bias;
+            unit.mapping = u.mapping;
+            unit.environment = u.environment;
+            st.units.push(unit);
+        }
+        Ok(st)
+    }
+
+    /// The scene as a GL program draws it from its camera: the clear colour, then every
+    /// object's parts in order, each a mesh and its draw state (what `textura export-gl`
+    /// writes out). An error for a background environment, which no fixed-function state
+    /// draws.
+    pub fn draw_list(&self) -> Result<(Vec4, Vec<DrawItem<'_>>)> {
+        let eye = Eye {
+            projection: self.projection,
+            view: self.view,
+            lighting: &self.lighting,
+        };
+        if self.background_env.is_some() {
+            return Err(Error::invalid(
+                "output.background_texture",
+                "an environment drawn behind the scene is looked up per fragment by the view ray, which fixed-function GL cannot do",
+            ));
+        }
+        let mut items = Vec::new();
+        for (o, obj) in self.objects.iter().enumerate() {
+            for part in &obj.parts {
+                items.push(DrawItem {
+                    object: o,
+                    name: &obj.name,
+                    mesh: &part.mesh,
+                    state: self.part_state(&eye, obj, part, self.width, self.height)?,
+                });
+            }
+        }
+        Ok((self.background, items))
     }
 
     /// Puts `tex` wherever the scene uses `stand_in` (a capture's or a bake's placeholder,
