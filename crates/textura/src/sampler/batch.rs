@@ -192,6 +192,15 @@ impl BoundTexture<'_> {
             && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
     }
 
+    /// Whether the anisotropic eight-lane path may apply: anisotropic 2D lookups of a
+    /// complete texture.
+    fn aniso_lanes_ok(&self) -> bool {
+        self.incomplete().is_none()
+            && self.texture().target() == Target::Texture2D
+            && self.state().max_anisotropy > 1.0
+            && self.state().min_filter.uses_mipmaps()
+    }
+
     /// Whether both wrap modes are REPEAT, the case with its own AVX2 kernels.
     #[cfg(target_arch = "x86_64")]
     fn repeats(&self) -> bool {
@@ -365,6 +374,9 @@ fn eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32
     if b.lanes_ok() && lanes::<K, O>(b, fp, unit_bias, out) {
         return;
     }
+    if b.aniso_lanes_ok() && aniso_lanes::<K, O>(b, fp, unit_bias, out) {
+        return;
+    }
     let c = one_by_one(b, fp, unit_bias);
     (0..LANES).for_each(|k| out.set_lane(k, c[k]));
 }
@@ -494,28 +506,94 @@ fn lanes<K: Kernels, O: Sink8>(
     unit_bias: f32,
     out: &mut O,
 ) -> bool {
+    let lam = lambdas(b, fp, unit_bias);
+    at_lambdas::<K, O>(b, &lam, &fp.s, &fp.t, out)
+}
+
+/// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
+/// [`BoundTexture::sample`] takes them): where every lane takes probes, the same number of
+/// them, at levels the lanes share, each probe is one eight-lane lookup. `false` otherwise.
+#[inline(always)]
+fn aniso_lanes<K: Kernels, O: Sink8>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut O,
+) -> bool {
+    let mut lam = [0f32; LANES];
+    let mut axis = [Vec2::ZERO; LANES];
+    let mut n = 0;
+    for k in 0..LANES {
+        let f = fp.footprint(k);
+        let Some(a) = b.anisotropy(0, f.d_dx, f.d_dy, unit_bias) else {
+            return false;
+        };
+        if k > 0 && a.probes != n {
+            return false;
+        }
+        n = a.probes;
+        lam[k] = a.lambda;
+        axis[k] = a.axis;
+    }
+    let nf = n as f32;
+    let mut acc = [Vec4::ZERO; LANES];
+    for i in 1..=n {
+        let off = i as f32 / (nf + 1.0) - 0.5;
+        let mut s = [0f32; LANES];
+        let mut t = [0f32; LANES];
+        for k in 0..LANES {
+            // `st + axis * off`, as the reference lookup computes it.
+            let p = Vec2::new(fp.s[k], fp.t[k]) + axis[k] * off;
+            (s[k], t[k]) = (p.x, p.y);
+        }
+        let mut c = [Vec4::ZERO; LANES];
+        if !at_lambdas::<K, _>(b, &lam, &s, &t, &mut c) {
+            return false;
+        }
+        for k in 0..LANES {
+            acc[k] += c[k];
+        }
+    }
+    for k in 0..LANES {
+        out.set_lane(k, acc[k] / nf);
+    }
+    true
+}
+
+/// Eight lookups at levels of detail `lam` and points `(s, t)`; `false` if the lanes do not
+/// share their levels.
+#[inline(always)]
+fn at_lambdas<K: Kernels, O: Sink8>(
+    b: &BoundTexture<'_>,
+    lam: &[f32; LANES],
+    s: &[f32; LANES],
+    t: &[f32; LANES],
+    out: &mut O,
+) -> bool {
     let st = b.state();
     let levels = b.texture().levels(0);
     let base = b.base_level();
-    let lam = lambdas(b, fp, unit_bias);
-    let (s, t) = (&fp.s, &fp.t);
     let first = lod::select(lam[0], st.min_filter, base, b.last_level());
     match first {
         Levels::Magnify | Levels::One(_) => {
             // Magnification is `lambda <= 0` (8.15); other single levels ask `select`.
-            let same = if first == Levels::Magnify {
-                lam.iter().fold(true, |ok, &l| ok & (l <= 0.0))
-            } else {
-                lam.iter()
-                    .all(|&l| lod::select(l, st.min_filter, base, b.last_level()) == first)
+            // What a single level reads: the level and the filter inside it. Magnification
+            // and minification by a non-mipmapped filter can read the same (LINEAR on the base
+            // level both): lanes on either side of lambda = 0 then filter alike.
+            let read = |l: Levels| match l {
+                Levels::Magnify => Some((base, st.mag_filter)),
+                Levels::One(d) => Some((d, st.min_filter.texel_filter())),
+                Levels::Two(..) => None,
             };
+            let (d, f) = read(first).unwrap_or((base, st.mag_filter));
+            let same = (first == Levels::Magnify
+                && lam.iter().fold(true, |ok, &l| ok & (l <= 0.0)))
+                || lam.iter().all(|&l| {
+                    read(lod::select(l, st.min_filter, base, b.last_level())) == Some((d, f))
+                });
             if !same {
                 return false;
             }
-            let (d, f) = match first {
-                Levels::One(d) => (d, st.min_filter.texel_filter()),
-                _ => (base, st.mag_filter),
-            };
             level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
             true
         }
@@ -575,14 +653,17 @@ mod tests {
                 (Wrap::Repeat, Wrap::ClampToEdge),
             ];
             for (ws, wt) in wraps {
-                for min in [
-                    MinFilter::LinearMipmapLinear,
-                    MinFilter::NearestMipmapNearest,
+                for (min, aniso) in [
+                    (MinFilter::LinearMipmapLinear, 1.0),
+                    (MinFilter::NearestMipmapNearest, 1.0),
+                    (MinFilter::LinearMipmapLinear, 4.0),
+                    (MinFilter::NearestMipmapLinear, 16.0),
                 ] {
                     let state = SamplerState {
                         wrap_s: ws,
                         wrap_t: wt,
                         min_filter: min,
+                        max_anisotropy: aniso,
                         border_color: Vec4::new(0.25, 0.5, 0.75, 1.0),
                         ..SamplerState::default()
                     };
@@ -591,11 +672,21 @@ mod tests {
                         (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>()),
                         (eight_plain::<Texels8>, eight_plain::<Rgba8Pairs>),
                     ];
-                    for spread in [0.0f32, 0.3, 4.0] {
+                    // The last spread is anisotropic: long in x, short in y, the same
+                    // number of probes in every lane.
+                    for spread in [0.0f32, 0.3, 4.0, -1.0] {
+                        let aniso_fp = spread < 0.0;
+                        let spread = spread.max(0.0);
                         let fp = Lanes8 {
                             s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
                             t: std::array::from_fn(|k| 0.9 - 0.21 * k as f32),
-                            ds_dx: std::array::from_fn(|k| 0.03 * (1.0 + spread * k as f32)),
+                            ds_dx: std::array::from_fn(|k| {
+                                if aniso_fp {
+                                    0.2 + 0.001 * k as f32
+                                } else {
+                                    0.03 * (1.0 + spread * k as f32)
+                                }
+                            }),
                             dt_dx: [0.01; 8],
                             ds_dy: [-0.004; 8],
                             dt_dy: std::array::from_fn(|k| 0.02 + spread * 0.001 * k as f32),
@@ -609,7 +700,7 @@ mod tests {
                                 let one = b.sample(&fp.footprint(k), 0.5);
                                 let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                                 let at = format!(
-                                    "{w}x{h} {ws:?}/{wt:?} {min:?} spread {spread} lane {k} form {form}"
+                                    "{w}x{h} {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} lane {k} form {form}"
                                 );
                                 assert_eq!(lane, one, "{at}");
                                 // The RGBA8 sink: GL's unorm conversion of the same colour.

@@ -59,11 +59,15 @@ impl SamplerState {
 }
 
 /// The anisotropic probes of one lookup.
-struct Probes {
-    rho_max: f32,
-    lambda: f32,
-    probes: u32,
-    axis: Vec2,
+pub(super) struct Probes {
+    /// rho_max.
+    pub(super) rho_max: f32,
+    /// The probes' level of detail (of rho_max / N).
+    pub(super) lambda: f32,
+    /// N.
+    pub(super) probes: u32,
+    /// The major axis (the derivative along it).
+    pub(super) axis: Vec2,
 }
 
 /// A [`SamplerState`] paired with a [`Texture`] (GL's texture unit binding): completeness is
@@ -227,7 +231,13 @@ impl<'a> BoundTexture<'a> {
     /// Anisotropic filtering (section 8.14, EXT_texture_filter_anisotropic) where it applies
     /// to derivatives `dx`, `dy`: N probes along the major axis at the level of rho_max / N.
     #[inline(always)]
-    fn anisotropy(&self, face: usize, dx: Vec2, dy: Vec2, unit_bias: f32) -> Option<Probes> {
+    pub(super) fn anisotropy(
+        &self,
+        face: usize,
+        dx: Vec2,
+        dy: Vec2,
+        unit_bias: f32,
+    ) -> Option<Probes> {
         if !(self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps()) {
             return None;
         }
