@@ -8,9 +8,12 @@
 //!    do), the level is filtered for all eight at once: by the AVX2 kernels ([`super::simd`])
 //!    where the level has an eight-lane form, else lane by lane with the binding's scalar
 //!    kernels.
-//! 3. Anything else (anisotropy, 1D textures, lanes on different levels) goes one lookup at a
-//!    time through the reference path ([`BoundTexture::sample`]), out of line: it is the cold
-//!    case, and one copy of it serves every wrap mode, sink and instruction set.
+//! 3. Anisotropic lookups whose lanes take the same number of probes at shared levels go
+//!    probe by probe, eight lanes at a time; a 1D texture's lanes are made 2D first (t in
+//!    the middle of its row). Anything else (lanes on different levels or with different
+//!    probe counts) goes one lookup at a time through the reference path
+//!    ([`BoundTexture::sample`]), out of line: it is the cold case, and one copy of it serves
+//!    every wrap mode, sink and instruction set.
 //!
 //! Every value is computed by the same operations in the same order as the reference path,
 //! so the results are identical bit for bit.
@@ -184,19 +187,19 @@ impl<W: Wrap8> Kernels for Avx2<W> {
 }
 
 impl BoundTexture<'_> {
-    /// Whether the eight-lane path applies: isotropic 2D lookups of a complete texture (1D
-    /// textures and anisotropy go one by one).
+    /// Whether the eight-lane path applies: isotropic 1D and 2D lookups of a complete
+    /// texture (anisotropy has its own eight-lane path).
     fn lanes_ok(&self) -> bool {
         self.incomplete().is_none()
-            && self.texture().target() == Target::Texture2D
+            && self.texture().target() != Target::CubeMap
             && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
     }
 
-    /// Whether the anisotropic eight-lane path may apply: anisotropic 2D lookups of a
-    /// complete texture.
+    /// Whether the anisotropic eight-lane path may apply: anisotropic 1D and 2D lookups of
+    /// a complete texture.
     fn aniso_lanes_ok(&self) -> bool {
         self.incomplete().is_none()
-            && self.texture().target() == Target::Texture2D
+            && self.texture().target() != Target::CubeMap
             && self.state().max_anisotropy > 1.0
             && self.state().min_filter.uses_mipmaps()
     }
@@ -290,7 +293,11 @@ impl BoundTexture<'_> {
             return;
         }
         #[cfg(target_arch = "x86_64")]
-        if self.lanes_ok() && self.texture().tiling().is_none() && crate::cpu::simd() {
+        if self.lanes_ok()
+            && self.texture().target() == Target::Texture2D
+            && self.texture().tiling().is_none()
+            && crate::cpu::simd()
+        {
             let run = self.run_levels(d_dx, d_dy, unit_bias);
             // SAFETY: the CPU has the features the functions are compiled for.
             let done = unsafe {
@@ -371,6 +378,20 @@ fn one_by_one(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [Vec4; LANES
 /// Eight lookups: all at once where the lanes share their levels, else one by one.
 #[inline(always)]
 fn eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
+    // A 1D texture reads s alone: t at the middle of its one row, no t-derivatives (what
+    // `BoundTexture::planar` does to one footprint), then it is a 2D lookup like any other.
+    let one_d;
+    let fp = if b.texture().target() == Target::Texture1D {
+        one_d = Lanes8 {
+            t: [0.5; LANES],
+            dt_dx: [0.0; LANES],
+            dt_dy: [0.0; LANES],
+            ..*fp
+        };
+        &one_d
+    } else {
+        fp
+    };
     if b.lanes_ok() && lanes::<K, O>(b, fp, unit_bias, out) {
         return;
     }
@@ -634,6 +655,39 @@ mod tests {
     use super::*;
     use crate::sampler::{MinFilter, SamplerState};
     use crate::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
+
+    #[test]
+    fn one_d_textures_go_eight_lanes_at_a_time_with_the_same_results() {
+        let row = Procedural::Random { seed: 3 }.generate(64, 1).unwrap();
+        let levels = crate::texture::mipmap::generate(row, Encoding::Unorm8);
+        let tex = Texture::new_1d(levels, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        for aniso in [1.0, 8.0] {
+            let state = SamplerState {
+                min_filter: MinFilter::LinearMipmapLinear,
+                max_anisotropy: aniso,
+                ..SamplerState::default()
+            };
+            let b = state.bind(&tex).unwrap();
+            for ds in [0.001f32, 0.05, 0.3] {
+                // t and its derivatives are ignored: wild values must not matter.
+                let fp = Lanes8 {
+                    s: std::array::from_fn(|k| 0.13 * k as f32 - 0.2),
+                    t: std::array::from_fn(|k| 7.0 * k as f32),
+                    ds_dx: [ds; 8],
+                    dt_dx: [3.0; 8],
+                    ds_dy: [ds * 0.01; 8],
+                    dt_dy: [-2.0; 8],
+                };
+                let mut out = Texels8::default();
+                b.sample8::<Texels8>()(&b, &fp, 0.0, &mut out);
+                for k in 0..8 {
+                    let one = b.sample(&fp.footprint(k), 0.0);
+                    let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
+                    assert_eq!(lane, one, "aniso {aniso} ds {ds} lane {k}");
+                }
+            }
+        }
+    }
 
     #[test]
     fn eight_lanes_equal_one_at_a_time() {
