@@ -39,11 +39,16 @@ fn dist(p: Vec4, plane: usize) -> f32 {
     }
 }
 
+/// Whether clip-space point `p` is inside the view volume (on every plane's inner side).
+#[inline]
+pub(crate) fn inside(p: Vec4) -> bool {
+    (0..6).all(|k| dist(p, k) >= 0.0)
+}
+
 /// Clips a triangle to the view volume (Sutherland-Hodgman), returning the polygon (0 to 9
 /// vertices) in order. A triangle wholly inside comes back unchanged.
 pub fn clip_triangle<const N: usize>(tri: [ClipVertex<N>; 3], out: &mut Vec<ClipVertex<N>>) {
     out.clear();
-    let inside = |p: Vec4| (0..6).all(|k| dist(p, k) >= 0.0);
     if tri.iter().all(|v| inside(v.clip)) {
         out.extend_from_slice(&tri);
         return;

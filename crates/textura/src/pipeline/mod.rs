@@ -170,7 +170,34 @@ fn setup_stage(
         .collect();
     let mut tris = Vec::with_capacity(triangles.len());
     let mut poly = Vec::with_capacity(9);
+    // Set up one triangle of clipped vertices: cull, back colours, affine.
+    let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
+        let Some(mut s) = Setup::new(tri, provoking, &state.viewport, w, h) else {
+            return;
+        };
+        let culled = match state.cull {
+            Cull::None => false,
+            Cull::Back => !s.front,
+            Cull::Front => s.front,
+        };
+        if !culled {
+            if back_colors && !s.front {
+                s.use_back_colors();
+            }
+            if !state.perspective_correct {
+                s.make_affine();
+            }
+            tris.push(s);
+        }
+    };
     for t in triangles {
+        // Most triangles are wholly inside the view volume: set up from the vertices where
+        // they are (clipping would hand back the same three).
+        let r = t.map(|i| &processed[i as usize]);
+        if seams.is_empty() && r.iter().all(|v| clip::inside(v.clip)) {
+            push(r, r[2]);
+            continue;
+        }
         let v = t.map(|i| processed[i as usize]);
         let provoking = if seams.is_empty() {
             let provoking = v[2];
@@ -186,29 +213,7 @@ fn setup_stage(
             provoking
         };
         for k in 1..poly.len().saturating_sub(1) {
-            let Some(mut s) = Setup::new(
-                [&poly[0], &poly[k], &poly[k + 1]],
-                &provoking,
-                &state.viewport,
-                w,
-                h,
-            ) else {
-                continue;
-            };
-            let culled = match state.cull {
-                Cull::None => false,
-                Cull::Back => !s.front,
-                Cull::Front => s.front,
-            };
-            if !culled {
-                if back_colors && !s.front {
-                    s.use_back_colors();
-                }
-                if !state.perspective_correct {
-                    s.make_affine();
-                }
-                tris.push(s);
-            }
+            push([&poly[0], &poly[k], &poly[k + 1]], &provoking);
         }
     }
     tris
