@@ -1,6 +1,9 @@
 //! Criterion benchmark of a frame: the receding textured floor of issue 3 (the plane y = 0 over
 //! [-50, 50]^2, texture coordinates 0..50, a 256x256 checker of 8x8 checks, LINEAR_MIPMAP_LINEAR,
-//! REPLACE, gluPerspective(60, 1, 0.1, 200), gluLookAt from (0,1,0) towards (0,0.6,-10)).
+//! REPLACE, gluPerspective(60, 1, 0.1, 200), gluLookAt from (0,1,0) towards (0,0.6,-10)),
+//! and whole scenes of the states issue 20 names: a lit, finely tessellated mesh of small
+//! triangles, cube-map reflection by texgen on a teapot, 16x anisotropy on the floor, and the
+//! stochastic tiling on a field, each as `textura bench render` times it (clear + draw).
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use glam::{Vec2, Vec3, Vec4};
@@ -56,6 +59,20 @@ fn bench(c: &mut Criterion) {
                 pipeline::draw(&mut fb, &mesh, &st).unwrap()
             })
         });
+    }
+    g.finish();
+    let scenes = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
+    let mut g = c.benchmark_group("scenes");
+    g.sample_size(20);
+    for name in [
+        "lecture_shaded",
+        "bench_env_texgen",
+        "floor_aniso16",
+        "tile_field_grass_stochastic",
+    ] {
+        let scene = textura::scene::load(&scenes.join(format!("{name}.toml")), &[]).unwrap();
+        let (mut fb, _) = scene.render().unwrap();
+        g.bench_function(name, |b| b.iter(|| scene.render_into(&mut fb).unwrap()));
     }
     g.finish();
 }
