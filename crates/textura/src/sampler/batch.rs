@@ -532,8 +532,11 @@ fn lanes<K: Kernels, O: Sink8>(
 }
 
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
-/// [`BoundTexture::sample`] takes them): where every lane takes probes, the same number of
-/// them, at levels the lanes share, each probe is one eight-lane lookup. `false` otherwise.
+/// [`BoundTexture::sample`] takes them, or one isotropic lookup where the footprint is round
+/// or magnified). Lanes are grouped by their number of probes (at most three groups, which
+/// neighbouring pixels nearly always make); each group's probes are eight-lane lookups, the
+/// other lanes standing in with the group's first lane's footprint so that all eight share
+/// its levels. `false` where a group's lanes do not share their levels.
 #[inline(always)]
 fn aniso_lanes<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
@@ -541,42 +544,73 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
     unit_bias: f32,
     out: &mut O,
 ) -> bool {
+    const GROUPS: usize = 3;
     let mut lam = [0f32; LANES];
     let mut axis = [Vec2::ZERO; LANES];
-    let mut n = 0;
+    // 0: no probes (the isotropic lookup).
+    let mut n = [0u32; LANES];
     for k in 0..LANES {
         let f = fp.footprint(k);
-        let Some(a) = b.anisotropy(0, f.d_dx, f.d_dy, unit_bias) else {
-            return false;
-        };
-        if k > 0 && a.probes != n {
-            return false;
-        }
-        n = a.probes;
-        lam[k] = a.lambda;
-        axis[k] = a.axis;
-    }
-    let nf = n as f32;
-    let mut acc = [Vec4::ZERO; LANES];
-    for i in 1..=n {
-        let off = i as f32 / (nf + 1.0) - 0.5;
-        let mut s = [0f32; LANES];
-        let mut t = [0f32; LANES];
-        for k in 0..LANES {
-            // `st + axis * off`, as the reference lookup computes it.
-            let p = Vec2::new(fp.s[k], fp.t[k]) + axis[k] * off;
-            (s[k], t[k]) = (p.x, p.y);
-        }
-        let mut c = [Vec4::ZERO; LANES];
-        if !at_lambdas::<K, _>(b, &lam, &s, &t, &mut c) {
-            return false;
-        }
-        for k in 0..LANES {
-            acc[k] += c[k];
+        match b.anisotropy(0, f.d_dx, f.d_dy, unit_bias) {
+            Some(a) => (lam[k], axis[k], n[k]) = (a.lambda, a.axis, a.probes),
+            None => lam[k] = b.lambda(0, f.d_dx, f.d_dy, unit_bias).1,
         }
     }
-    for k in 0..LANES {
-        out.set_lane(k, acc[k] / nf);
+    let mut groups = [0u32; GROUPS];
+    let mut count = 0;
+    for &nk in &n {
+        if !groups[..count].contains(&nk) {
+            if count == GROUPS {
+                return false;
+            }
+            groups[count] = nk;
+            count += 1;
+        }
+    }
+    let mut result = [Vec4::ZERO; LANES];
+    for &g in &groups[..count] {
+        let rep = n.iter().position(|&x| x == g).unwrap_or(0);
+        let pick = |k: usize| if n[k] == g { k } else { rep };
+        let glam: [f32; LANES] = std::array::from_fn(|k| lam[pick(k)]);
+        let (s0, t0): ([f32; LANES], [f32; LANES]) = (
+            std::array::from_fn(|k| fp.s[pick(k)]),
+            std::array::from_fn(|k| fp.t[pick(k)]),
+        );
+        if g == 0 {
+            let mut c = [Vec4::ZERO; LANES];
+            if !at_lambdas::<K, _>(b, &glam, &s0, &t0, &mut c) {
+                return false;
+            }
+            for k in (0..LANES).filter(|&k| n[k] == g) {
+                result[k] = c[k];
+            }
+            continue;
+        }
+        let nf = g as f32;
+        let mut acc = [Vec4::ZERO; LANES];
+        for i in 1..=g {
+            let off = i as f32 / (nf + 1.0) - 0.5;
+            let mut s = [0f32; LANES];
+            let mut t = [0f32; LANES];
+            for k in 0..LANES {
+                // `st + axis * off`, as the reference lookup computes it.
+                let p = Vec2::new(s0[k], t0[k]) + axis[pick(k)] * off;
+                (s[k], t[k]) = (p.x, p.y);
+            }
+            let mut c = [Vec4::ZERO; LANES];
+            if !at_lambdas::<K, _>(b, &glam, &s, &t, &mut c) {
+                return false;
+            }
+            for k in 0..LANES {
+                acc[k] += c[k];
+            }
+        }
+        for k in (0..LANES).filter(|&k| n[k] == g) {
+            result[k] = acc[k] / nf;
+        }
+    }
+    for (k, c) in result.iter().enumerate() {
+        out.set_lane(k, *c);
     }
     true
 }
