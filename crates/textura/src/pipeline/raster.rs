@@ -365,10 +365,16 @@ impl Walk {
             (_, 0) => [0, 1, 2, 3, 0, 1, 2, 3],
             _ => [0, 1, 2, 3, 4, 5, 6, 7],
         };
-        std::array::from_fn(|k| {
+        // Plain loops: this runs once per block, and `array::from_fn`'s closures are left out
+        // of line when the function around them grows.
+        let mut e = [[0f64; LANES]; 3];
+        for k in 0..3 {
             let c = corner[k] as f64;
-            std::array::from_fn(|i| c + self.off[k][src[i]] as f64)
-        })
+            for i in 0..LANES {
+                e[k][i] = c + self.off[k][src[i]] as f64;
+            }
+        }
+        e
     }
 }
 
@@ -397,7 +403,10 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
         if let Some((n0, n1)) = quad_span(t, &e_row, qx0, xb) {
             for n in (n0..=n1).step_by(2) {
                 let qx = qx0 + 2 * n;
-                let corner: [i64; 3] = std::array::from_fn(|k| e_row[k] + 2 * n * walk.sx[k]);
+                let mut corner = [0i64; 3];
+                for k in 0..3 {
+                    corner[k] = e_row[k] + 2 * n * walk.sx[k];
+                }
                 let bits = walk.coverage(&corner, qx, qy);
                 if bits == 0 {
                     continue;
@@ -405,7 +414,9 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 let bary = bary8(t, &walk.lane_edges(&corner, bits));
                 blk.z = bary.z;
                 let k0 = (qy - y0) as usize * w + qx as usize;
-                blk.k = k_off.map(|o| k0 + o);
+                for i in 0..LANES {
+                    blk.k[i] = k0 + k_off[i];
+                }
                 shade(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }

@@ -537,7 +537,7 @@ fn lanes<K: Kernels, O: Sink8>(
 /// neighbouring pixels nearly always make); each group's probes are eight-lane lookups, the
 /// other lanes standing in with the group's first lane's footprint so that all eight share
 /// its levels. `false` where a group's lanes do not share their levels.
-#[inline(always)]
+#[inline(never)]
 fn aniso_lanes<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
