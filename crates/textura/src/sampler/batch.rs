@@ -536,8 +536,10 @@ fn lanes<K: Kernels, O: Sink8>(
 /// or magnified). Lanes are grouped by their number of probes (at most three groups, which
 /// neighbouring pixels nearly always make); each group's probes are eight-lane lookups, the
 /// other lanes standing in with the group's first lane's footprint so that all eight share
-/// its levels. `false` where a group's lanes do not share their levels.
-#[inline(never)]
+/// its levels. `false` where a group's lanes do not share their levels. Inlined, like every
+/// function between the AVX2 entry points and the kernels: out of line, it would lose the entry's
+/// target features and its kernels' intrinsics would become calls (20x slower, measured).
+#[inline(always)]
 fn aniso_lanes<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
