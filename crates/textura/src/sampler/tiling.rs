@@ -106,6 +106,9 @@ fn blend_of(st: Vec2, seed: u32) -> ([Vec2; 3], [f32; 3]) {
     (offsets_of(v, seed), w)
 }
 
+/// A Wang cell of the plane and its atlas tile (the last one looked up).
+type CellTile = ((i64, i64), (u32, u32));
+
 /// A grid triangle's vertices.
 type Triangle = [(i32, i32); 3];
 
@@ -148,7 +151,7 @@ fn atlas_scale(cells: (f32, f32)) -> Vec2 {
 /// `fp` moved into its cell's tile of the Wang atlas.
 #[inline(always)]
 fn in_atlas(layout: Layout, cells: (f32, f32), fp: &Footprint) -> Footprint {
-    let (s, t) = in_atlas_st(layout, cells, fp.st.x, fp.st.y);
+    let (s, t) = in_atlas_st(layout, cells, fp.st.x, fp.st.y, &mut None);
     let k = atlas_scale(cells);
     Footprint {
         st: Vec2::new(s, t),
@@ -161,10 +164,24 @@ fn in_atlas(layout: Layout, cells: (f32, f32), fp: &Footprint) -> Footprint {
 /// `(floor u, floor v)`, at `(fract u, fract v)`. A non-finite coordinate stays non-finite
 /// (the sampler's rules then apply).
 #[inline(always)]
-fn in_atlas_st(layout: Layout, cells: (f32, f32), s: f32, t: f32) -> (f32, f32) {
+fn in_atlas_st(
+    layout: Layout,
+    cells: (f32, f32),
+    s: f32,
+    t: f32,
+    last: &mut Option<CellTile>,
+) -> (f32, f32) {
     let (s, t) = (s * cells.0, t * cells.1);
     let (fs, ft) = (s.floor(), t.floor());
-    let (i, j) = layout.cell(fs as i64, ft as i64);
+    let cell = (fs as i64, ft as i64);
+    let (i, j) = match *last {
+        Some((c, tile)) if c == cell => tile,
+        _ => {
+            let tile = layout.cell(cell.0, cell.1);
+            *last = Some((cell, tile));
+            tile
+        }
+    };
     let k = 1.0 / ATLAS as f32;
     ((i as f32 + (s - fs)) * k, (j as f32 + (t - ft)) * k)
 }
@@ -218,8 +235,10 @@ pub(super) fn eight<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32,
         Some(Tiling::Wang { layout, cells }) => {
             let mut at = *fp;
             let k = atlas_scale(*cells);
+            // Neighbouring lanes are mostly in one cell: its tile is hashed once.
+            let mut last: Option<CellTile> = None;
             for l in 0..LANES {
-                (at.s[l], at.t[l]) = in_atlas_st(*layout, *cells, fp.s[l], fp.t[l]);
+                (at.s[l], at.t[l]) = in_atlas_st(*layout, *cells, fp.s[l], fp.t[l], &mut last);
                 at.ds_dx[l] *= k.x;
                 at.dt_dx[l] *= k.y;
                 at.ds_dy[l] *= k.x;

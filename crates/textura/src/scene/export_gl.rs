@@ -96,40 +96,42 @@ pub fn export_gl(scene: &Prepared, title: &str) -> Result<String> {
 fn expressible(it: &DrawItem<'_>) -> Result<()> {
     let o = it.object;
     let st = &it.state;
-    if st.shading == Shading::Phong && st.lighting.is_some() {
-        return Err(Error::invalid(
+    let mut refusals = vec![
+        (
+            st.shading == Shading::Phong && st.lighting.is_some(),
             format!("object[{o}].shading"),
             "\"phong\" lights every fragment; fixed-function GL lights the vertices (use \"gouraud\")",
-        ));
-    }
-    if st.surface.is_some() {
-        return Err(Error::invalid(
+        ),
+        (
+            st.surface.is_some(),
             format!("object[{o}]"),
             "a bump or normal map perturbs the normal per fragment, which fixed-function GL cannot do",
-        ));
-    }
+        ),
+    ];
     for (k, u) in st.units.iter().enumerate() {
         let field = format!("object[{o}].unit[{k}]");
-        if u.mapping.is_some() {
-            return Err(Error::invalid(
+        refusals.extend([
+            (
+                u.mapping.is_some(),
                 format!("{field}.mapping"),
                 "two-stage mapping is textura's; GL has texgen (object_linear, eye_linear, sphere_map, reflection_map, normal_map)",
-            ));
-        }
-        if u.environment.is_some() {
-            return Err(Error::invalid(
+            ),
+            (
+                u.environment.is_some(),
                 format!("{field}.texture"),
                 "an environment looked up by direction is textura's; GL addresses cube and sphere maps through texgen (reflection_map, sphere_map)",
-            ));
-        }
-        if u.texture.texture().tiling().is_some() {
-            return Err(Error::invalid(
+            ),
+            (
+                u.texture.texture().tiling().is_some(),
                 format!("{field}.texture"),
                 "a tiled texture (tiling = stochastic | wang) blends or remaps its lookups, which fixed-function GL cannot do",
-            ));
-        }
+            ),
+        ]);
     }
-    Ok(())
+    match refusals.into_iter().find(|r| r.0) {
+        Some((_, field, why)) => Err(Error::invalid(field, why)),
+        None => Ok(()),
+    }
 }
 
 /// The C texts every program shares: headers, the clock, the median.

@@ -85,19 +85,28 @@ pub fn seams(img: &Image) -> SeamReport {
     }
 }
 
+/// The luminance (mean of RGB) of every texel, its mean and variance; None for a picture
+/// without variance (nothing to correlate).
+fn luminance(img: &Image) -> Option<(Vec<f64>, f64, f64)> {
+    let lum: Vec<f64> = img
+        .texels()
+        .iter()
+        .map(|c| ((c.x + c.y + c.z) / 3.0) as f64)
+        .collect();
+    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
+    let var = lum.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / lum.len() as f64;
+    (var > 0.0).then_some((lum, mean, var))
+}
+
 /// How visible the repetition of `img` under REPEAT is (see the module's introduction): the
 /// autocorrelation of the 2 x 2 tiling at one period, horizontally and vertically, over its
 /// mean at shifts 2 to 4 texels off the period.
 #[must_use]
 pub fn repetition(img: &Image) -> f64 {
     let (w, h) = (img.width() as i64, img.height() as i64);
-    let t = img.texels();
-    let lum: Vec<f64> = t.iter().map(|c| ((c.x + c.y + c.z) / 3.0) as f64).collect();
-    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
-    let var = lum.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / lum.len() as f64;
-    if var <= 0.0 {
+    let Some((lum, mean, var)) = luminance(img) else {
         return 1.0;
-    }
+    };
     // The correlation of the image with itself shifted by (dx, dy) within the tiling (a shift
     // of one period is the image against itself).
     let corr = |dx: i64, dy: i64| {
@@ -132,13 +141,9 @@ pub fn repetition(img: &Image) -> f64 {
 #[must_use]
 pub fn periodicity(img: &Image, px: u32, py: u32) -> f64 {
     let (w, h) = (img.width() as i64, img.height() as i64);
-    let t = img.texels();
-    let lum: Vec<f64> = t.iter().map(|c| ((c.x + c.y + c.z) / 3.0) as f64).collect();
-    let mean = lum.iter().sum::<f64>() / lum.len() as f64;
-    let var = lum.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / lum.len() as f64;
-    if var <= 0.0 {
+    let Some((lum, mean, var)) = luminance(img) else {
         return 1.0;
-    }
+    };
     let corr = |dx: i64, dy: i64| {
         let (mut s, mut n) = (0.0, 0usize);
         for j in 0.max(-dy)..h.min(h - dy) {
