@@ -9,7 +9,7 @@ compares textura's PNG with the program's PPM at the scene's own size. Scenes fi
 cannot express are listed with the reason export-gl gives.
 
     sudo apt-get install libosmesa6-dev
-    python3 bench/export_vs_llvmpipe.py [--rounds 3] [--frames 10] [--only PATTERN] [--markdown]
+    python3 bench/export_vs_llvmpipe.py [--rounds 3] [--frames 10] [--only REGEX] [--markdown]
 
 Needs numpy and Pillow (pip install numpy pillow) for the PSNR.
 """
@@ -18,6 +18,7 @@ import argparse
 import glob
 import math
 import os
+import re
 import statistics
 import subprocess
 import sys
@@ -53,7 +54,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--frames", type=int, default=10)
-    ap.add_argument("--only", default="")
+    ap.add_argument("--only", default="", help="a regular expression the scene's name must contain a match of")
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
     tmp = tempfile.mkdtemp(prefix="textura_gl_")
@@ -61,7 +62,7 @@ def main():
     scenes = sorted(
         s
         for s in glob.glob(os.path.join(ROOT, "scenes", "*.toml"))
-        if os.path.basename(s) != "gallery.toml" and args.only in os.path.basename(s)
+        if os.path.basename(s) != "gallery.toml" and re.search(args.only, os.path.basename(s)[:-5])
     )
     rows, skipped = [], []
     for scene in scenes:

@@ -34,6 +34,8 @@ use crate::texture::image::to_unorm8x4;
 use crate::texture::{Image, Target};
 
 #[cfg(target_arch = "x86_64")]
+use super::float8;
+#[cfg(target_arch = "x86_64")]
 use super::simd::{self, AnyWrap, RepeatPow2, Wrap8};
 
 /// Eight 2D lookups given as lanes, each with the result of [`BoundTexture::sample`] bit for
@@ -53,6 +55,21 @@ pub(crate) trait Sink8 {
     /// The CPU must have AVX2 and FMA.
     #[cfg(target_arch = "x86_64")]
     unsafe fn store_fixed(&mut self, c: simd::Fixed8);
+    /// Stores the eight results of a float AVX2 kernel (lane by lane unless the sink is
+    /// channel by channel itself).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn store_float(&mut self, c: float8::Float8) {
+        let mut t: Texels8 = [[0.0; LANES]; 4];
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { float8::store_lanes(c, &mut t) };
+        for k in 0..LANES {
+            self.set_lane(k, float8::lane(&t, k));
+        }
+    }
 }
 
 impl Sink8 for Texels8 {
@@ -68,6 +85,12 @@ impl Sink8 for Texels8 {
     unsafe fn store_fixed(&mut self, c: simd::Fixed8) {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe { simd::store_lanes(c, self) }
+    }
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn store_float(&mut self, c: float8::Float8) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { float8::store_lanes(c, self) }
     }
 }
 
@@ -149,14 +172,17 @@ impl<W: Wrap8> Kernels for Avx2<W> {
         t: &[f32; LANES],
         out: &mut impl Sink8,
     ) -> bool {
-        let Some(level) = simd::Level::<W>::new(img, b.wrap) else {
-            return false;
-        };
         // SAFETY: `Avx2` kernels run only inside functions compiled for AVX2 and FMA, which
         // are chosen only where the CPU has them.
         unsafe {
             let (sv, tv) = simd::load_st(s, t);
-            out.store_fixed(level.filter8(f, sv, tv));
+            if let Some(level) = simd::Level::<W>::new(img, b.wrap) {
+                out.store_fixed(level.filter8(f, sv, tv));
+            } else if let Some(level) = float8::Level::new(img, b.wrap, b.border) {
+                out.store_float(level.filter8(f, sv, tv));
+            } else {
+                return false;
+            }
         }
         true
     }
@@ -169,18 +195,25 @@ impl<W: Wrap8> Kernels for Avx2<W> {
         frac: &[f32; LANES],
         out: &mut impl Sink8,
     ) -> bool {
-        let (Some(l1), Some(l2)) = (
-            simd::Level::<W>::new(imgs.0, b.wrap),
-            simd::Level::<W>::new(imgs.1, b.wrap),
-        ) else {
-            return false;
-        };
         // SAFETY: as in `level`.
         unsafe {
             let (sv, tv) = simd::load_st(s, t);
-            let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
-            let fv = simd::weights8(simd::load_st(frac, frac).0);
-            out.store_fixed(simd::blend_levels(lo, hi, fv));
+            let fr = simd::load_st(frac, frac).0;
+            if let (Some(l1), Some(l2)) = (
+                simd::Level::<W>::new(imgs.0, b.wrap),
+                simd::Level::<W>::new(imgs.1, b.wrap),
+            ) {
+                let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
+                out.store_fixed(simd::blend_levels(lo, hi, simd::weights8(fr)));
+            } else if let (Some(l1), Some(l2)) = (
+                float8::Level::new(imgs.0, b.wrap, b.border),
+                float8::Level::new(imgs.1, b.wrap, b.border),
+            ) {
+                let (lo, hi) = (l1.filter8(f, sv, tv), l2.filter8(f, sv, tv));
+                out.store_float(float8::blend_levels(lo, hi, fr));
+            } else {
+                return false;
+            }
         }
         true
     }
@@ -204,10 +237,14 @@ impl BoundTexture<'_> {
             && self.state().min_filter.uses_mipmaps()
     }
 
-    /// Whether both wrap modes are REPEAT, the case with its own AVX2 kernels.
+    /// Whether both wrap modes are REPEAT on a power-of-two texture (so on every level of
+    /// its chain), the case with its own AVX2 kernels.
     #[cfg(target_arch = "x86_64")]
     fn repeats(&self) -> bool {
+        let img = &self.texture().levels(0)[0];
         self.wrap == (Wrap::Repeat, Wrap::Repeat)
+            && img.width().is_power_of_two()
+            && img.height().is_power_of_two()
     }
 
     /// Samples many footprints (the batch form of [`BoundTexture::sample`], with the same
@@ -731,16 +768,24 @@ mod tests {
         // `sample` at each footprint: lanes sharing a level pair (the AVX2 path), lanes on
         // different levels and magnified lanes (the one-at-a-time fallback), for modes with
         // and without an eight-lane kernel, sizes a power of two or not, each kind of AVX2
-        // wrap; and the baseline form, whatever this CPU has.
-        for (w, h) in [(64u32, 32u32), (24, 20)] {
+        // wrap, the float kernels (sRGB and float texels, border modes, legacy CLAMP);
+        // and the baseline form, whatever this CPU has.
+        for ((w, h), enc) in [(64u32, 32u32), (24, 20)]
+            .into_iter()
+            .flat_map(|d| [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32].map(|e| (d, e)))
+        {
             let img = Procedural::Random { seed: 7 }.generate(w, h).unwrap();
-            let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+            let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, enc).unwrap();
             let wraps = [
                 (Wrap::Repeat, Wrap::Repeat),
                 (Wrap::ClampToEdge, Wrap::ClampToEdge),
                 (Wrap::ClampToBorder, Wrap::ClampToBorder),
                 (Wrap::MirroredRepeat, Wrap::MirrorClampToEdge),
                 (Wrap::Repeat, Wrap::ClampToEdge),
+                (Wrap::MirroredRepeat, Wrap::MirroredRepeat),
+                (Wrap::Clamp, Wrap::Clamp),
+                (Wrap::ClampToBorder, Wrap::Repeat),
+                (Wrap::Clamp, Wrap::MirroredRepeat),
             ];
             for (ws, wt) in wraps {
                 for (min, aniso) in [
@@ -753,6 +798,11 @@ mod tests {
                         wrap_s: ws,
                         wrap_t: wt,
                         min_filter: min,
+                        mag_filter: if min == MinFilter::NearestMipmapNearest {
+                            MagFilter::Nearest
+                        } else {
+                            MagFilter::Linear
+                        },
                         max_anisotropy: aniso,
                         border_color: Vec4::new(0.25, 0.5, 0.75, 1.0),
                         ..SamplerState::default()
@@ -762,10 +812,11 @@ mod tests {
                         (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>()),
                         (eight_plain::<Texels8>, eight_plain::<Rgba8Pairs>),
                     ];
-                    // The last spread is anisotropic: long in x, short in y, the same
-                    // number of probes in every lane.
-                    for spread in [0.0f32, 0.3, 4.0, -1.0] {
-                        let aniso_fp = spread < 0.0;
+                    // Spread -1 is anisotropic: long in x, short in y, the same number of
+                    // probes in every lane; -2 magnifies every lane.
+                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0] {
+                        let aniso_fp = spread == -1.0;
+                        let scale = if spread == -2.0 { 0.01 } else { 1.0 };
                         let spread = spread.max(0.0);
                         let fp = Lanes8 {
                             s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
@@ -774,12 +825,14 @@ mod tests {
                                 if aniso_fp {
                                     0.2 + 0.001 * k as f32
                                 } else {
-                                    0.03 * (1.0 + spread * k as f32)
+                                    0.03 * scale * (1.0 + spread * k as f32)
                                 }
                             }),
-                            dt_dx: [0.01; 8],
-                            ds_dy: [-0.004; 8],
-                            dt_dy: std::array::from_fn(|k| 0.02 + spread * 0.001 * k as f32),
+                            dt_dx: [0.01 * scale; 8],
+                            ds_dy: [-0.004 * scale; 8],
+                            dt_dy: std::array::from_fn(|k| {
+                                scale * (0.02 + spread * 0.001 * k as f32)
+                            }),
                         };
                         for (form, (sample8, sample8_rgba8)) in forms.iter().enumerate() {
                             let mut out = Texels8::default();
@@ -790,7 +843,7 @@ mod tests {
                                 let one = b.sample(&fp.footprint(k), 0.5);
                                 let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                                 let at = format!(
-                                    "{w}x{h} {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} lane {k} form {form}"
+                                    "{w}x{h} {enc:?} {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} scale {scale} lane {k} form {form}"
                                 );
                                 assert_eq!(lane, one, "{at}");
                                 // The RGBA8 sink: GL's unorm conversion of the same colour.

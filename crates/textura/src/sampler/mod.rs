@@ -43,6 +43,8 @@ mod batch;
 mod bound;
 pub mod explain;
 pub(crate) mod filter;
+#[cfg(target_arch = "x86_64")]
+mod float8;
 mod lanes;
 pub mod lod;
 #[cfg(target_arch = "x86_64")]

@@ -18,8 +18,8 @@
 //! texture, the benchmarks' case) and [`AnyWrap`] (every mode that has an eight-lane form,
 //! its parameters read from the level, as pbrt treats wrap modes). Mesa's llvmpipe likewise
 //! hand-specialises only its hot combination. The border modes (CLAMP_TO_BORDER, legacy
-//! CLAMP) and REPEAT or MIRRORED_REPEAT on sizes that are not powers of two have no
-//! eight-lane form: such a level has no [`Level`], and its lookups take the scalar kernels.
+//! CLAMP), like sRGB and float texels, filter in f32 in the scalar kernels: their
+//! eight-lane forms are [`super::float8`]'s.
 //!
 //! The kernels are `#[inline(always)]` functions without a `#[target_feature]` of their own:
 //! they are only called from functions compiled for AVX2 and FMA ([`run`], the sampler's
@@ -57,7 +57,7 @@ type Pairs = [__m256; 4];
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
+pub(super) unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
     #[inline(always)]
     unsafe fn f(x: __m256d, n: __m256d) -> __m256d {
         // SAFETY: register arithmetic only; the caller guarantees AVX2.
@@ -86,7 +86,7 @@ unsafe fn texel_space(x: __m256, size: u32) -> (__m256d, __m256d) {
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
+pub(super) unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
     // SAFETY: register arithmetic only; the caller guarantees AVX2.
     unsafe {
         let (f0, f1) = (_mm256_floor_pd(x.0), _mm256_floor_pd(x.1));
@@ -112,7 +112,7 @@ unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
+pub(super) unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
     // SAFETY: register arithmetic only; the caller guarantees AVX2.
     unsafe {
         if size.is_power_of_two() {
@@ -143,7 +143,7 @@ unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[inline(always)]
-unsafe fn row_offset(j: __m256i, w: __m256i) -> __m256i {
+pub(super) unsafe fn row_offset(j: __m256i, w: __m256i) -> __m256i {
     // SAFETY: register arithmetic only; the caller guarantees AVX2.
     unsafe { _mm256_madd_epi16(j, w) }
 }
@@ -183,25 +183,29 @@ impl Wrap8 for RepeatPow2 {
     }
 }
 
-/// Every mode with an eight-lane form, as data: REPEAT and MIRRORED_REPEAT on power-of-two
-/// sizes, CLAMP_TO_EDGE and MIRROR_CLAMP_TO_EDGE on any size.
+/// Every mode without a border, as data: REPEAT, MIRRORED_REPEAT, CLAMP_TO_EDGE and
+/// MIRROR_CLAMP_TO_EDGE on any size (the border modes have their float kernels,
+/// `super::float8`, which wrap as CLAMP_TO_EDGE and mark the border lanes).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct AnyWrap;
 
-/// One axis of [`AnyWrap`]: `clamp(((mirror(i & mask - sub)) ^ flip) + add, 0, max)`, where
+/// One axis of [`AnyWrap`]: `clamp(((mirror(i mod m - sub)) ^ flip) + add, 0, max)`, where
 /// `mirror(a)` is `a ^ (sign(a) & mirror)`. Table 8.28's modes are its special cases:
 ///
-/// | mode | mask | sub | mirror | flip | add |
+/// | mode | m | sub | mirror | flip | add |
 /// |---|---|---|---|---|---|
-/// | REPEAT | size-1 | 0 | 0 | 0 | 0 |
-/// | MIRRORED_REPEAT | 2size-1 | size | -1 | -1 | size |
-/// | CLAMP_TO_EDGE | -1 | 0 | 0 | 0 | 0 |
-/// | MIRROR_CLAMP_TO_EDGE | -1 | 0 | -1 | 0 | 0 |
+/// | REPEAT | size | 0 | 0 | 0 | 0 |
+/// | MIRRORED_REPEAT | 2size | size | -1 | -1 | size |
+/// | CLAMP_TO_EDGE | - | 0 | 0 | 0 | 0 |
+/// | MIRROR_CLAMP_TO_EDGE | - | 0 | -1 | 0 | 0 |
 ///
 /// (MIRRORED_REPEAT is `(size-1) - mirror((i mod 2size) - size)`, and `(size-1) - x` is
 /// `!x + size`; `mirror(a) = a >= 0 ? a : -(1 + a)` is `a ^ (a >> 31)`.) `max` is `size - 1`.
+/// `i mod m` is `i & (m - 1)` where `m` is a power of two (`mask`), else [`modulo8`]
+/// (`modulo` = m; 0 where the mask applies, -1 for no reduction).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct AxisWrap {
+    modulo: i32,
     mask: i32,
     sub: i32,
     mirror: i32,
@@ -213,31 +217,38 @@ pub(crate) struct AxisWrap {
 impl Wrap8 for AnyWrap {
     type Axis = AxisWrap;
     fn axis(mode: Wrap, size: u32) -> Option<AxisWrap> {
-        let (n, pow2) = (size as i32, size.is_power_of_two());
-        let a = |mask, sub, mirror, flip, add| AxisWrap {
-            mask,
-            sub,
-            mirror,
-            flip,
-            add,
-            max: n - 1,
+        // Sizes are below 2^15 (`Level::new`), so 2 * size fits.
+        let n = size as i32;
+        let a = |m: i32, sub, mirror, flip, add| {
+            let pow2 = m > 0 && m & (m - 1) == 0;
+            AxisWrap {
+                modulo: if pow2 || m < 0 { 0 } else { m },
+                mask: if pow2 { m - 1 } else { -1 },
+                sub,
+                mirror,
+                flip,
+                add,
+                max: n - 1,
+            }
         };
         match mode {
-            Wrap::Repeat if pow2 => Some(a(n - 1, 0, 0, 0, 0)),
-            Wrap::MirroredRepeat if pow2 => Some(a(2 * n - 1, n, -1, -1, n)),
+            Wrap::Repeat => Some(a(n, 0, 0, 0, 0)),
+            Wrap::MirroredRepeat => Some(a(2 * n, n, -1, -1, n)),
             Wrap::ClampToEdge => Some(a(-1, 0, 0, 0, 0)),
             Wrap::MirrorClampToEdge => Some(a(-1, 0, -1, 0, 0)),
-            _ => None,
+            Wrap::ClampToBorder | Wrap::Clamp => None,
         }
     }
     #[inline(always)]
     unsafe fn wrap(a: AxisWrap, i: __m256i) -> __m256i {
         // SAFETY: register arithmetic only; the caller guarantees AVX2.
         unsafe {
-            let x = _mm256_sub_epi32(
-                _mm256_and_si256(i, _mm256_set1_epi32(a.mask)),
-                _mm256_set1_epi32(a.sub),
-            );
+            let r = if a.modulo != 0 {
+                modulo8(i, a.modulo)
+            } else {
+                _mm256_and_si256(i, _mm256_set1_epi32(a.mask))
+            };
+            let x = _mm256_sub_epi32(r, _mm256_set1_epi32(a.sub));
             let sign = _mm256_srai_epi32::<31>(x);
             let x = _mm256_xor_si256(x, _mm256_and_si256(sign, _mm256_set1_epi32(a.mirror)));
             let x = _mm256_add_epi32(
@@ -252,12 +263,43 @@ impl Wrap8 for AnyWrap {
     }
 }
 
+/// `i mod m` (non-negative) of eight `i32` for any `m` in `[1, 2^16]`, in f64 (exact: every
+/// `i32` and every product below is an integer under 2^53): `q = floor(i / m)` from the
+/// rounded reciprocal may be one off near a multiple of `m`, which leaves `i - q m` in
+/// `[-m, 2m)`; one correction either way brings it into `[0, m)`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn modulo8(i: __m256i, m: i32) -> __m256i {
+    #[inline(always)]
+    unsafe fn half(x: __m128i, m: __m256d, inv: __m256d) -> __m128i {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            let x = _mm256_cvtepi32_pd(x);
+            let q = _mm256_floor_pd(_mm256_mul_pd(x, inv));
+            let r = _mm256_sub_pd(x, _mm256_mul_pd(q, m));
+            let z = _mm256_setzero_pd();
+            let r = _mm256_add_pd(r, _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r, z), m));
+            let r = _mm256_sub_pd(r, _mm256_and_pd(_mm256_cmp_pd::<_CMP_GE_OQ>(r, m), m));
+            _mm256_cvttpd_epi32(r)
+        }
+    }
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let (mv, inv) = (_mm256_set1_pd(m as f64), _mm256_set1_pd(1.0 / m as f64));
+        let lo = half(_mm256_castsi256_si128(i), mv, inv);
+        let hi = half(_mm256_extracti128_si256::<1>(i), mv, inv);
+        _mm256_set_m128i(hi, lo)
+    }
+}
+
 /// Eight raw RGBA8 texels (one per 32-bit lane).
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, texels.len())`.
 #[inline(always)]
-unsafe fn gather(texels: &[[u8; 4]], idx: __m256i) -> __m256i {
+pub(super) unsafe fn gather(texels: &[[u8; 4]], idx: __m256i) -> __m256i {
     // SAFETY: each lane reads the 4 bytes of texel `idx[k]`, inside `texels` by the caller's
     // guarantee; AVX2 by the caller's guarantee.
     unsafe { _mm256_i32gather_epi32::<4>(texels.as_ptr() as *const i32, idx) }
@@ -765,7 +807,22 @@ mod tests {
             1 << 30,
         ]);
         for &mode in Wrap::ALL {
-            for size in [1u32, 2, 3, 4, 5, 8, 16, 24, 64, 1 << 14] {
+            for size in [
+                1u32,
+                2,
+                3,
+                4,
+                5,
+                7,
+                8,
+                16,
+                24,
+                64,
+                243,
+                486,
+                1 << 14,
+                (1 << 15) - 1,
+            ] {
                 let check = |got: [i32; 8], chunk: &[i32]| {
                     for (k, &i) in chunk.iter().enumerate() {
                         let want = crate::sampler::wrap(mode, i, size as i32);
@@ -790,14 +847,8 @@ mod tests {
                         check(run(&|v| unsafe { RepeatPow2::wrap(m, v) }), chunk);
                     }
                 }
-                // Which modes have a form: the border modes never, the repeating ones on
-                // powers of two.
-                let pow2 = size.is_power_of_two();
-                let want = match mode {
-                    Wrap::Repeat | Wrap::MirroredRepeat => pow2,
-                    Wrap::ClampToEdge | Wrap::MirrorClampToEdge => true,
-                    Wrap::ClampToBorder | Wrap::Clamp => false,
-                };
+                // Which modes have a form: every mode but the border ones.
+                let want = !matches!(mode, Wrap::ClampToBorder | Wrap::Clamp);
                 assert_eq!(AnyWrap::axis(mode, size).is_some(), want, "{mode:?} {size}");
             }
         }

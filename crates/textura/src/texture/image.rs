@@ -117,6 +117,18 @@ fn decode_srgb(lut: &[f32; 256], t: [u8; 4]) -> Vec4 {
     )
 }
 
+/// An image's texels as stored ([`Image::stored`]): RGBA8 unorm, sRGB8 colour with its
+/// decode table (alpha linear), or f32.
+#[derive(Clone, Copy, Debug)]
+pub(crate) enum Stored<'a> {
+    /// Unorm bytes, decoded as [`unorm8`].
+    Unorm8(&'a [[u8; 4]]),
+    /// sRGB-encoded colour bytes and the table decoding them; alpha as [`unorm8`].
+    Srgb8(&'a [[u8; 4]], &'a [f32; 256]),
+    /// Linear f32.
+    F32(&'a [Vec4]),
+}
+
 /// A rectangle of RGBA texels, row 0 first. Texels read back as linear-light `f32` whatever
 /// the storage ([`Image::encoded`] packs 8-bit images to four bytes a texel).
 ///
@@ -231,6 +243,17 @@ impl Image {
         match &self.storage {
             Storage::Unorm8(t) => Some(t),
             _ => None,
+        }
+    }
+
+    /// The stored texels as they are, for the float eight-lane kernels (`sampler::float8`),
+    /// with the sRGB decode table that [`Image::texel`] uses.
+    #[inline(always)]
+    pub(crate) fn stored(&self) -> Stored<'_> {
+        match &self.storage {
+            Storage::Unorm8(t) => Stored::Unorm8(t),
+            Storage::Srgb8(t) => Stored::Srgb8(t, &SRGB_LUT),
+            Storage::F32(t) => Stored::F32(t),
         }
     }
 

@@ -1,0 +1,318 @@
+//! AVX2 kernels for the levels the fixed-point kernels ([`super::simd`]) do not take: sRGB
+//! and float texels with any wrap mode, and RGBA8 texels with a border mode
+//! (CLAMP_TO_BORDER, legacy CLAMP). x86-64 only.
+//!
+//! The scalar kernels filter such levels in f32 ([`super::filter`]'s `fetch` and the float
+//! branch of `linear`, `Filtered::blend` of two float results); these compute the same
+//! numbers eight lanes at a time, channel by channel ([`Float8`]):
+//!
+//! 1. Texel coordinates and their floor as the fixed-point kernels form them
+//!    (`simd::texel_split`), with the legacy CLAMP's clamp of the coordinate to `[0, size]`
+//!    (eq. 8.14's u') in f64 where an axis asks for it.
+//! 2. Indices wrapped as Table 8.28 says. A border mode reads its edge texel (CLAMP_TO_EDGE's
+//!    index) and marks the lanes whose index was outside `[0, size)`: those take the border
+//!    colour, as `fetch` returns it for an index of `-1` or `size`.
+//! 3. Texels decoded as [`crate::texture::Image::texel`] decodes them: `v * (1/255)` for
+//!    unorm bytes, the same sRGB table (gathered) for sRGB colour, f32 as stored.
+//! 4. The bilinear blend as `t00 + (t10 - t00) * alpha`, then the rows with `beta`, separate
+//!    multiplies and adds as the scalar `Vec4` arithmetic rounds them (no fused multiply-add).
+//!
+//! Like [`super::simd`]'s kernels, these are `#[inline(always)]`, hold no closures and are
+//! only called from functions compiled for AVX2 and FMA (the sampler's `eight_avx2`).
+
+use std::arch::x86_64::*;
+
+use glam::Vec4;
+
+use super::lanes::{Texels8, LANES};
+use super::simd::{self, AnyWrap, AxisWrap, Wrap8};
+use super::{MagFilter, Wrap};
+use crate::texture::image::Stored;
+use crate::texture::Image;
+
+/// Eight RGBA results in f32, channel by channel: element `c` holds channel `c` of lanes 0..8.
+pub(crate) type Float8 = [__m256; 4];
+
+/// One axis of a [`Level`]: how its indices wrap, whether it has a border, whether its
+/// coordinate is clamped first (legacy CLAMP).
+#[derive(Clone, Copy, Debug)]
+struct Axis {
+    /// The wrap of the index read: the mode's own, or CLAMP_TO_EDGE's for a border mode.
+    wrap: AxisWrap,
+    /// CLAMP_TO_BORDER or CLAMP: indices outside `[0, size)` read the border colour.
+    border: bool,
+    /// Legacy CLAMP: `u' = clamp(u, 0, size)` before texel selection.
+    clamp_coord: bool,
+    size: u32,
+}
+
+impl Axis {
+    fn new(mode: Wrap, size: u32) -> Option<Axis> {
+        let border = matches!(mode, Wrap::ClampToBorder | Wrap::Clamp);
+        let read = if border { Wrap::ClampToEdge } else { mode };
+        Some(Axis {
+            wrap: AnyWrap::axis(read, size)?,
+            border,
+            clamp_coord: mode == Wrap::Clamp,
+            size,
+        })
+    }
+
+    /// `floor(u - off)` and its fraction for eight coordinates, `u` the texel-space
+    /// coordinate (clamped to `[0, size]` for legacy CLAMP), as the scalar `texel_coords`
+    /// and `linear_split` give them.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn split(&self, x: __m256, off: f32) -> (__m256i, __m256) {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            if !self.clamp_coord {
+                return simd::texel_split(x, self.size, off);
+            }
+            let u = simd::texel_space(x, self.size);
+            let (z, n, o) = (
+                _mm256_setzero_pd(),
+                _mm256_set1_pd(self.size as f64),
+                _mm256_set1_pd(off as f64),
+            );
+            simd::split((
+                _mm256_sub_pd(_mm256_max_pd(_mm256_min_pd(u.0, n), z), o),
+                _mm256_sub_pd(_mm256_max_pd(_mm256_min_pd(u.1, n), z), o),
+            ))
+        }
+    }
+
+    /// The wrapped index to read, in `[0, size)`, and the lanes that read the border
+    /// instead (all ones there).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn wrap(&self, i: __m256i) -> (__m256i, __m256i) {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            let read = AnyWrap::wrap(self.wrap, i);
+            if !self.border {
+                return (read, _mm256_setzero_si256());
+            }
+            let outside = _mm256_or_si256(
+                _mm256_cmpgt_epi32(_mm256_setzero_si256(), i),
+                _mm256_cmpgt_epi32(i, _mm256_set1_epi32(self.size as i32 - 1)),
+            );
+            (read, outside)
+        }
+    }
+}
+
+/// A level these kernels filter: sRGB or float texels, or RGBA8 texels with a border mode
+/// on either axis. The only way to reach the kernels, so their preconditions (sizes, index
+/// ranges) are checked once per level.
+pub(crate) struct Level<'a> {
+    texels: Stored<'a>,
+    w: u32,
+    s: Axis,
+    t: Axis,
+    border: Vec4,
+}
+
+impl<'a> Level<'a> {
+    /// `img` as these kernels read it with wrap modes `wrap` (s, t) and border colour
+    /// `border`, or `None` where the fixed-point kernels or the scalar ones filter it: an
+    /// RGBA8 level without a border mode (the scalar path filters it in fixed point, so it is
+    /// [`super::simd::Level`]'s), or a side of 2^15 texels or more.
+    pub(crate) fn new(img: &'a Image, wrap: (Wrap, Wrap), border: Vec4) -> Option<Self> {
+        const SIDE: u32 = 1 << 15;
+        let (w, h) = (img.width(), img.height());
+        if !(w < SIDE && h < SIDE) {
+            return None;
+        }
+        let (s, t) = (Axis::new(wrap.0, w)?, Axis::new(wrap.1, h)?);
+        let texels = img.stored();
+        match texels {
+            Stored::Unorm8(_) if !(s.border || t.border) => return None,
+            // Float texels are gathered by channel index, 4 per texel: it must fit an i32.
+            Stored::F32(_) if w as u64 * h as u64 * 4 > i32::MAX as u64 => return None,
+            _ => {}
+        }
+        debug_assert_eq!(
+            match texels {
+                Stored::Unorm8(t) | Stored::Srgb8(t, _) => t.len(),
+                Stored::F32(t) => t.len(),
+            },
+            w as usize * h as usize
+        );
+        Some(Level {
+            texels,
+            w,
+            s,
+            t,
+            border,
+        })
+    }
+
+    /// The texels at eight wrapped `(i, j)`, decoded, the border colour where an index is
+    /// outside a border mode's range.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn fetch(&self, i: __m256i, j: __m256i) -> Float8 {
+        // SAFETY: AVX2 by the caller's guarantee. The wrapped indices are in [0, w) and
+        // [0, h) (the `Wrap8` contract), so `j * w + i` is a texel of the level (`new` checked
+        // the length), and 4 times it fits an i32 for float texels (`new` checked that too);
+        // the sRGB table is indexed by bytes.
+        unsafe {
+            let (i, ib) = self.s.wrap(i);
+            let (j, jb) = self.t.wrap(j);
+            let idx = _mm256_add_epi32(simd::row_offset(j, _mm256_set1_epi32(self.w as i32)), i);
+            let byte = _mm256_set1_epi32(0xff);
+            let mut c = match self.texels {
+                Stored::Unorm8(t) => {
+                    let g = simd::gather(t, idx);
+                    [
+                        unorm(_mm256_and_si256(g, byte)),
+                        unorm(_mm256_and_si256(_mm256_srli_epi32::<8>(g), byte)),
+                        unorm(_mm256_and_si256(_mm256_srli_epi32::<16>(g), byte)),
+                        unorm(_mm256_srli_epi32::<24>(g)),
+                    ]
+                }
+                Stored::Srgb8(t, lut) => {
+                    let g = simd::gather(t, idx);
+                    let p = lut.as_ptr();
+                    [
+                        _mm256_i32gather_ps::<4>(p, _mm256_and_si256(g, byte)),
+                        _mm256_i32gather_ps::<4>(
+                            p,
+                            _mm256_and_si256(_mm256_srli_epi32::<8>(g), byte),
+                        ),
+                        _mm256_i32gather_ps::<4>(
+                            p,
+                            _mm256_and_si256(_mm256_srli_epi32::<16>(g), byte),
+                        ),
+                        unorm(_mm256_srli_epi32::<24>(g)),
+                    ]
+                }
+                Stored::F32(t) => {
+                    let p = t.as_ptr() as *const f32;
+                    let k = _mm256_slli_epi32::<2>(idx);
+                    [
+                        _mm256_i32gather_ps::<4>(p, k),
+                        _mm256_i32gather_ps::<4>(p.add(1), k),
+                        _mm256_i32gather_ps::<4>(p.add(2), k),
+                        _mm256_i32gather_ps::<4>(p.add(3), k),
+                    ]
+                }
+            };
+            if self.s.border || self.t.border {
+                let out = _mm256_castsi256_ps(_mm256_or_si256(ib, jb));
+                let b = self.border.to_array();
+                for (ch, bc) in c.iter_mut().zip(b) {
+                    *ch = _mm256_blendv_ps(*ch, _mm256_set1_ps(bc), out);
+                }
+            }
+            c
+        }
+    }
+
+    /// Filters the level at eight `(s, t)` with `f`: the numbers `filter::nearest` and
+    /// `filter::linear` give for it.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) unsafe fn filter8(&self, f: MagFilter, s: __m256, t: __m256) -> Float8 {
+        // SAFETY: register arithmetic and `fetch`; the caller guarantees AVX2 and FMA.
+        unsafe {
+            match f {
+                MagFilter::Nearest => {
+                    let (mut i, _) = self.s.split(s, 0.0);
+                    let (mut j, _) = self.t.split(t, 0.0);
+                    // Legacy CLAMP with NEAREST: u' = size selects the edge texel.
+                    if self.s.clamp_coord {
+                        i = _mm256_min_epi32(i, _mm256_set1_epi32(self.s.size as i32 - 1));
+                    }
+                    if self.t.clamp_coord {
+                        j = _mm256_min_epi32(j, _mm256_set1_epi32(self.t.size as i32 - 1));
+                    }
+                    self.fetch(i, j)
+                }
+                MagFilter::Linear => {
+                    let (i0, a) = self.s.split(s, 0.5);
+                    let (j0, b) = self.t.split(t, 0.5);
+                    let one = _mm256_set1_epi32(1);
+                    let (i1, j1) = (_mm256_add_epi32(i0, one), _mm256_add_epi32(j0, one));
+                    let (t00, t10) = (self.fetch(i0, j0), self.fetch(i1, j0));
+                    let (t01, t11) = (self.fetch(i0, j1), self.fetch(i1, j1));
+                    let mut c = t00;
+                    for k in 0..4 {
+                        let top = lerp(t00[k], t10[k], a);
+                        let bottom = lerp(t01[k], t11[k], a);
+                        c[k] = lerp(top, bottom, b);
+                    }
+                    c
+                }
+            }
+        }
+    }
+}
+
+/// Eight bytes (one per 32-bit lane, in `[0, 255]`) as unorm: `v * (1/255)`, as `unorm8`.
+/// (A function, not a closure: a closure would not have the caller's target features.)
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn unorm(v: __m256i) -> __m256 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe { _mm256_mul_ps(_mm256_cvtepi32_ps(v), _mm256_set1_ps(1.0 / 255.0)) }
+}
+
+/// `x + (y - x) * w`, unfused, as the scalar `Vec4` arithmetic rounds it.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn lerp(x: __m256, y: __m256, w: __m256) -> __m256 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe { _mm256_add_ps(x, _mm256_mul_ps(_mm256_sub_ps(y, x), w)) }
+}
+
+/// `lo * (1 - f) + hi * f` per channel (eq. 8.17), as `filter::Filtered::blend` blends two
+/// float results, with `f` per lane.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn blend_levels(lo: Float8, hi: Float8, f: __m256) -> Float8 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let g = _mm256_sub_ps(_mm256_set1_ps(1.0), f);
+        let mut c = lo;
+        for k in 0..4 {
+            c[k] = _mm256_add_ps(_mm256_mul_ps(lo[k], g), _mm256_mul_ps(hi[k], f));
+        }
+        c
+    }
+}
+
+/// Stores eight results channel by channel.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn store_lanes(c: Float8, out: &mut Texels8) {
+    // SAFETY: AVX2 by the caller's guarantee; each store writes one 32-byte channel array.
+    unsafe {
+        for (o, ch) in out.iter_mut().zip(c) {
+            _mm256_storeu_ps(o.as_mut_ptr(), ch);
+        }
+    }
+}
+
+/// Lane `k` of eight results.
+pub(crate) fn lane(c: &Texels8, k: usize) -> Vec4 {
+    debug_assert!(k < LANES);
+    Vec4::new(c[0][k], c[1][k], c[2][k], c[3][k])
+}
