@@ -26,7 +26,7 @@ use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F
 use super::vertex::{vec4_at, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
-use crate::sampler::{Lanes8, Rgba8Pairs, Sample8, Texels8};
+use crate::sampler::{Cube8, Lanes8, Rgba8Pairs, Sample8, SampleCube8, Texels8};
 use crate::texture::{BaseFormat, Target};
 
 /// How one texture unit reads its texels, decided once per draw.
@@ -34,8 +34,8 @@ use crate::texture::{BaseFormat, Target};
 enum Lookup {
     /// Incomplete (section 16.2): the unit passes its input through.
     Off,
-    /// A cube map, sampled by direction lane by lane.
-    Cube,
+    /// A cube map, sampled by direction: the eight-lane cube lookup of its binding.
+    Cube(SampleCube8),
     /// A 1D or 2D texture: the eight-lane lookup of its binding.
     Planar(Sample8),
     /// A 1D or 2D texture with coordinates mapped per vertex ([`Plan::maps`]): the texture
@@ -119,7 +119,7 @@ impl Plan {
                 (None, target, _) if unit.environment.is_some() => {
                     Lookup::Environment((target != Target::CubeMap).then(|| unit.texture.sample8()))
                 }
-                (None, Target::CubeMap, _) => Lookup::Cube,
+                (None, Target::CubeMap, _) => Lookup::Cube(unit.texture.sample_cube8()),
                 (None, _, None) => Lookup::Planar(unit.texture.sample8()),
                 (None, _, Some(Per::Vertex)) => Lookup::MappedVertex(unit.texture.sample8()),
                 (None, _, Some(Per::Fragment)) => Lookup::MappedFragment(unit.texture.sample8()),
@@ -365,24 +365,23 @@ pub(crate) fn shade_block(
                     &mut texels,
                 );
             }
-            Lookup::Cube => {
+            Lookup::Cube(sample) => {
                 // The direction (r_x, r_y, r_z) and its derivatives, per component.
                 let d = [
                     derivs8(&b.a[tc]),
                     derivs8(&b.a[tc + 1]),
                     derivs8(&b.a[tc + 2]),
                 ];
-                let mut m = bits;
-                while m != 0 {
-                    let i = m.trailing_zeros() as usize;
-                    m &= m - 1;
-                    let d_dx = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
-                    let d_dy = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
-                    let c = unit
-                        .texture
-                        .sample_cube(b.vec3(tc, i), d_dx, d_dy, unit.lod_bias);
-                    (0..4).for_each(|ch| texels[ch][i] = c[ch]);
+                let mut c = Cube8 {
+                    bits,
+                    ..Cube8::default()
+                };
+                for i in 0..LANES {
+                    c.r[i] = b.vec3(tc, i);
+                    c.dr_dx[i] = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
+                    c.dr_dy[i] = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
                 }
+                sample(&unit.texture, &c, unit.lod_bias, &mut texels);
             }
         }
         let [r, g, b, a] = texels.map(F8);

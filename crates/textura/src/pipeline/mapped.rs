@@ -10,8 +10,8 @@ use super::raster::LANES;
 use super::state::DrawState;
 use crate::environment::{EnvLookup, Footprint, Layout};
 use crate::mapping::{Coords, Dual, Space, UnitMapping, V3};
-use crate::sampler::Lanes8;
 use crate::sampler::{BoundTexture, Sample8, Texels8};
+use crate::sampler::{Cube8, Lanes8};
 
 /// A mapping's space: how object-space vertices (per vertex) and the fragments' interpolated
 /// eye-space positions and normals (per fragment: the slots every draw has) reach it, and
@@ -201,18 +201,16 @@ pub(crate) fn env_sample8(
         Some(m) => std::array::from_fn(|i| turn_dual(m, dirs[i])),
     };
     if env.layout == Layout::Cube {
-        let mut m = bits;
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let (v, dx, dy) = (
-                d[i].value(),
-                Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx),
-                Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy),
-            );
-            let c = texture.sample_cube(v, dx, dy, lod_bias);
-            (0..4).for_each(|ch| texels[ch][i] = c[ch]);
+        let mut c = Cube8 {
+            bits,
+            ..Cube8::default()
+        };
+        for i in 0..LANES {
+            c.r[i] = d[i].value();
+            c.dr_dx[i] = Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx);
+            c.dr_dy[i] = Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy);
         }
+        texture.sample_cube8()(texture, &c, lod_bias, texels);
         return;
     }
     let Some(sample) = sample else { return };

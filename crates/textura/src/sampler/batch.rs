@@ -25,9 +25,9 @@
 
 use glam::{Vec2, Vec4};
 
-use super::bound::{BoundTexture, INCOMPLETE_COLOR};
-use super::filter::Filtered;
-use super::lanes::{Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
+use super::bound::{cube_footprint, BoundTexture, INCOMPLETE_COLOR};
+use super::filter::{self, Filtered, NoTrace};
+use super::lanes::{Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, Wrap};
 use crate::texture::image::to_unorm8x4;
@@ -42,6 +42,10 @@ use super::simd::{self, AnyWrap, RepeatPow2, Wrap8};
 /// bit, stored in `O`: what [`BoundTexture::sample8`] hands out. With `O` the RGBA8
 /// [`Rgba8Pairs`], each result is [`to_unorm8x4`] of that colour.
 pub(crate) type Sample8<O = Texels8> = fn(&BoundTexture<'_>, &Lanes8, f32, &mut O);
+
+/// Eight cube-map lookups, each with the result of [`BoundTexture::sample_cube`] bit for bit
+/// in the lanes asked for: what [`BoundTexture::sample_cube8`] hands out.
+pub(crate) type SampleCube8 = fn(&BoundTexture<'_>, &Cube8, f32, &mut Texels8);
 
 /// Where eight results go: channel by channel ([`Texels8`], what a rasteriser shading eight
 /// lanes wants), as RGBA8 pixels ([`Rgba8Pairs`]) or as eight `Vec4` (`sample_many`); each
@@ -149,6 +153,20 @@ trait Kernels {
     ) -> bool {
         false
     }
+    /// Seamless LINEAR on face `face` of level `levels.0` (blended with level `d2` by
+    /// `frac` where `levels.1` is `Some((d2, frac))`) into `out`; returns the lanes (bit `k`
+    /// for lane `k`) whose results are not the seamless filter's (their texels cross a face
+    /// edge), or `None` (nothing written) where these kernels have no such form.
+    #[inline(always)]
+    fn cube_linear(
+        _b: &BoundTexture<'_>,
+        _face: usize,
+        _levels: (u32, Option<(u32, &[f32; LANES])>),
+        _st: (&[f32; LANES], &[f32; LANES]),
+        _out: &mut impl Sink8,
+    ) -> Option<u8> {
+        None
+    }
 }
 
 /// The binding's scalar kernels only.
@@ -217,6 +235,38 @@ impl<W: Wrap8> Kernels for Avx2<W> {
         }
         true
     }
+    #[inline(always)]
+    fn cube_linear(
+        b: &BoundTexture<'_>,
+        face: usize,
+        (d, two): (u32, Option<(u32, &[f32; LANES])>),
+        (s, t): (&[f32; LANES], &[f32; LANES]),
+        out: &mut impl Sink8,
+    ) -> Option<u8> {
+        let level = |d: u32| float8::Level::seamless(&b.texture().levels(face)[d as usize]);
+        let lo = level(d)?;
+        let hi = match two {
+            Some((d2, frac)) => Some((level(d2)?, frac)),
+            None => None,
+        };
+        // SAFETY: as in `level`.
+        unsafe {
+            let (sv, tv) = simd::load_st(s, t);
+            let (c, edges) = lo.cube_linear8(sv, tv);
+            match hi {
+                None => {
+                    out.store_float(c);
+                    Some(edges)
+                }
+                Some((hi, frac)) => {
+                    let (c2, edges2) = hi.cube_linear8(sv, tv);
+                    let fr = simd::load_st(frac, frac).0;
+                    out.store_float(float8::blend_levels(c, c2, fr));
+                    Some(edges | edges2)
+                }
+            }
+        }
+    }
 }
 
 impl BoundTexture<'_> {
@@ -225,6 +275,14 @@ impl BoundTexture<'_> {
     fn lanes_ok(&self) -> bool {
         self.incomplete().is_none()
             && self.texture().target() != Target::CubeMap
+            && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
+    }
+
+    /// Whether the eight-lane cube path applies: isotropic lookups of a complete cube map
+    /// (anisotropic ones go lane by lane).
+    fn lanes_ok_cube(&self) -> bool {
+        self.incomplete().is_none()
+            && self.texture().target() == Target::CubeMap
             && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
     }
 
@@ -387,6 +445,16 @@ impl BoundTexture<'_> {
             return super::tiling::eight::<O>;
         }
         self.sample8_untiled()
+    }
+
+    /// The eight-lane cube-map lookup of this binding ([`BoundTexture::sample_cube`] for each
+    /// lane asked for), compiled for AVX2 and FMA where the CPU has them.
+    pub(crate) fn sample_cube8(&self) -> SampleCube8 {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            return cube_eight_avx2_entry;
+        }
+        cube_eight_plain
     }
 
     /// [`BoundTexture::sample8`] reading the levels as GL does, whatever the texture's tiling
@@ -565,7 +633,7 @@ fn lanes<K: Kernels, O: Sink8>(
     out: &mut O,
 ) -> bool {
     let lam = lambdas(b, fp, unit_bias);
-    at_lambdas::<K, O>(b, &lam, &fp.s, &fp.t, out)
+    at_lambdas::<K, O>(b, 0, &lam, &fp.s, &fp.t, out)
 }
 
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
@@ -617,7 +685,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
         );
         if g == 0 {
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _>(b, &glam, &s0, &t0, &mut c) {
+            if !at_lambdas::<K, _>(b, 0, &glam, &s0, &t0, &mut c) {
                 return false;
             }
             for k in (0..LANES).filter(|&k| n[k] == g) {
@@ -637,7 +705,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
                 (s[k], t[k]) = (p.x, p.y);
             }
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _>(b, &glam, &s, &t, &mut c) {
+            if !at_lambdas::<K, _>(b, 0, &glam, &s, &t, &mut c) {
                 return false;
             }
             for k in 0..LANES {
@@ -659,13 +727,14 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
 #[inline(always)]
 fn at_lambdas<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
+    face: usize,
     lam: &[f32; LANES],
     s: &[f32; LANES],
     t: &[f32; LANES],
     out: &mut O,
 ) -> bool {
     let st = b.state();
-    let levels = b.texture().levels(0);
+    let levels = b.texture().levels(face);
     let base = b.base_level();
     let first = lod::select(lam[0], st.min_filter, base, b.last_level());
     match first {
@@ -688,7 +757,11 @@ fn at_lambdas<K: Kernels, O: Sink8>(
             if !same {
                 return false;
             }
-            level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
+            if b.seamless() && f == MagFilter::Linear {
+                cube_lanes::<K, _>(b, face, (d, None), (s, t), out);
+            } else {
+                level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
+            }
             true
         }
         Levels::Two(d1, d2, _) => {
@@ -707,6 +780,10 @@ fn at_lambdas<K: Kernels, O: Sink8>(
                 return false;
             }
             let f = st.min_filter.texel_filter();
+            if b.seamless() && f == MagFilter::Linear {
+                cube_lanes::<K, _>(b, face, (d1, Some((d2, &frac))), (s, t), out);
+                return true;
+            }
             let (img1, img2) = (&levels[d1 as usize], &levels[d2 as usize]);
             if K::two_levels(b, (img1, img2), f, (s, t), &frac, out) {
                 return true;
@@ -721,6 +798,108 @@ fn at_lambdas<K: Kernels, O: Sink8>(
             true
         }
     }
+}
+
+/// Seamless LINEAR on face `face` of level `d` (blended with a second level where `two`
+/// says), eight lanes: by `K`'s kernels where the lanes' texels lie inside the face, the
+/// scalar seamless filter (`filter::cube_linear`, which reads across face edges) for the
+/// lanes whose texels do not and for all lanes where `K` has no kernel.
+#[inline(always)]
+fn cube_lanes<K: Kernels, O: Sink8>(
+    b: &BoundTexture<'_>,
+    face: usize,
+    (d, two): (u32, Option<(u32, &[f32; LANES])>),
+    (s, t): (&[f32; LANES], &[f32; LANES]),
+    out: &mut O,
+) {
+    let mut redo = K::cube_linear(b, face, (d, two), (s, t), out).unwrap_or(0xff);
+    while redo != 0 {
+        let k = redo.trailing_zeros() as usize;
+        redo &= redo - 1;
+        out.set_lane(
+            k,
+            cube_lane(b, face, (d, two.map(|(d2, f)| (d2, f[k]))), s[k], t[k]),
+        );
+    }
+}
+
+/// One lane of [`cube_lanes`] by the scalar seamless filter, as the reference lookup
+/// filters and blends it; out of line (the lanes at face edges are few).
+#[cold]
+#[inline(never)]
+fn cube_lane(
+    b: &BoundTexture<'_>,
+    face: usize,
+    (d, two): (u32, Option<(u32, f32)>),
+    s: f32,
+    t: f32,
+) -> Vec4 {
+    let faces =
+        |d: u32| -> [&Image; 6] { std::array::from_fn(|k| &b.texture().levels(k)[d as usize]) };
+    let lo = filter::cube_linear(&faces(d), face, s, t, &mut NoTrace);
+    match two {
+        None => lo,
+        Some((d2, f)) => {
+            let hi = filter::cube_linear(&faces(d2), face, s, t, &mut NoTrace);
+            Filtered::blend(Filtered::Float(lo), Filtered::Float(hi), f)
+        }
+    }
+}
+
+/// Eight cube-map lookups: where the lanes asked for select one face and share its levels
+/// (isotropic filtering), at once as eight 2D lookups on that face; else lane by lane.
+#[inline(always)]
+fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
+    if c.bits == 0 {
+        return;
+    }
+    // Lanes not asked for stand in with the first lane asked for.
+    let first = c.bits.trailing_zeros() as usize;
+    let mut fp = Lanes8::default();
+    let mut faces = [0usize; LANES];
+    for k in 0..LANES {
+        let q = if c.bits >> k & 1 == 1 { k } else { first };
+        let (face, f) = cube_footprint(c.r[q], c.dr_dx[q], c.dr_dy[q]);
+        faces[k] = face;
+        (fp.s[k], fp.t[k]) = (f.st.x, f.st.y);
+        (fp.ds_dx[k], fp.dt_dx[k]) = (f.d_dx.x, f.d_dx.y);
+        (fp.ds_dy[k], fp.dt_dy[k]) = (f.d_dy.x, f.d_dy.y);
+    }
+    // The faces of a complete cube map are squares of one size, so the level of detail is
+    // the same whichever face it is computed on.
+    if b.lanes_ok_cube() && faces.iter().all(|&f| f == faces[0]) {
+        let lam = lambdas(b, &fp, unit_bias);
+        if at_lambdas::<K, _>(b, faces[0], &lam, &fp.s, &fp.t, out) {
+            return;
+        }
+    }
+    let mut m = c.bits;
+    while m != 0 {
+        let k = m.trailing_zeros() as usize;
+        m &= m - 1;
+        out.set_lane(k, b.sample_cube(c.r[k], c.dr_dx[k], c.dr_dy[k], unit_bias));
+    }
+}
+
+fn cube_eight_plain(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
+    cube_eight::<Plain>(b, c, unit_bias, out);
+}
+
+#[cfg(target_arch = "x86_64")]
+fn cube_eight_avx2_entry(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
+    // SAFETY: `sample_cube8` hands this function out only where `cpu::simd` found AVX2 and FMA.
+    unsafe { cube_eight_avx2(b, c, unit_bias, out) }
+}
+
+/// [`cube_eight`] compiled for AVX2 and FMA (every wrap as data: a cube face wraps as
+/// CLAMP_TO_EDGE when seamless, else as its sampler says).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn cube_eight_avx2(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
+    cube_eight::<Avx2<AnyWrap>>(b, c, unit_bias, out);
 }
 
 #[cfg(test)]
@@ -757,6 +936,93 @@ mod tests {
                     let one = b.sample(&fp.footprint(k), 0.0);
                     let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                     assert_eq!(lane, one, "aniso {aniso} ds {ds} lane {k}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn eight_cube_lanes_equal_one_at_a_time() {
+        // `sample_cube8` (what the rasteriser's blocks call) against `sample_cube` in each
+        // lane asked for: blocks of neighbouring directions on one face (the eight-lane
+        // path), at face edges and corners (lanes patched by the scalar seamless filter),
+        // straddling faces, and scattered; seamless or not, every filter, three encodings,
+        // anisotropy (lane by lane); the baseline form too.
+        use glam::Vec3;
+        let mut next = crate::sampler::xorshift(0x51f1_5eed);
+        let mut rnd = move || (next() % 1_000_000) as f32 / 500_000.0 - 1.0;
+        for enc in [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32] {
+            let faces: [Vec<crate::texture::Image>; 6] = std::array::from_fn(|f| {
+                let img = Procedural::Random {
+                    seed: 11 + f as u32,
+                }
+                .generate(16, 16)
+                .unwrap();
+                crate::texture::mipmap::generate(img, enc)
+            });
+            let tex = Texture::new_cube(faces, BaseFormat::Rgba, enc).unwrap();
+            for (min, mag, seamless, aniso) in [
+                (MinFilter::LinearMipmapLinear, MagFilter::Linear, true, 1.0),
+                (MinFilter::Linear, MagFilter::Linear, true, 1.0),
+                (
+                    MinFilter::NearestMipmapNearest,
+                    MagFilter::Nearest,
+                    true,
+                    1.0,
+                ),
+                (
+                    MinFilter::LinearMipmapNearest,
+                    MagFilter::Linear,
+                    false,
+                    1.0,
+                ),
+                (MinFilter::LinearMipmapLinear, MagFilter::Linear, true, 4.0),
+            ] {
+                let state = SamplerState {
+                    min_filter: min,
+                    mag_filter: mag,
+                    cube_seamless: seamless,
+                    max_anisotropy: aniso,
+                    ..SamplerState::default()
+                };
+                let b = state.bind(&tex).unwrap();
+                let forms: [SampleCube8; 2] = [b.sample_cube8(), cube_eight_plain];
+                for round in 0..400 {
+                    // A centre direction, near +z's edge towards +x in the first rounds.
+                    let centre = if round < 100 {
+                        Vec3::new(0.97 + 0.06 * rnd().abs(), 0.9 * rnd(), 1.0)
+                    } else {
+                        Vec3::new(rnd(), rnd(), rnd())
+                    };
+                    let spread = [0.0005, 0.01, 0.2][round % 3];
+                    let scale = [0.0002, 0.02, 0.3][(round / 3) % 3];
+                    let mut c = Cube8 {
+                        bits: if round % 5 == 4 { 0b1011_0110 } else { 0xff },
+                        ..Cube8::default()
+                    };
+                    for k in 0..LANES {
+                        let o = Vec3::new((k % 4) as f32, (k / 4) as f32, 0.0) * spread;
+                        c.r[k] = centre + o;
+                        c.dr_dx[k] = Vec3::new(scale, 0.1 * scale * rnd(), 0.0);
+                        c.dr_dy[k] = Vec3::new(0.0, scale, 0.2 * scale * rnd());
+                    }
+                    // A lane not asked for may hold anything.
+                    if c.bits != 0xff {
+                        c.r[0] = Vec3::ZERO;
+                        c.dr_dx[3] = Vec3::splat(f32::NAN);
+                    }
+                    for (form, sample) in forms.iter().enumerate() {
+                        let mut out = Texels8::default();
+                        sample(&b, &c, 0.25, &mut out);
+                        for k in (0..LANES).filter(|&k| c.bits >> k & 1 == 1) {
+                            let one = b.sample_cube(c.r[k], c.dr_dx[k], c.dr_dy[k], 0.25);
+                            let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
+                            assert_eq!(
+                                lane, one,
+                                "{enc:?} {min:?} {mag:?} seamless {seamless} x{aniso} round {round} lane {k} form {form}"
+                            );
+                        }
+                    }
                 }
             }
         }

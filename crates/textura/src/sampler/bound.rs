@@ -188,6 +188,12 @@ impl<'a> BoundTexture<'a> {
         self.lookup(face, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut NoTrace)
     }
 
+    /// Whether this is a cube map filtered seamlessly (section 8.13.1).
+    #[inline(always)]
+    pub(super) fn seamless(&self) -> bool {
+        self.seamless
+    }
+
     /// 1D textures read only `s`: `t` is fixed at the centre of the single row.
     #[inline(always)]
     pub(super) fn planar(&self, fp: &Footprint) -> Footprint {

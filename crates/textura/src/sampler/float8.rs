@@ -97,11 +97,7 @@ impl Axis {
             if !self.border {
                 return (read, _mm256_setzero_si256());
             }
-            let outside = _mm256_or_si256(
-                _mm256_cmpgt_epi32(_mm256_setzero_si256(), i),
-                _mm256_cmpgt_epi32(i, _mm256_set1_epi32(self.size as i32 - 1)),
-            );
-            (read, outside)
+            (read, outside(i, self.size as i32 - 1))
         }
     }
 }
@@ -150,6 +146,50 @@ impl<'a> Level<'a> {
             t,
             border,
         })
+    }
+
+    /// Face level `img` of a seamless cube map as `filter::cube_linear` reads it: every
+    /// encoding in f32 (the seamless filter blends in f32 whatever the texels), indices
+    /// inside the face as they are. `None` for a side of 2^15 texels or more.
+    pub(crate) fn seamless(img: &'a Image) -> Option<Self> {
+        const SIDE: u32 = 1 << 15;
+        let (w, h) = (img.width(), img.height());
+        if !(w < SIDE && h < SIDE) {
+            return None;
+        }
+        let texels = img.stored();
+        if matches!(texels, Stored::F32(_)) && w as u64 * h as u64 * 4 > i32::MAX as u64 {
+            return None;
+        }
+        Some(Level {
+            texels,
+            w,
+            s: Axis::new(Wrap::ClampToEdge, w)?,
+            t: Axis::new(Wrap::ClampToEdge, h)?,
+            border: Vec4::ZERO,
+        })
+    }
+
+    /// LINEAR on a cube face ([`Level::seamless`]) at eight `(s, t)`, and the lanes (bit `k`
+    /// for lane `k`) whose 2x2 texels are not all inside the face: those lanes' results are
+    /// not `filter::cube_linear`'s (it reads the neighbouring faces there), the others are.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) unsafe fn cube_linear8(&self, s: __m256, t: __m256) -> (Float8, u8) {
+        // SAFETY: register arithmetic and `filter8`; the caller guarantees AVX2 and FMA.
+        unsafe {
+            let (i0, _) = self.s.split(s, 0.5);
+            let (j0, _) = self.t.split(t, 0.5);
+            // i0 and i0 + 1 inside [0, n): i0 in [0, n - 2].
+            let edge = _mm256_or_si256(
+                outside(i0, self.s.size as i32 - 2),
+                outside(j0, self.t.size as i32 - 2),
+            );
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(edge)) as u8;
+            (self.filter8(MagFilter::Linear, s, t), bits)
+        }
     }
 
     /// The texels at eight wrapped `(i, j)`, decoded, the border colour where an index is
@@ -255,6 +295,21 @@ impl<'a> Level<'a> {
                 }
             }
         }
+    }
+}
+
+/// All ones in the lanes where `i` is outside `[0, max]`.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn outside(i: __m256i, max: i32) -> __m256i {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        _mm256_or_si256(
+            _mm256_cmpgt_epi32(_mm256_setzero_si256(), i),
+            _mm256_cmpgt_epi32(i, _mm256_set1_epi32(max)),
+        )
     }
 }
 

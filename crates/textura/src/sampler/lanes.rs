@@ -3,7 +3,7 @@
 //! Plain value types only; the code that fills them lives in [`super::batch`] (the eight-lane
 //! and batch lookups) and [`super::simd`] (the AVX2 kernels).
 
-use glam::Vec4;
+use glam::{Vec3, Vec4};
 
 use super::{Footprint, MagFilter};
 use crate::texture::image::to_unorm8x4;
@@ -50,6 +50,17 @@ impl Lanes8 {
             self.dt_dy[k],
         )
     }
+}
+
+/// Eight cube-map lookups: each lane's direction and its window-space derivatives (what
+/// [`super::BoundTexture::sample_cube`] takes), and which lanes are wanted (bit `k` for lane
+/// `k`; the others are not looked up, so they may hold anything).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Cube8 {
+    pub(crate) r: [Vec3; LANES],
+    pub(crate) dr_dx: [Vec3; LANES],
+    pub(crate) dr_dy: [Vec3; LANES],
+    pub(crate) bits: u8,
 }
 
 /// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.

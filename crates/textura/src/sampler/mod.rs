@@ -52,10 +52,10 @@ mod simd;
 mod tiling;
 pub mod wrap;
 
-pub(crate) use batch::Sample8;
+pub(crate) use batch::{Sample8, SampleCube8};
 pub use bound::BoundTexture;
 pub use explain::Explanation;
-pub(crate) use lanes::{Lanes8, Rgba8Pairs, Texels8, PAIR_ORDER};
+pub(crate) use lanes::{Cube8, Lanes8, Rgba8Pairs, Texels8, PAIR_ORDER};
 pub use wrap::{clamps_coordinate, wrap};
 
 use glam::{Vec2, Vec4};
