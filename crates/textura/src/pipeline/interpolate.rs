@@ -51,14 +51,19 @@ pub(crate) struct Bary {
 /// values are identical; the edge values are exact integers below 2^53, so as `f64` too.
 #[inline(always)]
 pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
-    let l: [[f32; LANES]; 3] =
-        std::array::from_fn(|k| std::array::from_fn(|i| (e[k][i] * t.inv_area) as f32));
-    let r = std::array::from_fn(|i| {
-        1.0 / (l[0][i] * t.inv_w[0] + l[1][i] * t.inv_w[1] + l[2][i] * t.inv_w[2])
-    });
-    let z = std::array::from_fn(|i| {
-        (l[0][i] * t.z[0] + l[1][i] * t.z[1] + l[2][i] * t.z[2]).clamp(0.0, 1.0)
-    });
+    // Plain loops, not `array::from_fn`: its closures are left out of line (and the loops
+    // unvectorised) when the rasteriser around them grows, as measured twice.
+    let mut l = [[0f32; LANES]; 3];
+    for k in 0..3 {
+        for i in 0..LANES {
+            l[k][i] = (e[k][i] * t.inv_area) as f32;
+        }
+    }
+    let (mut r, mut z) = ([0f32; LANES], [0f32; LANES]);
+    for i in 0..LANES {
+        r[i] = 1.0 / (l[0][i] * t.inv_w[0] + l[1][i] * t.inv_w[1] + l[2][i] * t.inv_w[2]);
+        z[i] = (l[0][i] * t.z[0] + l[1][i] * t.z[1] + l[2][i] * t.z[2]).clamp(0.0, 1.0);
+    }
     Bary { l, r, z }
 }
 
@@ -79,20 +84,23 @@ pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
         return [t.flat[c]; LANES];
     }
     let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
-    std::array::from_fn(|i| (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i])
+    let mut v = [0f32; LANES];
+    for i in 0..LANES {
+        v[i] = (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i];
+    }
+    v
 }
 
 /// The quad-local fine derivatives of one value per lane: d/dx from the lane's row of its
 /// quad, d/dy from its column (lanes in [`LANES`] order).
 #[inline(always)]
 pub(crate) fn derivs8(v: &[f32; LANES]) -> ([f32; LANES], [f32; LANES]) {
-    let dx = std::array::from_fn(|i| {
+    let (mut dx, mut dy) = ([0f32; LANES], [0f32; LANES]);
+    for i in 0..LANES {
         let row = (i & 4) + (i & 2);
-        v[row + 1] - v[row]
-    });
-    let dy = std::array::from_fn(|i| {
         let col = (i & 4) + (i & 1);
-        v[col + 2] - v[col]
-    });
+        dx[i] = v[row + 1] - v[row];
+        dy[i] = v[col + 2] - v[col];
+    }
     (dx, dy)
 }

@@ -257,14 +257,24 @@ pub(crate) fn rasterize(
 ) {
     #[cfg(target_arch = "x86_64")]
     if crate::cpu::simd() {
-        // SAFETY: the CPU has the features the function is compiled for.
-        unsafe { rasterize_avx2(state, plan, t, band, block) };
+        // SAFETY: the CPU has the features the functions are compiled for.
+        unsafe {
+            if plan.direct.is_some() {
+                rasterize_avx2_direct(state, plan, t, band, block);
+            } else {
+                rasterize_avx2(state, plan, t, band, block);
+            }
+        }
         return;
     }
-    rasterize_band(state, plan, t, band, block)
+    if plan.direct.is_some() {
+        rasterize_band::<true>(state, plan, t, band, block);
+    } else {
+        rasterize_band::<false>(state, plan, t, band, block);
+    }
 }
 
-/// [`rasterize_band`] compiled for AVX2 and FMA.
+/// [`rasterize_band`] compiled for AVX2 and FMA, with the general shading.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
@@ -277,7 +287,26 @@ unsafe fn rasterize_avx2(
     band: Band<'_>,
     block: &mut Block,
 ) {
-    rasterize_band(state, plan, t, band, block)
+    rasterize_band::<false>(state, plan, t, band, block)
+}
+
+/// [`rasterize_band`] compiled for AVX2 and FMA for a draw with [`Plan::direct`]: a copy of
+/// the traversal without the general shader in it, so that the general shader's size and
+/// register pressure do not shape the code of the hottest loop (measured: the floor's frame
+/// took 8% more instructions once the general shader had grown, with no change of its own).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, and `plan.direct` must be `Some`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn rasterize_avx2_direct(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    t: &Setup,
+    band: Band<'_>,
+    block: &mut Block,
+) {
+    rasterize_band::<true>(state, plan, t, band, block)
 }
 
 /// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
@@ -292,6 +321,9 @@ struct Walk {
     sx: [i64; 3],
     /// Each lane's edge offsets from its block's corner ([`lane_offsets`]).
     off: [[i64; LANES]; 3],
+    /// `off` as `f64` (exact: the offsets are integers far below 2^53), converted once per
+    /// triangle and band rather than once per block (AVX2 has no i64 -> f64 conversion).
+    off_f: [[f64; LANES]; 3],
     /// Each edge's smallest offset over the block's lanes: a block whose corner value plus
     /// that is positive for all three edges is inside whole (no tie to break).
     off_min: [i64; 3],
@@ -323,6 +355,7 @@ impl Walk {
             tl: [t.top_left(0), t.top_left(1), t.top_left(2)],
             sx: t.step_x(),
             off,
+            off_f: off.map(|o| o.map(|v| v as f64)),
             off_min: std::array::from_fn(|k| off[k].iter().copied().fold(0, i64::min)),
         })
     }
@@ -360,18 +393,36 @@ impl Walk {
     /// share their mipmap levels).
     #[inline(always)]
     fn lane_edges(&self, corner: &[i64; 3], bits: u8) -> [[f64; LANES]; 3] {
-        let src: [usize; LANES] = match (bits & 0x0f, bits & 0xf0) {
-            (0, _) => [4, 5, 6, 7, 4, 5, 6, 7],
-            (_, 0) => [0, 1, 2, 3, 0, 1, 2, 3],
-            _ => [0, 1, 2, 3, 4, 5, 6, 7],
-        };
-        // Plain loops: this runs once per block, and `array::from_fn`'s closures are left out
-        // of line when the function around them grows.
+        // The lanes each lane takes its offsets from: its own, or the other quad's (the
+        // same lane of it). Plain loops over offsets converted once per triangle and band,
+        // so each vectorises: this runs once per block, and `array::from_fn`'s closures are
+        // left out of line when the function around them grows.
+        let of = &self.off_f;
         let mut e = [[0f64; LANES]; 3];
-        for k in 0..3 {
-            let c = corner[k] as f64;
-            for i in 0..LANES {
-                e[k][i] = c + self.off[k][src[i]] as f64;
+        match (bits & 0x0f, bits & 0xf0) {
+            (0, _) => {
+                for k in 0..3 {
+                    let c = corner[k] as f64;
+                    for i in 0..LANES {
+                        e[k][i] = c + of[k][4 + (i & 3)];
+                    }
+                }
+            }
+            (_, 0) => {
+                for k in 0..3 {
+                    let c = corner[k] as f64;
+                    for i in 0..LANES {
+                        e[k][i] = c + of[k][i & 3];
+                    }
+                }
+            }
+            _ => {
+                for k in 0..3 {
+                    let c = corner[k] as f64;
+                    for i in 0..LANES {
+                        e[k][i] = c + of[k][i];
+                    }
+                }
             }
         }
         e
@@ -381,7 +432,13 @@ impl Walk {
 /// Visits the quads of `t` inside the band two at a time (eight lanes), row of quads by row
 /// of quads, and shades each block that has a covered pixel.
 #[inline(always)]
-fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, blk: &mut Block) {
+fn rasterize_band<const DIRECT: bool>(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    t: &Setup,
+    band: Band<'_>,
+    blk: &mut Block,
+) {
     let Some(walk) = Walk::new(state, t, band.y0, band.y1) else {
         return;
     };
@@ -417,7 +474,7 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 for i in 0..LANES {
                     blk.k[i] = k0 + k_off[i];
                 }
-                shade(state, plan, t, &bary, bits, blk, color, hdr, depth);
+                shade::<DIRECT>(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }
         qy += 2;
@@ -427,9 +484,10 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
 /// The fragment stages of one block with covered lanes `bits`: the early depth test where
 /// nothing before it can discard a fragment, then shading and the per-fragment operations
 /// (the direct REPLACE path, or interpolation of the plan's slots and the general shader).
+/// `DIRECT`: the draw has [`Plan::direct`] (the general shader is then not compiled in).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn shade(
+fn shade<const DIRECT: bool>(
     state: &DrawState<'_>,
     plan: &Plan,
     t: &Setup,
@@ -449,7 +507,10 @@ fn shade(
             }
         }
     }
-    if let Some(sample) = plan.direct {
+    if DIRECT {
+        let Some(sample) = plan.direct else {
+            return;
+        };
         // Plan::direct excludes the alpha test, so depth was tested above.
         debug_assert!(early_depth);
         let tc = TEX;

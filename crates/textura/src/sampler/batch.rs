@@ -633,7 +633,7 @@ fn lanes<K: Kernels, O: Sink8>(
     out: &mut O,
 ) -> bool {
     let lam = lambdas(b, fp, unit_bias);
-    at_lambdas::<K, O>(b, 0, &lam, &fp.s, &fp.t, out)
+    at_lambdas::<K, O, false>(b, 0, &lam, &fp.s, &fp.t, out)
 }
 
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
@@ -685,7 +685,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
         );
         if g == 0 {
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _>(b, 0, &glam, &s0, &t0, &mut c) {
+            if !at_lambdas::<K, _, false>(b, 0, &glam, &s0, &t0, &mut c) {
                 return false;
             }
             for k in (0..LANES).filter(|&k| n[k] == g) {
@@ -705,7 +705,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
                 (s[k], t[k]) = (p.x, p.y);
             }
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _>(b, 0, &glam, &s, &t, &mut c) {
+            if !at_lambdas::<K, _, false>(b, 0, &glam, &s, &t, &mut c) {
                 return false;
             }
             for k in 0..LANES {
@@ -722,10 +722,12 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
     true
 }
 
-/// Eight lookups at levels of detail `lam` and points `(s, t)`; `false` if the lanes do not
-/// share their levels.
+/// Eight lookups at levels of detail `lam` and points `(s, t)` of face `face`; `false` if the
+/// lanes do not share their levels. `CUBE`: a cube map's face (seamless LINEAR then reads
+/// across the face's edges); a constant, so that the planar lookups compile without it (with
+/// the test in, the floor's frame took 8% more instructions).
 #[inline(always)]
-fn at_lambdas<K: Kernels, O: Sink8>(
+fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
     b: &BoundTexture<'_>,
     face: usize,
     lam: &[f32; LANES],
@@ -757,7 +759,7 @@ fn at_lambdas<K: Kernels, O: Sink8>(
             if !same {
                 return false;
             }
-            if b.seamless() && f == MagFilter::Linear {
+            if CUBE && b.seamless() && f == MagFilter::Linear {
                 cube_lanes::<K, _>(b, face, (d, None), (s, t), out);
             } else {
                 level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
@@ -780,7 +782,7 @@ fn at_lambdas<K: Kernels, O: Sink8>(
                 return false;
             }
             let f = st.min_filter.texel_filter();
-            if b.seamless() && f == MagFilter::Linear {
+            if CUBE && b.seamless() && f == MagFilter::Linear {
                 cube_lanes::<K, _>(b, face, (d1, Some((d2, &frac))), (s, t), out);
                 return true;
             }
@@ -869,7 +871,7 @@ fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: 
     // the same whichever face it is computed on.
     if b.lanes_ok_cube() && faces.iter().all(|&f| f == faces[0]) {
         let lam = lambdas(b, &fp, unit_bias);
-        if at_lambdas::<K, _>(b, faces[0], &lam, &fp.s, &fp.t, out) {
+        if at_lambdas::<K, _, true>(b, faces[0], &lam, &fp.s, &fp.t, out) {
             return;
         }
     }

@@ -173,6 +173,7 @@ pub(crate) struct RepeatPow2;
 impl Wrap8 for RepeatPow2 {
     /// The mask `size - 1`.
     type Axis = i32;
+    #[inline(always)]
     fn axis(mode: Wrap, size: u32) -> Option<i32> {
         (mode == Wrap::Repeat && size.is_power_of_two()).then(|| size as i32 - 1)
     }
@@ -216,6 +217,7 @@ pub(crate) struct AxisWrap {
 
 impl Wrap8 for AnyWrap {
     type Axis = AxisWrap;
+    #[inline(always)]
     fn axis(mode: Wrap, size: u32) -> Option<AxisWrap> {
         // Sizes are below 2^15 (`Level::new`), so 2 * size fits.
         let n = size as i32;
@@ -392,7 +394,8 @@ pub(crate) struct Level<'a, W: Wrap8> {
 impl<'a, W: Wrap8> Level<'a, W> {
     /// `img` as the kernels read it with wrap modes `wrap` (s, t), or `None` if it is not
     /// RGBA8 or a mode has no eight-lane form of kind `W` at its size (the caller then takes
-    /// the scalar path).
+    /// the scalar path). Inlined: it runs once per eight lookups.
+    #[inline(always)]
     pub(crate) fn new(img: &'a Image, wrap: (Wrap, Wrap)) -> Option<Self> {
         // Sides below 2^15 keep row offsets within `row_offset`'s 16-bit multiply.
         const SIDE: u32 = 1 << 15;
