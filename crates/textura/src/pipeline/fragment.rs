@@ -68,6 +68,8 @@ pub(crate) struct Plan {
     /// The bump or normal map's lookup.
     surface: Option<(SurfaceKind, SurfacePlan)>,
     envs: [(EnvLanes, Combine, BaseFormat); MAX_UNITS],
+    /// Each unit's TEXTURE_ENV_COLOR in every lane.
+    constants: [Rgba<F8>; MAX_UNITS],
     units: usize,
     phong: bool,
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
@@ -182,6 +184,10 @@ impl Plan {
             environments,
             surface,
             envs,
+            constants: std::array::from_fn(|u| {
+                let c = state.units.get(u).map_or(Vec4::ZERO, |unit| unit.env_color);
+                Rgba::from(c).splat_lanes()
+            }),
             units,
             phong,
             direct,
@@ -419,14 +425,14 @@ pub(crate) fn shade_block(
         (None, None) => (slots_of(b, PRIMARY), slots_of(b, SECONDARY)),
     };
     let mut c = primary;
-    for (u, unit) in state.units.iter().enumerate().take(plan.units) {
-        if let Some(texel) = units[u] {
+    for u in 0..plan.units {
+        if let Some(texel) = &units[u] {
             let inp = Inputs {
-                previous: c,
-                primary,
+                previous: &c,
+                primary: &primary,
                 texel,
                 units: &units[..plan.units],
-                constant: Rgba::from(unit.env_color).splat_lanes(),
+                constant: &plan.constants[u],
             };
             let (env, cb, fmt) = &plan.envs[u];
             // Fragment colour clamping (CLAMP_FRAGMENT_COLOR FIXED_ONLY): not for a float

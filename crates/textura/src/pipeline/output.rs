@@ -17,12 +17,31 @@ use crate::texture::image::to_unorm8x4_lanes;
 #[inline(always)]
 pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
     let last = depth.len() - 1;
-    let d: [f32; LANES] = std::array::from_fn(|i| depth[b.k[i].min(last)]);
-    let mut pass = 0u8;
+    let mut d = [0f32; LANES];
     for i in 0..LANES {
-        pass |= (f.passes(b.z[i], d[i]) as u8) << i;
+        d[i] = depth[b.k[i].min(last)];
     }
-    pass
+    // One loop per function (`CompareFunc::passes`' comparisons), so that each is one
+    // vector compare and a mask.
+    macro_rules! mask {
+        ($op:tt) => {{
+            let mut pass = 0u8;
+            for i in 0..LANES {
+                pass |= ((b.z[i] $op d[i]) as u8) << i;
+            }
+            pass
+        }};
+    }
+    match f {
+        CompareFunc::Never => 0,
+        CompareFunc::Less => mask!(<),
+        CompareFunc::Equal => mask!(==),
+        CompareFunc::LEqual => mask!(<=),
+        CompareFunc::Greater => mask!(>),
+        CompareFunc::NotEqual => mask!(!=),
+        CompareFunc::GEqual => mask!(>=),
+        CompareFunc::Always => 0xff,
+    }
 }
 
 /// The per-fragment operations of chapter 17 on a block's covered lanes, in GL's order: alpha
