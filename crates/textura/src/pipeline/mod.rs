@@ -73,7 +73,7 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     let plan = Plan::new(state, fb.is_hdr());
     let mut clear = state.clear;
     for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
-        let tris = setup_stage(chunk, state, &processed, fb.width(), fb.height());
+        let tris = setup_stage(chunk, state, &plan, &processed, fb.width(), fb.height());
         report.triangles += tris.len();
         raster_stage(fb, state, &plan, clear.take(), &tris);
     }
@@ -148,6 +148,7 @@ fn vertex_stage(mesh: &Mesh, state: &DrawState<'_>) -> Vec<vertex::Processed> {
 fn setup_stage(
     triangles: &[[u32; 3]],
     state: &DrawState<'_>,
+    plan: &Plan,
     processed: &[vertex::Processed],
     w: u32,
     h: u32,
@@ -156,6 +157,15 @@ fn setup_stage(
     // fragment with the facing it has, in `fragment::shade_block`).
     let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
         && matches!(state.shading, Shading::Flat | Shading::Gouraud);
+    // The slots the draw reads: the shader's, unit 0's coordinates for the direct path,
+    // and the back colours that replace the front ones.
+    let mut slots = plan.slots;
+    if plan.direct.is_some() {
+        slots = slots.max(vertex::TEX + 4);
+    }
+    if back_colors {
+        slots = slots.max(vertex::BACK_SECONDARY + 4);
+    }
     // Per-vertex mappings with a periodic coordinate (atan2's seam): the slots to resolve.
     let seams: Vec<usize> = state
         .units
@@ -172,7 +182,7 @@ fn setup_stage(
     let mut poly = Vec::with_capacity(9);
     // Set up one triangle of clipped vertices: cull, back colours, affine.
     let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
-        let Some(mut s) = Setup::new(tri, provoking, &state.viewport, w, h) else {
+        let Some(mut s) = Setup::new(tri, provoking, &state.viewport, (w, h), slots) else {
             return;
         };
         let culled = match state.cull {

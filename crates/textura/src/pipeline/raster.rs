@@ -48,15 +48,18 @@ pub struct Setup {
 
 impl Setup {
     /// Sets up the window-space triangle of three clipped vertices; None if degenerate
-    /// (zero area after snapping) or not finite.
+    /// (zero area after snapping) or not finite. Only attribute slots `0..slots` are set up
+    /// (divided by w, tested for being constant): the others are never read by the draw, and
+    /// a lit mesh's small triangles spent a quarter of their frame on all 64 of them.
     #[must_use]
     pub fn new(
         v: [&Processed; 3],
         provoking: &Processed,
         vp: &Viewport,
-        width: u32,
-        height: u32,
+        (width, height): (u32, u32),
+        slots: usize,
     ) -> Option<Setup> {
+        let slots = slots.min(NV);
         let mut x = [0i64; 3];
         let mut y = [0i64; 3];
         let mut z = [0f32; 3];
@@ -73,7 +76,7 @@ impl Setup {
             y[k] = (win.y as f64 * SUBPIXEL as f64).round() as i64;
             z[k] = win.z.clamp(0.0, 1.0);
             inv_w[k] = iw;
-            for (a, b) in attrs[k].iter_mut().zip(v[k].attrs.iter()) {
+            for (a, b) in attrs[k][..slots].iter_mut().zip(v[k].attrs.iter()) {
                 *a = b * iw;
             }
         }
@@ -82,12 +85,21 @@ impl Setup {
             return None;
         }
         let front = area > 0;
-        // Compared bit for bit, on the attributes before the division by w.
-        let same = |c: usize| {
-            let a = v[0].attrs[c].to_bits();
-            a == v[1].attrs[c].to_bits() && a == v[2].attrs[c].to_bits()
-        };
-        let constant = (0..NV).fold(0u64, |m, c| m | (u64::from(same(c)) << c));
+        // Compared bit for bit, on the attributes before the division by w: eight slots at
+        // a time (a compare and a mask), the slots past `slots` masked off.
+        let mut constant = 0u64;
+        for g in 0..slots.div_ceil(8) {
+            let mut m = 0u8;
+            for i in 0..8 {
+                let c = 8 * g + i;
+                let a = v[0].attrs[c].to_bits();
+                m |= u8::from((a == v[1].attrs[c].to_bits()) & (a == v[2].attrs[c].to_bits())) << i;
+            }
+            constant |= u64::from(m) << (8 * g);
+        }
+        if slots < NV {
+            constant &= (1u64 << slots) - 1;
+        }
         if !front {
             // Make it counter-clockwise so inside is E >= 0 for all edges.
             x.swap(1, 2);
@@ -549,7 +561,13 @@ mod tests {
             clip: Vec4::new(x / w as f32 * 2.0 - 1.0, y / h as f32 * 2.0 - 1.0, 0.0, 1.0),
             attrs: [0.0; NV],
         });
-        Setup::new([&v[0], &v[1], &v[2]], &v[2], &Viewport::full(w, h), w, h)
+        Setup::new(
+            [&v[0], &v[1], &v[2]],
+            &v[2],
+            &Viewport::full(w, h),
+            (w, h),
+            NV,
+        )
     }
 
     #[test]
@@ -571,7 +589,14 @@ mod tests {
                 attrs,
             }
         });
-        let t = Setup::new([&v[0], &v[1], &v[2]], &v[2], &Viewport::full(w, h), w, h).unwrap();
+        let t = Setup::new(
+            [&v[0], &v[1], &v[2]],
+            &v[2],
+            &Viewport::full(w, h),
+            (w, h),
+            NV,
+        )
+        .unwrap();
         assert_eq!(t.constant & 0b111, 0b101);
         // One block of eight pixel centres inside the triangle.
         let px: [(i64, i64); LANES] = std::array::from_fn(|i| (20 + LANE_DX[i], 20 + LANE_DY[i]));
