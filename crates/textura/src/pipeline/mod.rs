@@ -182,22 +182,27 @@ fn setup_stage(
     let mut poly = Vec::with_capacity(9);
     // Set up one triangle of clipped vertices: cull, back colours, affine.
     let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
-        let Some(mut s) = Setup::new(tri, provoking, &state.viewport, (w, h), slots) else {
+        // Set up in place at the end of the list (see `Setup::set_up`), popped if it is
+        // degenerate or culled.
+        tris.push(Setup::ZERO);
+        let Some(s) = tris.last_mut() else {
             return;
         };
-        let culled = match state.cull {
-            Cull::None => false,
-            Cull::Back => !s.front,
-            Cull::Front => s.front,
-        };
-        if !culled {
-            if back_colors && !s.front {
-                s.use_back_colors();
-            }
-            if !state.perspective_correct {
-                s.make_affine();
-            }
-            tris.push(s);
+        let culled = !s.set_up(tri, provoking, &state.viewport, (w, h), slots)
+            || match state.cull {
+                Cull::None => false,
+                Cull::Back => !s.front,
+                Cull::Front => s.front,
+            };
+        if culled {
+            tris.pop();
+            return;
+        }
+        if back_colors && !s.front {
+            s.use_back_colors();
+        }
+        if !state.perspective_correct {
+            s.make_affine();
         }
     };
     for t in triangles {
@@ -250,6 +255,31 @@ fn raster_stage(
 ) {
     let wu = fb.width() as usize;
     let rows = BAND_ROWS * wu;
+    // The triangles of each band, in submission order (binned once, rather than every band
+    // scanning every triangle's bounds: a mesh's many small triangles made that scan a
+    // tenth of its frame). `first[b]..first[b + 1]` indexes `binned` for band `b`.
+    let bands = (fb.height() as usize).div_ceil(BAND_ROWS);
+    let band_range = |t: &Setup| {
+        let (y0, y1) = (t.bounds[1].max(0) as usize, t.bounds[3].max(0) as usize);
+        (y0 / BAND_ROWS).min(bands)..(y1 / BAND_ROWS + 1).min(bands)
+    };
+    let mut first = vec![0usize; bands + 1];
+    for t in tris {
+        for b in band_range(t) {
+            first[b + 1] += 1;
+        }
+    }
+    for b in 0..bands {
+        first[b + 1] += first[b];
+    }
+    let mut binned = vec![0u32; first[bands]];
+    let mut next = first.clone();
+    for (i, t) in tris.iter().enumerate() {
+        for b in band_range(t) {
+            binned[next[b]] = i as u32;
+            next[b] += 1;
+        }
+    }
     let run = |block: &mut Block,
                b: usize,
                color: &mut [[u8; 4]],
@@ -262,10 +292,8 @@ fn raster_stage(
             hdr.fill(c.color.to_array());
             depth.fill(framebuffer::clear_value_depth(c.depth));
         }
-        for t in tris {
-            if t.bounds[3] < y0 || t.bounds[1] >= y1 {
-                continue;
-            }
+        for &i in &binned[first[b]..first[b + 1]] {
+            let t = &tris[i as usize];
             let band = Band {
                 y0,
                 y1,

@@ -47,28 +47,57 @@ pub struct Setup {
 }
 
 impl Setup {
+    /// A triangle with every field zero: what [`Setup::set_up`] fills in.
+    pub(crate) const ZERO: Setup = Setup {
+        x: [0; 3],
+        y: [0; 3],
+        z: [0.0; 3],
+        inv_w: [0.0; 3],
+        attrs: [[0.0; NV]; 3],
+        flat: [0.0; NV],
+        constant: 0,
+        front: false,
+        bounds: [0; 4],
+        inv_area: 0.0,
+    };
+
     /// Sets up the window-space triangle of three clipped vertices; None if degenerate
-    /// (zero area after snapping) or not finite. Only attribute slots `0..slots` are set up
-    /// (divided by w, tested for being constant): the others are never read by the draw, and
-    /// a lit mesh's small triangles spent a quarter of their frame on all 64 of them.
+    /// (zero area after snapping) or not finite. See [`Setup::set_up`].
     #[must_use]
     pub fn new(
         v: [&Processed; 3],
         provoking: &Processed,
         vp: &Viewport,
-        (width, height): (u32, u32),
+        size: (u32, u32),
         slots: usize,
     ) -> Option<Setup> {
+        let mut s = Setup::ZERO;
+        s.set_up(v, provoking, vp, size, slots).then_some(s)
+    }
+
+    /// [`Setup::new`] into `self`, which must be [`Setup::ZERO`] (a draw sets its triangles
+    /// up in place in their list: a setup is a kilobyte, and copying it twice per triangle
+    /// was a fifth of a small-triangle mesh's frame); `false` if the triangle is degenerate
+    /// or not finite. Only attribute slots `0..slots` are set up (divided by w, tested for
+    /// being constant); the others stay zero and are never read by the draw (a lit mesh's
+    /// small triangles spent a quarter of their frame on all 64 of them).
+    pub(crate) fn set_up(
+        &mut self,
+        v: [&Processed; 3],
+        provoking: &Processed,
+        vp: &Viewport,
+        (width, height): (u32, u32),
+        slots: usize,
+    ) -> bool {
         let slots = slots.min(NV);
         let mut x = [0i64; 3];
         let mut y = [0i64; 3];
         let mut z = [0f32; 3];
         let mut inv_w = [0f32; 3];
-        let mut attrs = [[0f32; NV]; 3];
         for k in 0..3 {
             let c = v[k].clip;
             if !(c.is_finite() && c.w > 0.0) {
-                return None;
+                return false;
             }
             let iw = 1.0 / c.w;
             let win = vp.to_window(c.truncate() * iw);
@@ -76,13 +105,10 @@ impl Setup {
             y[k] = (win.y as f64 * SUBPIXEL as f64).round() as i64;
             z[k] = win.z.clamp(0.0, 1.0);
             inv_w[k] = iw;
-            for (a, b) in attrs[k][..slots].iter_mut().zip(v[k].attrs.iter()) {
-                *a = b * iw;
-            }
         }
         let mut area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
         if area == 0 {
-            return None;
+            return false;
         }
         let front = area > 0;
         // Compared bit for bit, on the attributes before the division by w: eight slots at
@@ -100,38 +126,44 @@ impl Setup {
         if slots < NV {
             constant &= (1u64 << slots) - 1;
         }
+        // Counter-clockwise, so that inside is E >= 0 for all edges: a back face's vertices
+        // 1 and 2 trade places.
+        let order = if front { [0, 1, 2] } else { [0, 2, 1] };
         if !front {
-            // Make it counter-clockwise so inside is E >= 0 for all edges.
             x.swap(1, 2);
             y.swap(1, 2);
             z.swap(1, 2);
             inv_w.swap(1, 2);
-            attrs.swap(1, 2);
             area = -area;
         }
-        let minx = (*x.iter().min()?).div_euclid(SUBPIXEL).max(0);
-        let maxx = (*x.iter().max()?)
-            .div_euclid(SUBPIXEL)
-            .min(width as i64 - 1);
-        let miny = (*y.iter().min()?).div_euclid(SUBPIXEL).max(0);
-        let maxy = (*y.iter().max()?)
-            .div_euclid(SUBPIXEL)
-            .min(height as i64 - 1);
+        let (Some(&x0), Some(&x1), Some(&y0), Some(&y1)) = (
+            x.iter().min(),
+            x.iter().max(),
+            y.iter().min(),
+            y.iter().max(),
+        ) else {
+            return false;
+        };
+        let minx = x0.div_euclid(SUBPIXEL).max(0);
+        let maxx = x1.div_euclid(SUBPIXEL).min(width as i64 - 1);
+        let miny = y0.div_euclid(SUBPIXEL).max(0);
+        let maxy = y1.div_euclid(SUBPIXEL).min(height as i64 - 1);
         if minx > maxx || miny > maxy {
-            return None;
+            return false;
         }
-        Some(Setup {
-            x,
-            y,
-            z,
-            inv_w,
-            attrs,
-            flat: provoking.attrs,
-            constant,
-            front,
-            bounds: [minx, miny, maxx, maxy],
-            inv_area: 1.0 / area as f64,
-        })
+        for (k, &src) in order.iter().enumerate() {
+            let iw = inv_w[k];
+            for (a, b) in self.attrs[k][..slots].iter_mut().zip(&v[src].attrs) {
+                *a = b * iw;
+            }
+        }
+        self.flat[..slots].copy_from_slice(&provoking.attrs[..slots]);
+        (self.x, self.y, self.z, self.inv_w) = (x, y, z, inv_w);
+        self.constant = constant;
+        self.front = front;
+        self.bounds = [minx, miny, maxx, maxy];
+        self.inv_area = 1.0 / area as f64;
+        true
     }
 
     /// Interpolates this triangle's attributes affinely in window space (FASTEST): the
