@@ -46,6 +46,19 @@ pub struct Setup {
     pub(crate) inv_area: f64,
 }
 
+/// `x.round() as i64` (half away from zero, saturating) without the library call `round`
+/// is on x86-64's baseline: truncate, then step by one where the fraction is a half or more
+/// (`x - trunc(x)` is exact). At `|x| >= 2^52` every f64 is an integer already.
+#[inline(always)]
+fn round_i64(x: f64) -> i64 {
+    if !(x.abs() < (1u64 << 52) as f64) {
+        return x as i64;
+    }
+    let t = x as i64;
+    let f = x - t as f64;
+    t + (f >= 0.5) as i64 - (f <= -0.5) as i64
+}
+
 impl Setup {
     /// A triangle with every field zero: what [`Setup::set_up`] fills in.
     pub(crate) const ZERO: Setup = Setup {
@@ -101,8 +114,8 @@ impl Setup {
             }
             let iw = 1.0 / c.w;
             let win = vp.to_window(c.truncate() * iw);
-            x[k] = (win.x as f64 * SUBPIXEL as f64).round() as i64;
-            y[k] = (win.y as f64 * SUBPIXEL as f64).round() as i64;
+            x[k] = round_i64(win.x as f64 * SUBPIXEL as f64);
+            y[k] = round_i64(win.y as f64 * SUBPIXEL as f64);
             z[k] = win.z.clamp(0.0, 1.0);
             inv_w[k] = iw;
         }
@@ -600,6 +613,36 @@ mod tests {
             (w, h),
             NV,
         )
+    }
+
+    #[test]
+    fn snapping_rounds_half_away_from_zero_as_f64_round() {
+        let mut next = crate::sampler::xorshift(0x0dd5_eed5);
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -2.5000001,
+        ];
+        xs.extend([
+            4503599627370495.5,
+            4503599627370497.0,
+            1e300,
+            -1e300,
+            f64::NAN,
+        ]);
+        for _ in 0..100_000 {
+            let v = (next() as i32) as f64 / 256.0 + (next() % 3) as f64 * 0.5;
+            xs.push(v);
+        }
+        for x in xs {
+            assert_eq!(round_i64(x), x.round() as i64, "{x}");
+        }
     }
 
     #[test]

@@ -122,6 +122,18 @@ impl Sink8 for Rgba8Pairs {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe { simd::store_rgba8_pairs(c, &mut self.0) }
     }
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn store_float(&mut self, c: float8::Float8) {
+        let mut t: Texels8 = [[0.0; LANES]; 4];
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { float8::store_lanes(c, &mut t) };
+        // GL's unorm conversion of eight colours at once, the numbers of `set_lane`'s.
+        let px = crate::texture::image::to_unorm8x4_lanes(&t);
+        for (k, p) in px.into_iter().enumerate() {
+            self.0[PAIR_ORDER[k]] = p;
+        }
+    }
 }
 
 /// Which level filter the eight-lane step uses: the binding's scalar kernels lane by lane
