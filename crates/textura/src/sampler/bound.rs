@@ -356,6 +356,7 @@ impl<'a> BoundTexture<'a> {
 
 /// The face and its `(s, t)` footprint for direction `r` with derivatives: `s = (s_c/|m_a| + 1)/2`
 /// differentiated by the quotient rule, on the face `r` selects.
+#[inline(always)]
 pub(super) fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footprint) {
     let fc = select_face(r);
     let (sc, tc) = (fc.sc_tc.x, fc.sc_tc.y);
