@@ -114,7 +114,8 @@ def main():
         print("| " + " | ".join(hdr) + " |")
         print("|" + "---|" * len(hdr))
         for r in rows:
-            print(f"| {r[0]} | {r[1]} | {r[2]:.3f} | {r[3]:.3f} | {r[4]:.2f} | {r[5]:.1f} |")
+            q = "identical" if r[5] == math.inf else "-" if math.isnan(r[5]) else f"{r[5]:.1f}"
+            print(f"| {r[0]} | {r[1]} | {r[2]:.3f} | {r[3]:.3f} | {r[4]:.2f} | {q} |")
     else:
         print("%-40s %6s %11s %11s %6s %7s" % hdr)
         for r in rows:
