@@ -51,7 +51,8 @@ pub struct Setup {
 /// (`x - trunc(x)` is exact). At `|x| >= 2^52` every f64 is an integer already.
 #[inline(always)]
 fn round_i64(x: f64) -> i64 {
-    if !(x.abs() < (1u64 << 52) as f64) {
+    // NaN too: `x as i64` is 0, as `NaN.round() as i64` is.
+    if x.is_nan() || x.abs() >= (1u64 << 52) as f64 {
         return x as i64;
     }
     let t = x as i64;
