@@ -17,7 +17,7 @@
 use glam::{Mat3, Mat4, Vec3, Vec4};
 
 use super::interpolate::{derivs8, Block};
-use super::mapped::{self, SpaceXf};
+use super::mapped::{self, EnvSample, SpaceXf};
 use super::output::{store_block, write_block};
 use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
@@ -45,7 +45,7 @@ enum Lookup {
     MappedFragment(Sample8),
     /// An environment texture looked up by direction ([`Plan::environments`]), the
     /// eight-lane lookup of its binding for a 2D layout.
-    Environment(Option<Sample8>),
+    Environment(EnvSample),
 }
 
 /// An environment unit's lookup, its space and the texture matrix's linear part (None for
@@ -119,7 +119,11 @@ impl Plan {
             ) {
                 (Some(_), _, _) => Lookup::Off,
                 (None, target, _) if unit.environment.is_some() => {
-                    Lookup::Environment((target != Target::CubeMap).then(|| unit.texture.sample8()))
+                    Lookup::Environment(if target == Target::CubeMap {
+                        EnvSample::Cube(unit.texture.sample_cube8())
+                    } else {
+                        EnvSample::Planar(unit.texture.sample8())
+                    })
                 }
                 (None, Target::CubeMap, _) => Lookup::Cube(unit.texture.sample_cube8()),
                 (None, _, None) => Lookup::Planar(unit.texture.sample8()),

@@ -8,9 +8,9 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 use super::interpolate::derivs8;
 use super::raster::LANES;
 use super::state::DrawState;
-use crate::environment::{EnvLookup, Footprint, Layout};
+use crate::environment::{EnvLookup, Footprint};
 use crate::mapping::{Coords, Dual, Space, UnitMapping, V3};
-use crate::sampler::{BoundTexture, Sample8, Texels8};
+use crate::sampler::{BoundTexture, Sample8, SampleCube8, Texels8};
 use crate::sampler::{Cube8, Lanes8};
 
 /// A mapping's space: how object-space vertices (per vertex) and the fragments' interpolated
@@ -180,16 +180,26 @@ pub(crate) fn duals8(v: &[Vec3; LANES]) -> [V3<Dual>; LANES] {
     })
 }
 
+/// An environment unit's eight-lane lookup, chosen per draw: a cube map's (the cube layout
+/// and only it has a cube-map texture, `pipeline::check` makes sure) or a 2D layout's.
+#[derive(Clone, Copy)]
+pub(crate) enum EnvSample {
+    /// A 2D layout: its formula gives `(s, t)` for the binding's 2D lookup.
+    Planar(Sample8),
+    /// The cube layout: the binding's cube lookup by direction.
+    Cube(SampleCube8),
+}
+
 /// Samples an environment texture in the directions `dirs` of eight fragments (with their
-/// derivatives), turned by the texture matrix's linear part `turn`: a cube map lane by lane
-/// (Table 8.27 and its derivatives, section 8.13), a 2D layout through its formula, eight
-/// lanes at once, with the level of detail from the chain rule or from the quad's
-/// differences of `(s, t)` as `env.footprint` says. Lanes outside `bits` are not sampled
-/// for a cube map (they are helpers of a 2D lookup's derivatives only).
+/// derivatives), turned by the texture matrix's linear part `turn`: a cube map by direction
+/// (Table 8.27 and its derivatives, section 8.13), a 2D layout through its formula, with the
+/// level of detail from the chain rule or from the quad's differences of `(s, t)` as
+/// `env.footprint` says. Lanes outside `bits` are not sampled for a cube map (they are
+/// helpers of a 2D lookup's derivatives only).
 pub(crate) fn env_sample8(
     env: &EnvLookup,
     texture: &BoundTexture<'_>,
-    sample: Option<Sample8>,
+    sample: EnvSample,
     turn: Option<&Mat3>,
     dirs: &[V3<Dual>; LANES],
     lod_bias: f32,
@@ -200,20 +210,22 @@ pub(crate) fn env_sample8(
         None => *dirs,
         Some(m) => std::array::from_fn(|i| turn_dual(m, dirs[i])),
     };
-    if env.layout == Layout::Cube {
-        let mut c = Cube8 {
-            bits,
-            ..Cube8::default()
-        };
-        for i in 0..LANES {
-            c.r[i] = d[i].value();
-            c.dr_dx[i] = Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx);
-            c.dr_dy[i] = Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy);
+    let sample = match sample {
+        EnvSample::Planar(sample) => sample,
+        EnvSample::Cube(sample) => {
+            let mut c = Cube8 {
+                bits,
+                ..Cube8::default()
+            };
+            for i in 0..LANES {
+                c.r[i] = d[i].value();
+                c.dr_dx[i] = Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx);
+                c.dr_dy[i] = Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy);
+            }
+            sample(texture, &c, lod_bias, texels);
+            return;
         }
-        texture.sample_cube8()(texture, &c, lod_bias, texels);
-        return;
-    }
-    let Some(sample) = sample else { return };
+    };
     let mut l = Lanes8::default();
     for i in 0..LANES {
         let f = env.layout.footprint(d[i]).unwrap_or_default();

@@ -315,24 +315,14 @@ pub(crate) fn rasterize(
 ) {
     #[cfg(target_arch = "x86_64")]
     if crate::cpu::simd() {
-        // SAFETY: the CPU has the features the functions are compiled for.
-        unsafe {
-            if plan.direct.is_some() {
-                rasterize_avx2_direct(state, plan, t, band, block);
-            } else {
-                rasterize_avx2(state, plan, t, band, block);
-            }
-        }
+        // SAFETY: the CPU has the features the function is compiled for.
+        unsafe { rasterize_avx2(state, plan, t, band, block) };
         return;
     }
-    if plan.direct.is_some() {
-        rasterize_band::<true>(state, plan, t, band, block);
-    } else {
-        rasterize_band::<false>(state, plan, t, band, block);
-    }
+    rasterize_band(state, plan, t, band, block)
 }
 
-/// [`rasterize_band`] compiled for AVX2 and FMA, with the general shading.
+/// [`rasterize_band`] compiled for AVX2 and FMA.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
@@ -345,26 +335,7 @@ unsafe fn rasterize_avx2(
     band: Band<'_>,
     block: &mut Block,
 ) {
-    rasterize_band::<false>(state, plan, t, band, block)
-}
-
-/// [`rasterize_band`] compiled for AVX2 and FMA for a draw with [`Plan::direct`]: a copy of
-/// the traversal without the general shader in it, so that the general shader's size and
-/// register pressure do not shape the code of the hottest loop (measured: the floor's frame
-/// took 8% more instructions once the general shader had grown, with no change of its own).
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA, and `plan.direct` must be `Some`.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn rasterize_avx2_direct(
-    state: &DrawState<'_>,
-    plan: &Plan,
-    t: &Setup,
-    band: Band<'_>,
-    block: &mut Block,
-) {
-    rasterize_band::<true>(state, plan, t, band, block)
+    rasterize_band(state, plan, t, band, block)
 }
 
 /// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
@@ -451,36 +422,20 @@ impl Walk {
     /// share their mipmap levels).
     #[inline(always)]
     fn lane_edges(&self, corner: &[i64; 3], bits: u8) -> [[f64; LANES]; 3] {
-        // The lanes each lane takes its offsets from: its own, or the other quad's (the
-        // same lane of it). Plain loops over offsets converted once per triangle and band,
-        // so each vectorises: this runs once per block, and `array::from_fn`'s closures are
-        // left out of line when the function around them grows.
-        let of = &self.off_f;
+        // Lane i takes the offsets of lane `from + (i & keep)`: its own (0, 7), or the same
+        // lane of the covered quad (0, 3 or 4, 3). A plain loop over offsets converted once
+        // per triangle and band: `array::from_fn`'s closures are left out of line when the
+        // function around them grows.
+        let (from, keep) = match (bits & 0x0f, bits & 0xf0) {
+            (0, _) => (4, 3),
+            (_, 0) => (0, 3),
+            _ => (0, 7),
+        };
         let mut e = [[0f64; LANES]; 3];
-        match (bits & 0x0f, bits & 0xf0) {
-            (0, _) => {
-                for k in 0..3 {
-                    let c = corner[k] as f64;
-                    for i in 0..LANES {
-                        e[k][i] = c + of[k][4 + (i & 3)];
-                    }
-                }
-            }
-            (_, 0) => {
-                for k in 0..3 {
-                    let c = corner[k] as f64;
-                    for i in 0..LANES {
-                        e[k][i] = c + of[k][i & 3];
-                    }
-                }
-            }
-            _ => {
-                for k in 0..3 {
-                    let c = corner[k] as f64;
-                    for i in 0..LANES {
-                        e[k][i] = c + of[k][i];
-                    }
-                }
+        for k in 0..3 {
+            let c = corner[k] as f64;
+            for i in 0..LANES {
+                e[k][i] = c + self.off_f[k][from + (i & keep)];
             }
         }
         e
@@ -490,13 +445,7 @@ impl Walk {
 /// Visits the quads of `t` inside the band two at a time (eight lanes), row of quads by row
 /// of quads, and shades each block that has a covered pixel.
 #[inline(always)]
-fn rasterize_band<const DIRECT: bool>(
-    state: &DrawState<'_>,
-    plan: &Plan,
-    t: &Setup,
-    band: Band<'_>,
-    blk: &mut Block,
-) {
+fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, blk: &mut Block) {
     let Some(walk) = Walk::new(state, t, band.y0, band.y1) else {
         return;
     };
@@ -532,7 +481,7 @@ fn rasterize_band<const DIRECT: bool>(
                 for i in 0..LANES {
                     blk.k[i] = k0 + k_off[i];
                 }
-                shade::<DIRECT>(state, plan, t, &bary, bits, blk, color, hdr, depth);
+                shade(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }
         qy += 2;
@@ -542,10 +491,9 @@ fn rasterize_band<const DIRECT: bool>(
 /// The fragment stages of one block with covered lanes `bits`: the early depth test where
 /// nothing before it can discard a fragment, then shading and the per-fragment operations
 /// (the direct REPLACE path, or interpolation of the plan's slots and the general shader).
-/// `DIRECT`: the draw has [`Plan::direct`] (the general shader is then not compiled in).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn shade<const DIRECT: bool>(
+fn shade(
     state: &DrawState<'_>,
     plan: &Plan,
     t: &Setup,
@@ -565,10 +513,7 @@ fn shade<const DIRECT: bool>(
             }
         }
     }
-    if DIRECT {
-        let Some(sample) = plan.direct else {
-            return;
-        };
+    if let Some(sample) = plan.direct {
         // Plan::direct excludes the alpha test, so depth was tested above.
         debug_assert!(early_depth);
         let tc = TEX;

@@ -26,7 +26,7 @@
 use glam::{Vec2, Vec4};
 
 use super::bound::{cube_footprint, BoundTexture, INCOMPLETE_COLOR};
-use super::filter::{self, Filtered, NoTrace};
+use super::filter::{Filtered, NoTrace};
 use super::lanes::{Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, Wrap};
@@ -282,20 +282,13 @@ impl<W: Wrap8> Kernels for Avx2<W> {
 }
 
 impl BoundTexture<'_> {
-    /// Whether the eight-lane path applies: isotropic 1D and 2D lookups of a complete
-    /// texture (anisotropy has its own eight-lane path).
-    fn lanes_ok(&self) -> bool {
+    /// Whether the isotropic eight-lane path applies to a complete texture of this target
+    /// (1D and 2D ones, or cube maps in `cube_eight`; anisotropic 1D and 2D lookups have
+    /// their own eight-lane path, anisotropic cube lookups go lane by lane).
+    fn lanes_ok(&self, cube: bool) -> bool {
         self.incomplete().is_none()
-            && self.texture().target() != Target::CubeMap
-            && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
-    }
-
-    /// Whether the eight-lane cube path applies: isotropic lookups of a complete cube map
-    /// (anisotropic ones go lane by lane).
-    fn lanes_ok_cube(&self) -> bool {
-        self.incomplete().is_none()
-            && self.texture().target() == Target::CubeMap
-            && !(self.state().max_anisotropy > 1.0 && self.state().min_filter.uses_mipmaps())
+            && (self.texture().target() == Target::CubeMap) == cube
+            && !self.anisotropic()
     }
 
     /// Whether the anisotropic eight-lane path may apply: anisotropic 1D and 2D lookups of
@@ -303,8 +296,7 @@ impl BoundTexture<'_> {
     fn aniso_lanes_ok(&self) -> bool {
         self.incomplete().is_none()
             && self.texture().target() != Target::CubeMap
-            && self.state().max_anisotropy > 1.0
-            && self.state().min_filter.uses_mipmaps()
+            && self.anisotropic()
     }
 
     /// Whether both wrap modes are REPEAT on a power-of-two texture (so on every level of
@@ -400,7 +392,7 @@ impl BoundTexture<'_> {
             return;
         }
         #[cfg(target_arch = "x86_64")]
-        if self.lanes_ok()
+        if self.lanes_ok(false)
             && self.texture().target() == Target::Texture2D
             && self.texture().tiling().is_none()
             && crate::cpu::simd()
@@ -509,7 +501,7 @@ fn eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32
     } else {
         fp
     };
-    if b.lanes_ok() && lanes::<K, O>(b, fp, unit_bias, out) {
+    if b.lanes_ok(false) && lanes::<K, O>(b, fp, unit_bias, out) {
         return;
     }
     if b.aniso_lanes_ok() && aniso_lanes::<K, O>(b, fp, unit_bias, out) {
@@ -645,7 +637,7 @@ fn lanes<K: Kernels, O: Sink8>(
     out: &mut O,
 ) -> bool {
     let lam = lambdas(b, fp, unit_bias);
-    at_lambdas::<K, O, false>(b, 0, &lam, &fp.s, &fp.t, out)
+    at_lambdas::<K, O>(b, 0, &lam, &fp.s, &fp.t, out)
 }
 
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
@@ -697,7 +689,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
         );
         if g == 0 {
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _, false>(b, 0, &glam, &s0, &t0, &mut c) {
+            if !at_lambdas::<K, _>(b, 0, &glam, &s0, &t0, &mut c) {
                 return false;
             }
             for k in (0..LANES).filter(|&k| n[k] == g) {
@@ -717,7 +709,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
                 (s[k], t[k]) = (p.x, p.y);
             }
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _, false>(b, 0, &glam, &s, &t, &mut c) {
+            if !at_lambdas::<K, _>(b, 0, &glam, &s, &t, &mut c) {
                 return false;
             }
             for k in 0..LANES {
@@ -734,12 +726,11 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
     true
 }
 
-/// Eight lookups at levels of detail `lam` and points `(s, t)` of face `face`; `false` if the
-/// lanes do not share their levels. `CUBE`: a cube map's face (seamless LINEAR then reads
-/// across the face's edges); a constant, so that the planar lookups compile without it (with
-/// the test in, the floor's frame took 8% more instructions).
+/// Eight lookups at levels of detail `lam` and points `(s, t)` of face `face` (0 but for a
+/// cube map, whose seamless LINEAR reads across the face's edges); `false` if the lanes do
+/// not share their levels.
 #[inline(always)]
-fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
+fn at_lambdas<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
     face: usize,
     lam: &[f32; LANES],
@@ -771,7 +762,7 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
             if !same {
                 return false;
             }
-            if CUBE && b.seamless() && f == MagFilter::Linear {
+            if b.seamless() && f == MagFilter::Linear {
                 cube_lanes::<K, _>(b, face, (d, None), (s, t), out);
             } else {
                 level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
@@ -794,7 +785,7 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
                 return false;
             }
             let f = st.min_filter.texel_filter();
-            if CUBE && b.seamless() && f == MagFilter::Linear {
+            if b.seamless() && f == MagFilter::Linear {
                 cube_lanes::<K, _>(b, face, (d1, Some((d2, &frac))), (s, t), out);
                 return true;
             }
@@ -837,8 +828,8 @@ fn cube_lanes<K: Kernels, O: Sink8>(
     }
 }
 
-/// One lane of [`cube_lanes`] by the scalar seamless filter, as the reference lookup
-/// filters and blends it; out of line (the lanes at face edges are few).
+/// One lane of [`cube_lanes`] by the reference lookup's level filter and blend; out of line
+/// (the lanes at face edges are few).
 #[cold]
 #[inline(never)]
 fn cube_lane(
@@ -848,14 +839,13 @@ fn cube_lane(
     s: f32,
     t: f32,
 ) -> Vec4 {
-    let faces =
-        |d: u32| -> [&Image; 6] { std::array::from_fn(|k| &b.texture().levels(k)[d as usize]) };
-    let lo = filter::cube_linear(&faces(d), face, s, t, &mut NoTrace);
+    let st = Vec2::new(s, t);
+    let lo = b.filter_level(face, d, MagFilter::Linear, st, &mut NoTrace);
     match two {
-        None => lo,
+        None => lo.color(),
         Some((d2, f)) => {
-            let hi = filter::cube_linear(&faces(d2), face, s, t, &mut NoTrace);
-            Filtered::blend(Filtered::Float(lo), Filtered::Float(hi), f)
+            let hi = b.filter_level(face, d2, MagFilter::Linear, st, &mut NoTrace);
+            Filtered::blend(lo, hi, f)
         }
     }
 }
@@ -881,9 +871,9 @@ fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: 
     }
     // The faces of a complete cube map are squares of one size, so the level of detail is
     // the same whichever face it is computed on.
-    if b.lanes_ok_cube() && faces.iter().all(|&f| f == faces[0]) {
+    if b.lanes_ok(true) && faces.iter().all(|&f| f == faces[0]) {
         let lam = lambdas(b, &fp, unit_bias);
-        if at_lambdas::<K, _, true>(b, faces[0], &lam, &fp.s, &fp.t, out) {
+        if at_lambdas::<K, _>(b, faces[0], &lam, &fp.s, &fp.t, out) {
             return;
         }
     }

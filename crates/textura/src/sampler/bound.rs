@@ -188,6 +188,13 @@ impl<'a> BoundTexture<'a> {
         self.lookup(face, fp.st, fp.d_dx, fp.d_dy, unit_bias, &mut NoTrace)
     }
 
+    /// Whether lookups may be anisotropic: EXT_texture_filter_anisotropic applies to
+    /// mipmapped minification with a maximum anisotropy above 1.
+    #[inline(always)]
+    pub(super) fn anisotropic(&self) -> bool {
+        self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps()
+    }
+
     /// Whether this is a cube map filtered seamlessly (section 8.13.1).
     #[inline(always)]
     pub(super) fn seamless(&self) -> bool {
@@ -244,7 +251,7 @@ impl<'a> BoundTexture<'a> {
         dy: Vec2,
         unit_bias: f32,
     ) -> Option<Probes> {
-        if !(self.state.max_anisotropy > 1.0 && self.state.min_filter.uses_mipmaps()) {
+        if !self.anisotropic() {
             return None;
         }
         let base_img = &self.texture.levels(face)[self.base as usize];
@@ -331,7 +338,7 @@ impl<'a> BoundTexture<'a> {
     }
 
     #[inline(always)]
-    fn filter_level<O: Observer>(
+    pub(super) fn filter_level<O: Observer>(
         &self,
         face: usize,
         level: u32,

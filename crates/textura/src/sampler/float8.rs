@@ -117,56 +117,45 @@ impl<'a> Level<'a> {
     /// `img` as these kernels read it with wrap modes `wrap` (s, t) and border colour
     /// `border`, or `None` where the fixed-point kernels or the scalar ones filter it: an
     /// RGBA8 level without a border mode (the scalar path filters it in fixed point, so it is
-    /// [`super::simd::Level`]'s), or a side of 2^15 texels or more.
+    /// [`super::simd::Level`]'s), or a level [`Level::with`] refuses.
     pub(crate) fn new(img: &'a Image, wrap: (Wrap, Wrap), border: Vec4) -> Option<Self> {
-        const SIDE: u32 = 1 << 15;
-        let (w, h) = (img.width(), img.height());
-        if !(w < SIDE && h < SIDE) {
-            return None;
+        let l = Level::with(img, wrap, border)?;
+        match l.texels {
+            Stored::Unorm8(_) if !(l.s.border || l.t.border) => None,
+            _ => Some(l),
         }
-        let (s, t) = (Axis::new(wrap.0, w)?, Axis::new(wrap.1, h)?);
-        let texels = img.stored();
-        match texels {
-            Stored::Unorm8(_) if !(s.border || t.border) => return None,
-            // Float texels are gathered by channel index, 4 per texel: it must fit an i32.
-            Stored::F32(_) if w as u64 * h as u64 * 4 > i32::MAX as u64 => return None,
-            _ => {}
-        }
-        debug_assert_eq!(
-            match texels {
-                Stored::Unorm8(t) | Stored::Srgb8(t, _) => t.len(),
-                Stored::F32(t) => t.len(),
-            },
-            w as usize * h as usize
-        );
-        Some(Level {
-            texels,
-            w,
-            s,
-            t,
-            border,
-        })
     }
 
-    /// Face level `img` of a seamless cube map as `filter::cube_linear` reads it: every
-    /// encoding in f32 (the seamless filter blends in f32 whatever the texels), indices
-    /// inside the face as they are. `None` for a side of 2^15 texels or more.
+    /// Face level `img` of a seamless cube map as `filter::cube_linear` reads it inside the
+    /// face: every encoding in f32 (the seamless filter blends in f32 whatever the texels),
+    /// indices as they are (CLAMP_TO_EDGE only keeps the gathers in range).
     pub(crate) fn seamless(img: &'a Image) -> Option<Self> {
+        Level::with(img, (Wrap::ClampToEdge, Wrap::ClampToEdge), Vec4::ZERO)
+    }
+
+    /// The level with these wraps and border, or `None` for a side of 2^15 texels or more
+    /// (row offsets are 16-bit multiplies) or float texels too many to index by channel in
+    /// an i32.
+    fn with(img: &'a Image, wrap: (Wrap, Wrap), border: Vec4) -> Option<Self> {
         const SIDE: u32 = 1 << 15;
         let (w, h) = (img.width(), img.height());
         if !(w < SIDE && h < SIDE) {
             return None;
         }
         let texels = img.stored();
-        if matches!(texels, Stored::F32(_)) && w as u64 * h as u64 * 4 > i32::MAX as u64 {
-            return None;
-        }
+        let len = match texels {
+            Stored::Unorm8(t) | Stored::Srgb8(t, _) => t.len(),
+            // Float texels are gathered by channel index, 4 per texel: it must fit an i32.
+            Stored::F32(_) if w as u64 * h as u64 * 4 > i32::MAX as u64 => return None,
+            Stored::F32(t) => t.len(),
+        };
+        debug_assert_eq!(len, w as usize * h as usize);
         Some(Level {
             texels,
             w,
-            s: Axis::new(Wrap::ClampToEdge, w)?,
-            t: Axis::new(Wrap::ClampToEdge, h)?,
-            border: Vec4::ZERO,
+            s: Axis::new(wrap.0, w)?,
+            t: Axis::new(wrap.1, h)?,
+            border,
         })
     }
 
@@ -178,17 +167,17 @@ impl<'a> Level<'a> {
     /// The CPU must have AVX2 and FMA.
     #[inline(always)]
     pub(crate) unsafe fn cube_linear8(&self, s: __m256, t: __m256) -> (Float8, u8) {
-        // SAFETY: register arithmetic and `filter8`; the caller guarantees AVX2 and FMA.
+        // SAFETY: register arithmetic and `linear`; the caller guarantees AVX2 and FMA.
         unsafe {
-            let (i0, _) = self.s.split(s, 0.5);
-            let (j0, _) = self.t.split(t, 0.5);
+            let (i0, a) = self.s.split(s, 0.5);
+            let (j0, b) = self.t.split(t, 0.5);
             // i0 and i0 + 1 inside [0, n): i0 in [0, n - 2].
             let edge = _mm256_or_si256(
                 outside(i0, self.s.size as i32 - 2),
                 outside(j0, self.t.size as i32 - 2),
             );
             let bits = _mm256_movemask_ps(_mm256_castsi256_ps(edge)) as u8;
-            (self.filter8(MagFilter::Linear, s, t), bits)
+            (self.linear((i0, a), (j0, b)), bits)
         }
     }
 
@@ -278,22 +267,31 @@ impl<'a> Level<'a> {
                     }
                     self.fetch(i, j)
                 }
-                MagFilter::Linear => {
-                    let (i0, a) = self.s.split(s, 0.5);
-                    let (j0, b) = self.t.split(t, 0.5);
-                    let one = _mm256_set1_epi32(1);
-                    let (i1, j1) = (_mm256_add_epi32(i0, one), _mm256_add_epi32(j0, one));
-                    let (t00, t10) = (self.fetch(i0, j0), self.fetch(i1, j0));
-                    let (t01, t11) = (self.fetch(i0, j1), self.fetch(i1, j1));
-                    let mut c = t00;
-                    for k in 0..4 {
-                        let top = lerp(t00[k], t10[k], a);
-                        let bottom = lerp(t01[k], t11[k], a);
-                        c[k] = lerp(top, bottom, b);
-                    }
-                    c
-                }
+                MagFilter::Linear => self.linear(self.s.split(s, 0.5), self.t.split(t, 0.5)),
             }
+        }
+    }
+
+    /// LINEAR from the texel-space splits `(i0, alpha)`, `(j0, beta)`: the 2x2 texels from
+    /// `(i0, j0)`, the rows blended with alpha, then the rows with beta.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn linear(&self, (i0, a): (__m256i, __m256), (j0, b): (__m256i, __m256)) -> Float8 {
+        // SAFETY: register arithmetic and `fetch`; the caller guarantees AVX2 and FMA.
+        unsafe {
+            let one = _mm256_set1_epi32(1);
+            let (i1, j1) = (_mm256_add_epi32(i0, one), _mm256_add_epi32(j0, one));
+            let (t00, t10) = (self.fetch(i0, j0), self.fetch(i1, j0));
+            let (t01, t11) = (self.fetch(i0, j1), self.fetch(i1, j1));
+            let mut c = t00;
+            for k in 0..4 {
+                let top = lerp(t00[k], t10[k], a);
+                let bottom = lerp(t01[k], t11[k], a);
+                c[k] = lerp(top, bottom, b);
+            }
+            c
         }
     }
 }

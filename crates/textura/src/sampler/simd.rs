@@ -202,8 +202,8 @@ pub(crate) struct AnyWrap;
 ///
 /// (MIRRORED_REPEAT is `(size-1) - mirror((i mod 2size) - size)`, and `(size-1) - x` is
 /// `!x + size`; `mirror(a) = a >= 0 ? a : -(1 + a)` is `a ^ (a >> 31)`.) `max` is `size - 1`.
-/// `i mod m` is `i & (m - 1)` where `m` is a power of two (`mask`), else [`modulo8`]
-/// (`modulo` = m; 0 where the mask applies, -1 for no reduction).
+/// `i mod m` is [`modulo8`] where `m` is not a power of two (`modulo` = m), else `i & mask`
+/// (`modulo` = 0; `mask` = m - 1, or -1 for the clamping modes, which do not reduce).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct AxisWrap {
     modulo: i32,

@@ -218,7 +218,7 @@ pub(super) fn eight<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32,
                 inner(b, &at, unit_bias, gv);
             }
             let st = b.state();
-            let isotropic = !(st.max_anisotropy > 1.0 && st.min_filter.uses_mipmaps());
+            let isotropic = !b.anisotropic();
             let lam = isotropic.then(|| super::batch::lambdas(b, fp, unit_bias));
             for k in 0..LANES {
                 let levels = match lam {
