@@ -188,41 +188,48 @@ impl<'a> Level<'a> {
     /// The CPU must have AVX2 and FMA.
     #[inline(always)]
     unsafe fn fetch(&self, i: __m256i, j: __m256i) -> Float8 {
-        // SAFETY: AVX2 by the caller's guarantee. The wrapped indices are in [0, w) and
-        // [0, h) (the `Wrap8` contract), so `j * w + i` is a texel of the level (`new` checked
-        // the length), and 4 times it fits an i32 for float texels (`new` checked that too);
-        // the sRGB table is indexed by bytes.
+        // SAFETY: AVX2 by the caller's guarantee; the wrapped indices are in [0, w) and
+        // [0, h) (the `Wrap8` contract), so `j * w + i` is a texel of the level.
         unsafe {
             let (i, ib) = self.s.wrap(i);
             let (j, jb) = self.t.wrap(j);
-            let idx = _mm256_add_epi32(simd::row_offset(j, _mm256_set1_epi32(self.w as i32)), i);
-            let byte = _mm256_set1_epi32(0xff);
-            let mut c = match self.texels {
-                Stored::Unorm8(t) => {
-                    let g = simd::gather(t, idx);
-                    [
-                        unorm(_mm256_and_si256(g, byte)),
-                        unorm(_mm256_and_si256(_mm256_srli_epi32::<8>(g), byte)),
-                        unorm(_mm256_and_si256(_mm256_srli_epi32::<16>(g), byte)),
-                        unorm(_mm256_srli_epi32::<24>(g)),
-                    ]
+            let row = simd::row_offset(j, _mm256_set1_epi32(self.w as i32));
+            let c = self.texels(_mm256_add_epi32(row, i));
+            self.with_border(c, _mm256_or_si256(ib, jb))
+        }
+    }
+
+    /// The border colour in the lanes `out` (all ones there), where a border mode reads it.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn with_border(&self, mut c: Float8, out: __m256i) -> Float8 {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            if self.s.border || self.t.border {
+                let out = _mm256_castsi256_ps(out);
+                for (ch, bc) in c.iter_mut().zip(self.border.to_array()) {
+                    *ch = _mm256_blendv_ps(*ch, _mm256_set1_ps(bc), out);
                 }
-                Stored::Srgb8(t, lut) => {
-                    let g = simd::gather(t, idx);
-                    let p = lut.as_ptr();
-                    [
-                        _mm256_i32gather_ps::<4>(p, _mm256_and_si256(g, byte)),
-                        _mm256_i32gather_ps::<4>(
-                            p,
-                            _mm256_and_si256(_mm256_srli_epi32::<8>(g), byte),
-                        ),
-                        _mm256_i32gather_ps::<4>(
-                            p,
-                            _mm256_and_si256(_mm256_srli_epi32::<16>(g), byte),
-                        ),
-                        unorm(_mm256_srli_epi32::<24>(g)),
-                    ]
-                }
+            }
+            c
+        }
+    }
+
+    /// The texels at eight indices into the level, decoded as
+    /// [`crate::texture::Image::texel`] decodes them.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, w * h)`.
+    #[inline(always)]
+    unsafe fn texels(&self, idx: __m256i) -> Float8 {
+        // SAFETY: AVX2 by the caller's guarantee; the indices are texels of the level (its
+        // guarantee), and 4 times one fits an i32 for float texels (`with` checked it).
+        unsafe {
+            match self.texels {
+                Stored::Unorm8(t) => decode_unorm8(simd::gather(t, idx)),
+                Stored::Srgb8(t, lut) => decode_srgb8(simd::gather(t, idx), lut),
                 Stored::F32(t) => {
                     let p = t.as_ptr() as *const f32;
                     let k = _mm256_slli_epi32::<2>(idx);
@@ -233,15 +240,32 @@ impl<'a> Level<'a> {
                         _mm256_i32gather_ps::<4>(p.add(3), k),
                     ]
                 }
-            };
-            if self.s.border || self.t.border {
-                let out = _mm256_castsi256_ps(_mm256_or_si256(ib, jb));
-                let b = self.border.to_array();
-                for (ch, bc) in c.iter_mut().zip(b) {
-                    *ch = _mm256_blendv_ps(*ch, _mm256_set1_ps(bc), out);
-                }
             }
-            c
+        }
+    }
+
+    /// The texels at `idx` and at `idx + 1`, decoded: [`Level::texels`] twice, read as
+    /// one load per lane of the two neighbours (`simd::gather_pairs`; a 32-byte load of two
+    /// float texels, transposed).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, w * h - 1)`.
+    #[inline(always)]
+    unsafe fn texel_pairs(&self, idx: __m256i) -> (Float8, Float8) {
+        // SAFETY: AVX2 by the caller's guarantee; texels `idx` and `idx + 1` are in the
+        // level by its guarantee.
+        unsafe {
+            match self.texels {
+                Stored::Unorm8(t) => {
+                    let (a, b) = simd::gather_pairs(t, idx);
+                    (decode_unorm8(a), decode_unorm8(b))
+                }
+                Stored::Srgb8(t, lut) => {
+                    let (a, b) = simd::gather_pairs(t, idx);
+                    (decode_srgb8(a, lut), decode_srgb8(b, lut))
+                }
+                Stored::F32(t) => f32_pairs(t, idx),
+            }
         }
     }
 
@@ -282,9 +306,36 @@ impl<'a> Level<'a> {
         // SAFETY: register arithmetic and `fetch`; the caller guarantees AVX2 and FMA.
         unsafe {
             let one = _mm256_set1_epi32(1);
-            let (i1, j1) = (_mm256_add_epi32(i0, one), _mm256_add_epi32(j0, one));
-            let (t00, t10) = (self.fetch(i0, j0), self.fetch(i1, j0));
-            let (t01, t11) = (self.fetch(i0, j1), self.fetch(i1, j1));
+            let (ia, a_out) = self.s.wrap(i0);
+            let (ib, b_out) = self.s.wrap(_mm256_add_epi32(i0, one));
+            let (ja, ja_out) = self.t.wrap(j0);
+            let (jb, jb_out) = self.t.wrap(_mm256_add_epi32(j0, one));
+            let w = _mm256_set1_epi32(self.w as i32);
+            let (ra, rb) = (simd::row_offset(ja, w), simd::row_offset(jb, w));
+            // With ib = ia + 1 in every lane, `j * w + ia` is at most `w * h - 2`.
+            let ((t00, t10), (t01, t11)) = if simd::adjacent(ia, ib) {
+                (
+                    self.texel_pairs(_mm256_add_epi32(ra, ia)),
+                    self.texel_pairs(_mm256_add_epi32(rb, ia)),
+                )
+            } else {
+                (
+                    (
+                        self.texels(_mm256_add_epi32(ra, ia)),
+                        self.texels(_mm256_add_epi32(ra, ib)),
+                    ),
+                    (
+                        self.texels(_mm256_add_epi32(rb, ia)),
+                        self.texels(_mm256_add_epi32(rb, ib)),
+                    ),
+                )
+            };
+            let (t00, t10, t01, t11) = (
+                self.with_border(t00, _mm256_or_si256(a_out, ja_out)),
+                self.with_border(t10, _mm256_or_si256(b_out, ja_out)),
+                self.with_border(t01, _mm256_or_si256(a_out, jb_out)),
+                self.with_border(t11, _mm256_or_si256(b_out, jb_out)),
+            );
             let mut c = t00;
             for k in 0..4 {
                 let top = lerp(t00[k], t10[k], a);
@@ -293,6 +344,88 @@ impl<'a> Level<'a> {
             }
             c
         }
+    }
+}
+
+/// Eight raw RGBA8 texels (one per 32-bit lane) as unorm colours.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn decode_unorm8(g: __m256i) -> Float8 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let byte = _mm256_set1_epi32(0xff);
+        [
+            unorm(_mm256_and_si256(g, byte)),
+            unorm(_mm256_and_si256(_mm256_srli_epi32::<8>(g), byte)),
+            unorm(_mm256_and_si256(_mm256_srli_epi32::<16>(g), byte)),
+            unorm(_mm256_srli_epi32::<24>(g)),
+        ]
+    }
+}
+
+/// Eight raw sRGB8_ALPHA8 texels as linear colours: the colour bytes through the decode
+/// table `lut` (gathered), alpha as unorm.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn decode_srgb8(g: __m256i, lut: &[f32; 256]) -> Float8 {
+    // SAFETY: AVX2 by the caller's guarantee; the table is indexed by bytes.
+    unsafe {
+        let byte = _mm256_set1_epi32(0xff);
+        let p = lut.as_ptr();
+        [
+            _mm256_i32gather_ps::<4>(p, _mm256_and_si256(g, byte)),
+            _mm256_i32gather_ps::<4>(p, _mm256_and_si256(_mm256_srli_epi32::<8>(g), byte)),
+            _mm256_i32gather_ps::<4>(p, _mm256_and_si256(_mm256_srli_epi32::<16>(g), byte)),
+            unorm(_mm256_srli_epi32::<24>(g)),
+        ]
+    }
+}
+
+/// The float texels at `idx` and `idx + 1` of eight lanes, channel by channel: one 32-byte
+/// load per lane (its two texels), then a 4x4 transpose in each 128-bit half of lanes 0..4
+/// and of lanes 4..8, whose halves are put together.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, and texels `idx` and `idx + 1` must be in `t` in every lane.
+#[inline(always)]
+unsafe fn f32_pairs(t: &[Vec4], idx: __m256i) -> (Float8, Float8) {
+    // SAFETY: each load reads the 32 bytes of texels `k[l]` and `k[l] + 1`, inside `t` by
+    // the caller's guarantee; AVX2 by the caller's guarantee.
+    unsafe {
+        let mut k = [0i32; LANES];
+        _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, idx);
+        let p = t.as_ptr() as *const f32;
+        let mut v = [_mm256_setzero_ps(); LANES];
+        for l in 0..LANES {
+            v[l] = _mm256_loadu_ps(p.add(4 * k[l] as usize));
+        }
+        // Per four lanes: r g b a of the first texel in the low halves, of the second in the
+        // high halves.
+        let mut q = [[_mm256_setzero_ps(); 4]; 2];
+        for h in 0..2 {
+            let b = 4 * h;
+            let t0 = _mm256_unpacklo_ps(v[b], v[b + 1]); // r0 r1 g0 g1 | r0' r1' g0' g1'
+            let t1 = _mm256_unpackhi_ps(v[b], v[b + 1]); // b0 b1 a0 a1 | ...
+            let t2 = _mm256_unpacklo_ps(v[b + 2], v[b + 3]);
+            let t3 = _mm256_unpackhi_ps(v[b + 2], v[b + 3]);
+            q[h] = [
+                _mm256_shuffle_ps::<0x44>(t0, t2),
+                _mm256_shuffle_ps::<0xee>(t0, t2),
+                _mm256_shuffle_ps::<0x44>(t1, t3),
+                _mm256_shuffle_ps::<0xee>(t1, t3),
+            ];
+        }
+        let mut first = [_mm256_setzero_ps(); 4];
+        let mut second = first;
+        for c in 0..4 {
+            first[c] = _mm256_permute2f128_ps::<0x20>(q[0][c], q[1][c]);
+            second[c] = _mm256_permute2f128_ps::<0x31>(q[0][c], q[1][c]);
+        }
+        (first, second)
     }
 }
 

@@ -307,6 +307,54 @@ pub(super) unsafe fn gather(texels: &[[u8; 4]], idx: __m256i) -> __m256i {
     unsafe { _mm256_i32gather_epi32::<4>(texels.as_ptr() as *const i32, idx) }
 }
 
+/// The texels at `idx` and at `idx + 1` for eight lanes, as two [`gather`]s would return
+/// them, read as one 8-byte load per lane: LINEAR's two texels of a row, when no lane's
+/// second index wrapped ([`adjacent`]). Gathers are slow on the CPUs this runs on (an
+/// eight-lane `vpgatherdd` costs about as much as eight 32-byte loads on Zen 3), and the
+/// two texels of a row are next to each other in memory.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, texels.len() - 1)`.
+#[inline(always)]
+pub(super) unsafe fn gather_pairs(texels: &[[u8; 4]], idx: __m256i) -> (__m256i, __m256i) {
+    // SAFETY: each load reads the 8 bytes of texels `k[l]` and `k[l] + 1`, both inside
+    // `texels` by the caller's guarantee; AVX2 by the caller's guarantee.
+    unsafe {
+        let mut k = [0i32; LANES];
+        _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, idx);
+        let p = texels.as_ptr();
+        macro_rules! two {
+            ($a:expr, $b:expr) => {
+                _mm_castpd_si128(_mm_loadh_pd(
+                    _mm_castsi128_pd(_mm_loadl_epi64(p.add(k[$a] as usize) as *const __m128i)),
+                    p.add(k[$b] as usize) as *const f64,
+                ))
+            };
+        }
+        // x: lanes 0, 1 | 4, 5 and y: lanes 2, 3 | 6, 7, each lane's pair a 64-bit element.
+        let x = _mm256_castsi256_ps(_mm256_set_m128i(two!(4, 5), two!(0, 1)));
+        let y = _mm256_castsi256_ps(_mm256_set_m128i(two!(6, 7), two!(2, 3)));
+        (
+            _mm256_castps_si256(_mm256_shuffle_ps::<0x88>(x, y)),
+            _mm256_castps_si256(_mm256_shuffle_ps::<0xdd>(x, y)),
+        )
+    }
+}
+
+/// Whether every lane's wrapped second index `i1` is its first `i0` plus one: the two
+/// texels of each row are then adjacent in memory ([`gather_pairs`]).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(super) unsafe fn adjacent(i0: __m256i, i1: __m256i) -> bool {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let next = _mm256_add_epi32(i0, _mm256_set1_epi32(1));
+        _mm256_movemask_epi8(_mm256_cmpeq_epi32(next, i1)) == -1
+    }
+}
+
 /// Eight raw RGBA8 texels in fixed point: each byte `v` as the 16-bit `v << 7`.
 ///
 /// # Safety
@@ -465,10 +513,24 @@ unsafe fn linear8<W: Wrap8>(l: &Level<'_, W>, s: __m256, t: __m256) -> Fixed8 {
             row_offset(W::wrap(l.t, j0), wv),
             row_offset(W::wrap(l.t, _mm256_add_epi32(j0, one)), wv),
         );
-        let t00 = gather(l.texels, _mm256_add_epi32(ja, ia));
-        let t10 = gather(l.texels, _mm256_add_epi32(ja, ib));
-        let t01 = gather(l.texels, _mm256_add_epi32(jb, ia));
-        let t11 = gather(l.texels, _mm256_add_epi32(jb, ib));
+        // With i1 = i0 + 1 in every lane, `j * w + i0` is at most `w * h - 2`.
+        let ((t00, t10), (t01, t11)) = if adjacent(ia, ib) {
+            (
+                gather_pairs(l.texels, _mm256_add_epi32(ja, ia)),
+                gather_pairs(l.texels, _mm256_add_epi32(jb, ia)),
+            )
+        } else {
+            (
+                (
+                    gather(l.texels, _mm256_add_epi32(ja, ia)),
+                    gather(l.texels, _mm256_add_epi32(ja, ib)),
+                ),
+                (
+                    gather(l.texels, _mm256_add_epi32(jb, ia)),
+                    gather(l.texels, _mm256_add_epi32(jb, ib)),
+                ),
+            )
+        };
         let wa = weights8(a);
         let top = lerp8(fixed8(t00), fixed8(t10), wa);
         let bottom = lerp8(fixed8(t01), fixed8(t11), wa);
