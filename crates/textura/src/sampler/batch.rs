@@ -1039,11 +1039,19 @@ mod tests {
         // different levels and magnified lanes (the one-at-a-time fallback), for modes with
         // and without an eight-lane kernel, sizes a power of two or not, each kind of AVX2
         // wrap, the float kernels (sRGB and float texels, border modes, legacy CLAMP);
-        // and the baseline form, whatever this CPU has.
-        for ((w, h), enc) in [(64u32, 32u32), (24, 20)]
+        // and the baseline form, whatever this CPU has. sRGB twice: read through the
+        // decoded copy, and through the decode table (`NO_DECODED_COPY`).
+        let encodings = [
+            (Encoding::Unorm8, true),
+            (Encoding::Srgb8, true),
+            (Encoding::Srgb8, false),
+            (Encoding::Float32, true),
+        ];
+        for ((w, h), (enc, copy)) in [(64u32, 32u32), (24, 20)]
             .into_iter()
-            .flat_map(|d| [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32].map(|e| (d, e)))
+            .flat_map(|d| encodings.map(|e| (d, e)))
         {
+            crate::texture::image::NO_DECODED_COPY.set(!copy);
             let img = Procedural::Random { seed: 7 }.generate(w, h).unwrap();
             let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, enc).unwrap();
             let wraps = [
@@ -1113,7 +1121,7 @@ mod tests {
                                 let one = b.sample(&fp.footprint(k), 0.5);
                                 let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                                 let at = format!(
-                                    "{w}x{h} {enc:?} {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} scale {scale} lane {k} form {form}"
+                                    "{w}x{h} {enc:?} (copy {copy}) {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} scale {scale} lane {k} form {form}"
                                 );
                                 assert_eq!(lane, one, "{at}");
                                 // The RGBA8 sink: GL's unorm conversion of the same colour.
@@ -1124,5 +1132,6 @@ mod tests {
                 }
             }
         }
+        crate::texture::image::NO_DECODED_COPY.set(false);
     }
 }

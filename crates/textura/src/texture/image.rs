@@ -1,7 +1,7 @@
 //! One texture image (one mipmap level of one face): a rectangle of texels.
 
 use std::borrow::Cow;
-use std::sync::LazyLock;
+use std::sync::{LazyLock, OnceLock};
 
 use glam::Vec4;
 
@@ -17,8 +17,59 @@ enum Storage {
     F32(Vec<Vec4>),
     /// RGBA8 unorm: `v / 255` per channel.
     Unorm8(Vec<[u8; 4]>),
-    /// sRGB8 colour with linear 8-bit alpha.
-    Srgb8(Vec<[u8; 4]>),
+    /// sRGB8 colour with linear 8-bit alpha, and its decoded copy for the float kernels.
+    Srgb8(Vec<[u8; 4]>, Decoded),
+}
+
+/// The linear-light f32 copy of an sRGB image ([`Image::stored`]), made the first time the
+/// eight-lane float kernels read the image, for images of at most [`Decoded::MAX_TEXELS`]
+/// texels (16 MB of copy): every texel [`Image::texel`]'s decode table gives, so filtering
+/// the copy gives the same numbers. It spares three table gathers per texel read (one per
+/// colour channel), and LINEAR reads a row's two float texels with one 32-byte load per lane.
+/// A cache, not part of the image's value: equal whatever its state, cleared by a clone.
+#[derive(Debug, Default)]
+struct Decoded(OnceLock<Option<Box<[Vec4]>>>);
+
+impl Decoded {
+    /// Images above this many texels keep the table lookups (a copy of four times the size
+    /// is not worth it for the few frames a huge texture is sampled in).
+    const MAX_TEXELS: usize = 1 << 20;
+
+    /// The copy of `t`, made on first use.
+    #[inline(always)]
+    fn get(&self, t: &[[u8; 4]]) -> Option<&[Vec4]> {
+        self.0.get_or_init(|| Decoded::decode(t)).as_deref()
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn decode(t: &[[u8; 4]]) -> Option<Box<[Vec4]>> {
+        #[cfg(test)]
+        if NO_DECODED_COPY.get() {
+            return None;
+        }
+        let lut = &*SRGB_LUT;
+        (t.len() <= Decoded::MAX_TEXELS).then(|| t.iter().map(|&c| decode_srgb(lut, c)).collect())
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Set by tests that check the kernels' table lookups (the path of images too large for
+    /// a copy): sRGB images first read on this thread while it is set make no copy.
+    pub(crate) static NO_DECODED_COPY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+impl Clone for Decoded {
+    fn clone(&self) -> Self {
+        Decoded::default()
+    }
+}
+
+impl PartialEq for Decoded {
+    fn eq(&self, _: &Decoded) -> bool {
+        true
+    }
 }
 
 /// The 8-bit unorm decode, `v * (1/255)`: exact for 0 and 255, and within half an ulp of
@@ -202,7 +253,7 @@ impl Image {
         let storage = match (encoding, self.storage) {
             (Encoding::Float32, Storage::F32(t)) => Storage::F32(t),
             (Encoding::Unorm8, Storage::Unorm8(t)) => Storage::Unorm8(t),
-            (Encoding::Srgb8, Storage::Srgb8(t)) => Storage::Srgb8(t),
+            (Encoding::Srgb8, Storage::Srgb8(t, d)) => Storage::Srgb8(t, d),
             (enc, st) => {
                 let img = Image {
                     width: self.width,
@@ -226,6 +277,7 @@ impl Image {
                                 ]
                             })
                             .collect(),
+                        Decoded::default(),
                     ),
                 }
             }
@@ -246,13 +298,17 @@ impl Image {
         }
     }
 
-    /// The stored texels as they are, for the float eight-lane kernels (`sampler::float8`),
-    /// with the sRGB decode table that [`Image::texel`] uses.
+    /// The stored texels, for the float eight-lane kernels (`sampler::float8`): as they are
+    /// (with the sRGB decode table that [`Image::texel`] uses), or for an sRGB image of at
+    /// most `Decoded::MAX_TEXELS` texels its decoded f32 copy, made on the first call.
     #[inline(always)]
     pub(crate) fn stored(&self) -> Stored<'_> {
         match &self.storage {
             Storage::Unorm8(t) => Stored::Unorm8(t),
-            Storage::Srgb8(t) => Stored::Srgb8(t, &SRGB_LUT),
+            Storage::Srgb8(t, d) => match d.get(t) {
+                Some(f) => Stored::F32(f),
+                None => Stored::Srgb8(t, &SRGB_LUT),
+            },
             Storage::F32(t) => Stored::F32(t),
         }
     }
@@ -262,7 +318,7 @@ impl Image {
     #[must_use]
     pub fn stored_bytes(&self) -> Option<&[[u8; 4]]> {
         match &self.storage {
-            Storage::Unorm8(t) | Storage::Srgb8(t) => Some(t),
+            Storage::Unorm8(t) | Storage::Srgb8(t, _) => Some(t),
             Storage::F32(_) => None,
         }
     }
@@ -273,7 +329,7 @@ impl Image {
         match self.storage {
             Storage::F32(_) => Encoding::Float32,
             Storage::Unorm8(_) => Encoding::Unorm8,
-            Storage::Srgb8(_) => Encoding::Srgb8,
+            Storage::Srgb8(..) => Encoding::Srgb8,
         }
     }
 
@@ -282,7 +338,7 @@ impl Image {
     pub fn byte_size(&self) -> usize {
         match &self.storage {
             Storage::F32(t) => t.len() * 16,
-            Storage::Unorm8(t) | Storage::Srgb8(t) => t.len() * 4,
+            Storage::Unorm8(t) | Storage::Srgb8(t, _) => t.len() * 4,
         }
     }
 
@@ -304,7 +360,7 @@ impl Image {
         match &self.storage {
             Storage::F32(t) => Cow::Borrowed(t),
             Storage::Unorm8(t) => Cow::Owned(t.iter().map(|&c| decode_unorm(c)).collect()),
-            Storage::Srgb8(t) => {
+            Storage::Srgb8(t, _) => {
                 let lut = &*SRGB_LUT;
                 Cow::Owned(t.iter().map(|&c| decode_srgb(lut, c)).collect())
             }
@@ -340,7 +396,7 @@ impl Image {
         match &self.storage {
             Storage::Unorm8(t) => decode_unorm(t[k]),
             Storage::F32(t) => t[k],
-            Storage::Srgb8(t) => decode_srgb(&SRGB_LUT, t[k]),
+            Storage::Srgb8(t, _) => decode_srgb(&SRGB_LUT, t[k]),
         }
     }
 
@@ -368,7 +424,10 @@ impl Image {
         let storage = match &self.storage {
             Storage::F32(t) => Storage::F32((0..t.len()).map(|k| t[flip(k)]).collect()),
             Storage::Unorm8(t) => Storage::Unorm8((0..t.len()).map(|k| t[flip(k)]).collect()),
-            Storage::Srgb8(t) => Storage::Srgb8((0..t.len()).map(|k| t[flip(k)]).collect()),
+            Storage::Srgb8(t, _) => Storage::Srgb8(
+                (0..t.len()).map(|k| t[flip(k)]).collect(),
+                Decoded::default(),
+            ),
         };
         Image {
             width: self.width,
