@@ -47,6 +47,7 @@ struct Axis {
 }
 
 impl Axis {
+    #[inline(always)]
     fn new(mode: Wrap, size: u32) -> Option<Axis> {
         let border = matches!(mode, Wrap::ClampToBorder | Wrap::Clamp);
         let read = if border { Wrap::ClampToEdge } else { mode };
@@ -118,6 +119,7 @@ impl<'a> Level<'a> {
     /// `border`, or `None` where the fixed-point kernels or the scalar ones filter it: an
     /// RGBA8 level without a border mode (the scalar path filters it in fixed point, so it is
     /// [`super::simd::Level`]'s), or a level [`Level::with`] refuses.
+    #[inline(always)]
     pub(crate) fn new(img: &'a Image, wrap: (Wrap, Wrap), border: Vec4) -> Option<Self> {
         let l = Level::with(img, wrap, border)?;
         match l.texels {
@@ -129,6 +131,7 @@ impl<'a> Level<'a> {
     /// Face level `img` of a seamless cube map as `filter::cube_linear` reads it inside the
     /// face: every encoding in f32 (the seamless filter blends in f32 whatever the texels),
     /// indices as they are (CLAMP_TO_EDGE only keeps the gathers in range).
+    #[inline(always)]
     pub(crate) fn seamless(img: &'a Image) -> Option<Self> {
         Level::with(img, (Wrap::ClampToEdge, Wrap::ClampToEdge), Vec4::ZERO)
     }
@@ -136,6 +139,7 @@ impl<'a> Level<'a> {
     /// The level with these wraps and border, or `None` for a side of 2^15 texels or more
     /// (row offsets are 16-bit multiplies) or float texels too many to index by channel in
     /// an i32.
+    #[inline(always)]
     fn with(img: &'a Image, wrap: (Wrap, Wrap), border: Vec4) -> Option<Self> {
         const SIDE: u32 = 1 << 15;
         let (w, h) = (img.width(), img.height());

@@ -220,8 +220,10 @@ impl Wrap8 for AnyWrap {
     #[inline(always)]
     fn axis(mode: Wrap, size: u32) -> Option<AxisWrap> {
         // Sizes are below 2^15 (`Level::new`), so 2 * size fits.
-        let n = size as i32;
-        let a = |m: i32, sub, mirror, flip, add| {
+        // A function, not a closure: it runs once per level per eight lookups, and
+        // closures are left out of line.
+        #[inline(always)]
+        fn a(n: i32, m: i32, [sub, mirror, flip, add]: [i32; 4]) -> AxisWrap {
             let pow2 = m > 0 && m & (m - 1) == 0;
             AxisWrap {
                 modulo: if pow2 || m < 0 { 0 } else { m },
@@ -232,12 +234,13 @@ impl Wrap8 for AnyWrap {
                 add,
                 max: n - 1,
             }
-        };
+        }
+        let n = size as i32;
         match mode {
-            Wrap::Repeat => Some(a(n, 0, 0, 0, 0)),
-            Wrap::MirroredRepeat => Some(a(2 * n, n, -1, -1, n)),
-            Wrap::ClampToEdge => Some(a(-1, 0, 0, 0, 0)),
-            Wrap::MirrorClampToEdge => Some(a(-1, 0, -1, 0, 0)),
+            Wrap::Repeat => Some(a(n, n, [0, 0, 0, 0])),
+            Wrap::MirroredRepeat => Some(a(n, 2 * n, [n, -1, -1, n])),
+            Wrap::ClampToEdge => Some(a(n, -1, [0, 0, 0, 0])),
+            Wrap::MirrorClampToEdge => Some(a(n, -1, [0, -1, 0, 0])),
             Wrap::ClampToBorder | Wrap::Clamp => None,
         }
     }

@@ -122,19 +122,32 @@ pub fn to_unorm8x4_lanes(c: &[[f32; 8]; 4]) -> [[u8; 4]; 8] {
         use std::arch::x86_64::*;
         // SAFETY: SSE2 is part of x86-64; the loads read 8 floats of each array, the stores
         // write the 32 bytes of `out`.
+        // The operations of `to_unorm8x4` (glam's clamp is maxps then minps) on 4 lanes.
+        // (Functions, not closures: closures were left out of line in the samplers' stores.)
+        #[inline(always)]
+        unsafe fn q(p: *const f32) -> __m128i {
+            // SAFETY: the caller's pointer has 4 floats; SSE2 is part of x86-64.
+            unsafe {
+                let v = _mm_min_ps(
+                    _mm_max_ps(_mm_loadu_ps(p), _mm_setzero_ps()),
+                    _mm_set1_ps(1.0),
+                );
+                _mm_cvttps_epi32(_mm_add_ps(
+                    _mm_mul_ps(v, _mm_set1_ps(255.0)),
+                    _mm_set1_ps(0.5),
+                ))
+            }
+        }
+        #[inline(always)]
+        unsafe fn ch(c: &[f32; 8]) -> __m128i {
+            // SAFETY: both halves of the 8 floats; SSE2 is part of x86-64.
+            unsafe { _mm_packs_epi32(q(c.as_ptr()), q(c.as_ptr().add(4))) }
+        }
         unsafe {
-            let (zero, one) = (_mm_setzero_ps(), _mm_set1_ps(1.0));
-            let (s, half) = (_mm_set1_ps(255.0), _mm_set1_ps(0.5));
-            // The operations of `to_unorm8x4` (glam's clamp is maxps then minps) on 4 lanes.
-            let q = |p: *const f32| {
-                let v = _mm_min_ps(_mm_max_ps(_mm_loadu_ps(p), zero), one);
-                _mm_cvttps_epi32(_mm_add_ps(_mm_mul_ps(v, s), half))
-            };
-            let ch = |k: usize| _mm_packs_epi32(q(c[k].as_ptr()), q(c[k].as_ptr().add(4)));
             // Bytes r0..r7 g0..g7 and b0..b7 a0..a7, then interleaved to r0 g0 b0 a0 ...
             let (rg, ba) = (
-                _mm_packus_epi16(ch(0), ch(1)),
-                _mm_packus_epi16(ch(2), ch(3)),
+                _mm_packus_epi16(ch(&c[0]), ch(&c[1])),
+                _mm_packus_epi16(ch(&c[2]), ch(&c[3])),
             );
             let rg = _mm_unpacklo_epi8(rg, _mm_srli_si128::<8>(rg));
             let ba = _mm_unpacklo_epi8(ba, _mm_srli_si128::<8>(ba));
