@@ -281,8 +281,9 @@ pub(crate) fn lane_offsets(t: &Setup) -> [[i64; LANES]; 3] {
     std::array::from_fn(|k| std::array::from_fn(|i| sx[k] * LANE_DX[i] + sy[k] * LANE_DY[i]))
 }
 
-/// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge).
-#[inline(always)]
+/// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge):
+/// the rule as written, which `Walk::coverage` computes eight lanes at a time.
+#[cfg(test)]
 pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
     (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
 }
@@ -403,18 +404,25 @@ impl Walk {
         if interior {
             return 0xff;
         }
-        let mut bits = 0u8;
-        for i in 0..LANES {
-            let e = [
-                corner[0] + self.off[0][i],
-                corner[1] + self.off[1][i],
-                corner[2] + self.off[2][i],
-            ];
-            let (px, py) = (qx + LANE_DX[i], qy + LANE_DY[i]);
-            let inside = covered(&e, &self.tl) && px >= xa && px <= xb && py >= ya && py <= yb;
-            bits |= (inside as u8) << i;
+        // `covered` and the rectangle test for the eight lanes, one edge (or axis) at a time
+        // as plain compares over the lanes, which vectorise: `e > 0 || (e == 0 && tl)` is
+        // `e > -tl` for integers, i.e. `off > -tl - corner`.
+        let mut bits = 0xffu8;
+        for k in 0..3 {
+            let thr = -(self.tl[k] as i64) - corner[k];
+            let mut m = 0u8;
+            for i in 0..LANES {
+                m |= u8::from(self.off[k][i] > thr) << i;
+            }
+            bits &= m;
         }
-        bits
+        let (x0, x1, y0, y1) = (xa - qx, xb - qx, ya - qy, yb - qy);
+        let mut m = 0u8;
+        for i in 0..LANES {
+            let (dx, dy) = (LANE_DX[i], LANE_DY[i]);
+            m |= u8::from(dx >= x0 && dx <= x1 && dy >= y0 && dy <= y1) << i;
+        }
+        bits & m
     }
 
     /// Each lane's edge values as `f64`, for the barycentrics. A quad with no covered pixel
