@@ -26,7 +26,7 @@
 use glam::{Vec2, Vec4};
 
 use super::bound::{cube_footprint, BoundTexture, INCOMPLETE_COLOR};
-use super::filter::{Filtered, NoTrace};
+use super::filter::{self, Filtered, NoTrace};
 use super::lanes::{Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, Wrap};
@@ -255,7 +255,14 @@ impl<W: Wrap8> Kernels for Avx2<W> {
         (s, t): (&[f32; LANES], &[f32; LANES]),
         out: &mut impl Sink8,
     ) -> Option<u8> {
-        let level = |d: u32| float8::Level::seamless(&b.texture().levels(face)[d as usize]);
+        // The bordered faces where the cube map has them (no lane then crosses an edge),
+        // else the face itself, whose edge lanes the caller filters one at a time.
+        let tex = b.texture();
+        let bordered = tex.derived_levels(filter::bordered_levels);
+        let level = |d: u32| match bordered.and_then(|v| v.get(6 * d as usize + face)) {
+            Some(img) => float8::Level::bordered(img),
+            None => float8::Level::seamless(&tex.levels(face)[d as usize]),
+        };
         let lo = level(d)?;
         let hi = match two {
             Some((d2, frac)) => Some((level(d2)?, frac)),
@@ -951,11 +958,15 @@ mod tests {
         // lane asked for: blocks of neighbouring directions on one face (the eight-lane
         // path), at face edges and corners (lanes patched by the scalar seamless filter),
         // straddling faces, and scattered; seamless or not, every filter, three encodings,
-        // anisotropy (lane by lane); the baseline form too.
+        // anisotropy (lane by lane); the baseline form too. Seamless LINEAR twice: on the
+        // bordered faces, and on the faces themselves with the edge lanes patched
+        // (`NO_BORDERED_FACES`).
         use glam::Vec3;
         let mut next = crate::sampler::xorshift(0x51f1_5eed);
         let mut rnd = move || (next() % 1_000_000) as f32 / 500_000.0 - 1.0;
-        for enc in [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32] {
+        let encodings = [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32];
+        for (enc, bordered) in encodings.into_iter().flat_map(|e| [(e, true), (e, false)]) {
+            super::filter::NO_BORDERED_FACES.set(!bordered);
             let faces: [Vec<crate::texture::Image>; 6] = std::array::from_fn(|f| {
                 let img = Procedural::Random {
                     seed: 11 + f as u32,
@@ -1023,13 +1034,19 @@ mod tests {
                             let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                             assert_eq!(
                                 lane, one,
-                                "{enc:?} {min:?} {mag:?} seamless {seamless} x{aniso} round {round} lane {k} form {form}"
+                                "{enc:?} (bordered {bordered}) {min:?} {mag:?} seamless {seamless} x{aniso} round {round} lane {k} form {form}"
                             );
                         }
                     }
                 }
             }
+            // The seamless lookups made the bordered faces (or, told not to, none).
+            assert_eq!(
+                tex.derived_levels(|_| None).is_some(),
+                bordered && crate::cpu::simd()
+            );
         }
+        super::filter::NO_BORDERED_FACES.set(false);
     }
 
     #[test]

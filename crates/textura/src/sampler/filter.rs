@@ -15,7 +15,7 @@ use glam::Vec4;
 use super::wrap::{with_wrap, WrapMode};
 use super::{MagFilter, Wrap};
 use crate::texture::cube::{select as select_face, CubeFace};
-use crate::texture::Image;
+use crate::texture::{Image, Texture};
 
 /// Coordinates are clamped to +-2^30 texels before wrapping (so `floor` fits an `i32`).
 const COORD_LIMIT: f64 = (1u64 << 30) as f64;
@@ -327,6 +327,65 @@ fn cube_texel<R: Trace>(
             faces[g].texel(gi as u32, gj as u32)
         }
     }
+}
+
+/// Face `face` of cube level `faces` with a border of one texel: texel `(i + 1, j + 1)` is
+/// what [`cube_linear`] reads at `(i, j)` for `i, j` in `[-1, n]` (its neighbour's texel past
+/// an edge, the average of three at a corner), as float texels. LINEAR on it at indices
+/// `+ 1` is therefore `cube_linear` in every lane, with no lane crossing an edge
+/// (`float8::Level::bordered`).
+fn bordered_face(faces: &[&Image; 6], face: usize) -> Option<Image> {
+    let n = faces[face].width();
+    Image::from_fn(n + 2, n + 2, |i, j| {
+        cube_texel(faces, face, i as i32 - 1, j as i32 - 1, 1.0, &mut NoTrace)
+    })
+    .ok()
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Set by tests that check the seamless kernels without the bordered faces (the path of
+    /// cube maps too large for them): cube maps first read on this thread while it is set
+    /// get none.
+    pub(crate) static NO_BORDERED_FACES: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// [`bordered_face`] of every face of every level of a complete cube map, level by level
+/// (face `f` of level `d` at `6 d + f`), for `Texture::derived_levels`; `None` for a cube map
+/// whose bordered faces would exceed 2^22 texels (64 MB), which keeps the edge lanes' scalar
+/// filter. Levels past the first that is not six squares of one size are left out.
+pub(crate) fn bordered_levels(t: &Texture) -> Option<Vec<Image>> {
+    const MAX_TEXELS: usize = 1 << 22;
+    #[cfg(test)]
+    if NO_BORDERED_FACES.get() {
+        return None;
+    }
+    if t.face_count() != 6 {
+        return None;
+    }
+    let mut levels = Vec::new();
+    let mut texels = 0usize;
+    for d in 0..t.levels(0).len() {
+        let Some(faces) = (0..6)
+            .map(|f| t.levels(f).get(d))
+            .collect::<Option<Vec<&Image>>>()
+            .and_then(|v| <[&Image; 6]>::try_from(v).ok())
+        else {
+            break;
+        };
+        let n = faces[0].width();
+        if faces.iter().any(|f| f.width() != n || f.height() != n) {
+            break;
+        }
+        texels += 6 * (n as usize + 2).pow(2);
+        if texels > MAX_TEXELS {
+            return None;
+        }
+        for f in 0..6 {
+            levels.push(bordered_face(&faces, f)?);
+        }
+    }
+    Some(levels)
 }
 
 /// Seamless LINEAR on a cube level: texels past a face edge come from the neighbouring face.

@@ -112,6 +112,9 @@ pub(crate) struct Level<'a> {
     s: Axis,
     t: Axis,
     border: Vec4,
+    /// For [`Level::cube_linear8`]: the face's size `n` (texel coordinates are `s * n`), and
+    /// the offset of its texel `(0, 0)` in the level as stored (1 in a bordered face).
+    cube: (u32, i32),
 }
 
 impl<'a> Level<'a> {
@@ -134,6 +137,20 @@ impl<'a> Level<'a> {
     #[inline(always)]
     pub(crate) fn seamless(img: &'a Image) -> Option<Self> {
         Level::with(img, (Wrap::ClampToEdge, Wrap::ClampToEdge), Vec4::ZERO)
+    }
+
+    /// A bordered face (`filter::bordered_levels`: the face's `n x n` texels inside a ring of
+    /// what the seamless filter reads past its edges) as [`Level::cube_linear8`] reads it:
+    /// coordinates on the face, indices one further in, so that no lane crosses an edge.
+    #[inline(always)]
+    pub(crate) fn bordered(img: &'a Image) -> Option<Self> {
+        let mut l = Level::seamless(img)?;
+        let n = img
+            .width()
+            .checked_sub(2)
+            .filter(|&n| n > 0 && img.height() == n + 2)?;
+        l.cube = (n, 1);
+        Some(l)
     }
 
     /// The level with these wraps and border, or `None` for a side of 2^15 texels or more
@@ -160,12 +177,15 @@ impl<'a> Level<'a> {
             s: Axis::new(wrap.0, w)?,
             t: Axis::new(wrap.1, h)?,
             border,
+            cube: (w, 0),
         })
     }
 
-    /// LINEAR on a cube face ([`Level::seamless`]) at eight `(s, t)`, and the lanes (bit `k`
-    /// for lane `k`) whose 2x2 texels are not all inside the face: those lanes' results are
-    /// not `filter::cube_linear`'s (it reads the neighbouring faces there), the others are.
+    /// LINEAR on a cube face ([`Level::seamless`] or [`Level::bordered`]) at eight `(s, t)`,
+    /// and the lanes (bit `k` for lane `k`) whose 2x2 texels are not all inside the level
+    /// as stored: those lanes' results are not `filter::cube_linear`'s (it reads the
+    /// neighbouring faces there), the others are. In a bordered face that is no lane for
+    /// `(s, t)` in `[0, 1]`, which the face selection gives.
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
@@ -173,9 +193,12 @@ impl<'a> Level<'a> {
     pub(crate) unsafe fn cube_linear8(&self, s: __m256, t: __m256) -> (Float8, u8) {
         // SAFETY: register arithmetic and `linear`; the caller guarantees AVX2 and FMA.
         unsafe {
-            let (i0, a) = self.s.split(s, 0.5);
-            let (j0, b) = self.t.split(t, 0.5);
-            // i0 and i0 + 1 inside [0, n): i0 in [0, n - 2].
+            let (n, offset) = self.cube;
+            let o = _mm256_set1_epi32(offset);
+            let (i0, a) = simd::texel_split(s, n, 0.5);
+            let (j0, b) = simd::texel_split(t, n, 0.5);
+            let (i0, j0) = (_mm256_add_epi32(i0, o), _mm256_add_epi32(j0, o));
+            // i0 and i0 + 1 inside [0, size) as stored: i0 in [0, size - 2].
             let edge = _mm256_or_si256(
                 outside(i0, self.s.size as i32 - 2),
                 outside(j0, self.t.size as i32 - 2),

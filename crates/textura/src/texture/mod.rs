@@ -68,6 +68,21 @@ pub struct Texture {
     max_level: u32,
     /// How lookups tile the plane (None: GL's own wrap modes).
     tiling: Option<std::sync::Arc<Tiling>>,
+    /// Copies of the levels the sampler derives on first use ([`Texture::derived_levels`]).
+    derived: Derived,
+}
+
+/// Copies of a texture's levels that the sampler derives and keeps (the faces of a seamless
+/// cube map with a border of their neighbours' texels, `sampler::filter::bordered_levels`).
+/// A cache, not part of the texture's value: a clone starts without it, and a change of the
+/// levels ([`Texture::generate_mipmaps`]) drops it.
+#[derive(Debug, Default)]
+struct Derived(std::sync::OnceLock<Option<Vec<Image>>>);
+
+impl Clone for Derived {
+    fn clone(&self) -> Self {
+        Derived::default()
+    }
 }
 
 /// A texture that tiles the plane without visible repetition: what its levels hold and how a
@@ -129,6 +144,7 @@ impl Texture {
             base_level: 0,
             max_level: 1000,
             tiling: None,
+            derived: Derived::default(),
         })
     }
 
@@ -248,6 +264,7 @@ impl Texture {
             base_level: 0,
             max_level: 1000,
             tiling: None,
+            derived: Derived::default(),
         })
     }
 
@@ -258,6 +275,7 @@ impl Texture {
 
     /// Replaces levels `base_level+1 ..` of every face by generated ones (glGenerateMipmap).
     pub fn generate_mipmaps(&mut self) {
+        self.derived = Derived::default();
         let enc = self.encoding;
         let base = self.base_level as usize;
         for chain in &mut self.faces {
@@ -310,6 +328,16 @@ impl Texture {
     #[must_use]
     pub fn levels(&self, face: usize) -> &[Image] {
         &self.faces[face]
+    }
+
+    /// The sampler's derived copies of the levels: `derive`'s result, computed on the
+    /// first call and kept until the levels change (one kind of copy per texture: the
+    /// sampler derives only the bordered faces of cube maps).
+    pub(crate) fn derived_levels(
+        &self,
+        derive: impl FnOnce(&Texture) -> Option<Vec<Image>>,
+    ) -> Option<&[Image]> {
+        self.derived.0.get_or_init(|| derive(self)).as_deref()
     }
 
     /// Number of faces (1 or 6).
