@@ -394,8 +394,14 @@ pub(crate) fn shade_block(
                 sample(&unit.texture, &c, unit.lod_bias, &mut texels);
             }
         }
-        let [r, g, b, a] = texels.map(F8);
-        units[u] = Some(Rgba { r, g, b, a });
+        // Moved channel by channel (`array::map` was left out of line here).
+        let [r, g, b, a] = texels;
+        units[u] = Some(Rgba {
+            r: F8(r),
+            g: F8(g),
+            b: F8(b),
+            a: F8(a),
+        });
     }
     let (primary, secondary) = match (state.lighting.as_ref().filter(|_| plan.phong), flat) {
         // Without two-sided lighting (GL's default) back faces are lit like front faces;
