@@ -366,17 +366,15 @@ pub(crate) fn bordered_levels(t: &Texture) -> Option<Vec<Image>> {
     let mut levels = Vec::new();
     let mut texels = 0usize;
     for d in 0..t.levels(0).len() {
-        let Some(faces) = (0..6)
-            .map(|f| t.levels(f).get(d))
-            .collect::<Option<Vec<&Image>>>()
-            .and_then(|v| <[&Image; 6]>::try_from(v).ok())
-        else {
-            break;
-        };
-        let n = faces[0].width();
-        if faces.iter().any(|f| f.width() != n || f.height() != n) {
+        let n = t.levels(0)[d].width();
+        if (0..6).any(|f| {
+            t.levels(f)
+                .get(d)
+                .is_none_or(|l| l.width() != n || l.height() != n)
+        }) {
             break;
         }
+        let faces: [&Image; 6] = std::array::from_fn(|f| &t.levels(f)[d]);
         texels += 6 * (n as usize + 2).pow(2);
         if texels > MAX_TEXELS {
             return None;

@@ -112,9 +112,10 @@ pub(crate) struct Level<'a> {
     s: Axis,
     t: Axis,
     border: Vec4,
-    /// For [`Level::cube_linear8`]: the face's size `n` (texel coordinates are `s * n`), and
-    /// the offset of its texel `(0, 0)` in the level as stored (1 in a bordered face).
-    cube: (u32, i32),
+    /// For [`Level::cube_linear8`]: the width of the border round a face (1 for a
+    /// [`Level::bordered`] one, else 0), so the face is `w - 2 * cube_border` texels wide and
+    /// its texel `(0, 0)` is at `(cube_border, cube_border)`.
+    cube_border: u32,
 }
 
 impl<'a> Level<'a> {
@@ -145,11 +146,10 @@ impl<'a> Level<'a> {
     #[inline(always)]
     pub(crate) fn bordered(img: &'a Image) -> Option<Self> {
         let mut l = Level::seamless(img)?;
-        let n = img
-            .width()
-            .checked_sub(2)
-            .filter(|&n| n > 0 && img.height() == n + 2)?;
-        l.cube = (n, 1);
+        if !(img.width() > 2 && img.height() == img.width()) {
+            return None;
+        }
+        l.cube_border = 1;
         Some(l)
     }
 
@@ -177,7 +177,7 @@ impl<'a> Level<'a> {
             s: Axis::new(wrap.0, w)?,
             t: Axis::new(wrap.1, h)?,
             border,
-            cube: (w, 0),
+            cube_border: 0,
         })
     }
 
@@ -193,8 +193,8 @@ impl<'a> Level<'a> {
     pub(crate) unsafe fn cube_linear8(&self, s: __m256, t: __m256) -> (Float8, u8) {
         // SAFETY: register arithmetic and `linear`; the caller guarantees AVX2 and FMA.
         unsafe {
-            let (n, offset) = self.cube;
-            let o = _mm256_set1_epi32(offset);
+            let n = self.w - 2 * self.cube_border;
+            let o = _mm256_set1_epi32(self.cube_border as i32);
             let (i0, a) = simd::texel_split(s, n, 0.5);
             let (j0, b) = simd::texel_split(t, n, 0.5);
             let (i0, j0) = (_mm256_add_epi32(i0, o), _mm256_add_epi32(j0, o));

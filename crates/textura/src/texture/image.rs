@@ -1,7 +1,7 @@
 //! One texture image (one mipmap level of one face): a rectangle of texels.
 
 use std::borrow::Cow;
-use std::sync::{LazyLock, OnceLock};
+use std::sync::LazyLock;
 
 use glam::Vec4;
 
@@ -22,35 +22,25 @@ enum Storage {
 }
 
 /// The linear-light f32 copy of an sRGB image ([`Image::stored`]), made the first time the
-/// eight-lane float kernels read the image, for images of at most [`Decoded::MAX_TEXELS`]
+/// eight-lane float kernels read the image, for images of at most [`DECODED_MAX_TEXELS`]
 /// texels (16 MB of copy): every texel [`Image::texel`]'s decode table gives, so filtering
 /// the copy gives the same numbers. It spares three table gathers per texel read (one per
 /// colour channel), and LINEAR reads a row's two float texels with one 32-byte load per lane.
-/// A cache, not part of the image's value: equal whatever its state, cleared by a clone.
-#[derive(Debug, Default)]
-struct Decoded(OnceLock<Option<Box<[Vec4]>>>);
+type Decoded = super::Cached<Option<Box<[Vec4]>>>;
 
-impl Decoded {
-    /// Images above this many texels keep the table lookups (a copy of four times the size
-    /// is not worth it for the few frames a huge texture is sampled in).
-    const MAX_TEXELS: usize = 1 << 20;
+/// sRGB images above this many texels keep the table lookups (a copy of four times the size
+/// is not worth it for the few frames a huge texture is sampled in).
+const DECODED_MAX_TEXELS: usize = 1 << 20;
 
-    /// The copy of `t`, made on first use.
-    #[inline(always)]
-    fn get(&self, t: &[[u8; 4]]) -> Option<&[Vec4]> {
-        self.0.get_or_init(|| Decoded::decode(t)).as_deref()
+/// The decoded copy of sRGB texels `t`, or `None` above [`DECODED_MAX_TEXELS`].
+#[cold]
+#[inline(never)]
+fn decoded_copy(t: &[[u8; 4]]) -> Option<Box<[Vec4]>> {
+    #[cfg(test)]
+    if NO_DECODED_COPY.get() {
+        return None;
     }
-
-    #[cold]
-    #[inline(never)]
-    fn decode(t: &[[u8; 4]]) -> Option<Box<[Vec4]>> {
-        #[cfg(test)]
-        if NO_DECODED_COPY.get() {
-            return None;
-        }
-        let lut = &*SRGB_LUT;
-        (t.len() <= Decoded::MAX_TEXELS).then(|| t.iter().map(|&c| decode_srgb(lut, c)).collect())
-    }
+    (t.len() <= DECODED_MAX_TEXELS).then(|| decode_srgb_all(t).into_boxed_slice())
 }
 
 #[cfg(test)]
@@ -58,18 +48,6 @@ thread_local! {
     /// Set by tests that check the kernels' table lookups (the path of images too large for
     /// a copy): sRGB images first read on this thread while it is set make no copy.
     pub(crate) static NO_DECODED_COPY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-impl Clone for Decoded {
-    fn clone(&self) -> Self {
-        Decoded::default()
-    }
-}
-
-impl PartialEq for Decoded {
-    fn eq(&self, _: &Decoded) -> bool {
-        true
-    }
 }
 
 /// The 8-bit unorm decode, `v * (1/255)`: exact for 0 and 255, and within half an ulp of
@@ -169,6 +147,12 @@ static SRGB_LUT: LazyLock<[f32; 256]> = LazyLock::new(srgb::decode_table);
 #[inline(always)]
 fn decode_unorm(t: [u8; 4]) -> Vec4 {
     Vec4::new(t[0] as f32, t[1] as f32, t[2] as f32, t[3] as f32) * (1.0 / 255.0)
+}
+
+/// Every texel of `t` decoded ([`decode_srgb`]).
+fn decode_srgb_all(t: &[[u8; 4]]) -> Vec<Vec4> {
+    let lut = &*SRGB_LUT;
+    t.iter().map(|&c| decode_srgb(lut, c)).collect()
 }
 
 #[inline(always)]
@@ -313,12 +297,12 @@ impl Image {
 
     /// The stored texels, for the float eight-lane kernels (`sampler::float8`): as they are
     /// (with the sRGB decode table that [`Image::texel`] uses), or for an sRGB image of at
-    /// most `Decoded::MAX_TEXELS` texels its decoded f32 copy, made on the first call.
+    /// most `DECODED_MAX_TEXELS` texels its decoded f32 copy, made on the first call.
     #[inline(always)]
     pub(crate) fn stored(&self) -> Stored<'_> {
         match &self.storage {
             Storage::Unorm8(t) => Stored::Unorm8(t),
-            Storage::Srgb8(t, d) => match d.get(t) {
+            Storage::Srgb8(t, d) => match d.get_or_init(|| decoded_copy(t)) {
                 Some(f) => Stored::F32(f),
                 None => Stored::Srgb8(t, &SRGB_LUT),
             },
@@ -373,10 +357,7 @@ impl Image {
         match &self.storage {
             Storage::F32(t) => Cow::Borrowed(t),
             Storage::Unorm8(t) => Cow::Owned(t.iter().map(|&c| decode_unorm(c)).collect()),
-            Storage::Srgb8(t, _) => {
-                let lut = &*SRGB_LUT;
-                Cow::Owned(t.iter().map(|&c| decode_srgb(lut, c)).collect())
-            }
+            Storage::Srgb8(t, _) => Cow::Owned(decode_srgb_all(t)),
         }
     }
 

@@ -68,20 +68,41 @@ pub struct Texture {
     max_level: u32,
     /// How lookups tile the plane (None: GL's own wrap modes).
     tiling: Option<std::sync::Arc<Tiling>>,
-    /// Copies of the levels the sampler derives on first use ([`Texture::derived_levels`]).
-    derived: Derived,
+    /// Copies of the levels the sampler derives on first use ([`Texture::derived_levels`]:
+    /// the bordered faces of a seamless cube map, `sampler::filter::bordered_levels`),
+    /// dropped when the levels change ([`Texture::generate_mipmaps`]).
+    derived: Cached<Option<Vec<Image>>>,
 }
 
-/// Copies of a texture's levels that the sampler derives and keeps (the faces of a seamless
-/// cube map with a border of their neighbours' texels, `sampler::filter::bordered_levels`).
-/// A cache, not part of the texture's value: a clone starts without it, and a change of the
-/// levels ([`Texture::generate_mipmaps`]) drops it.
-#[derive(Debug, Default)]
-struct Derived(std::sync::OnceLock<Option<Vec<Image>>>);
+/// A value derived from the data around it and kept once made (a decoded copy of an image, the
+/// bordered faces of a cube map): a cache, not part of that data's value. It is equal to any
+/// other, and a clone starts empty (the clone's owner may change the data).
+#[derive(Debug)]
+pub(crate) struct Cached<T>(std::sync::OnceLock<T>);
 
-impl Clone for Derived {
+impl<T> Cached<T> {
+    /// The kept value, made by `make` on the first call.
+    #[inline(always)]
+    pub(crate) fn get_or_init(&self, make: impl FnOnce() -> T) -> &T {
+        self.0.get_or_init(make)
+    }
+}
+
+impl<T> Default for Cached<T> {
+    fn default() -> Self {
+        Cached(std::sync::OnceLock::new())
+    }
+}
+
+impl<T> Clone for Cached<T> {
     fn clone(&self) -> Self {
-        Derived::default()
+        Cached::default()
+    }
+}
+
+impl<T> PartialEq for Cached<T> {
+    fn eq(&self, _: &Cached<T>) -> bool {
+        true
     }
 }
 
@@ -144,7 +165,7 @@ impl Texture {
             base_level: 0,
             max_level: 1000,
             tiling: None,
-            derived: Derived::default(),
+            derived: Cached::default(),
         })
     }
 
@@ -264,7 +285,7 @@ impl Texture {
             base_level: 0,
             max_level: 1000,
             tiling: None,
-            derived: Derived::default(),
+            derived: Cached::default(),
         })
     }
 
@@ -275,7 +296,7 @@ impl Texture {
 
     /// Replaces levels `base_level+1 ..` of every face by generated ones (glGenerateMipmap).
     pub fn generate_mipmaps(&mut self) {
-        self.derived = Derived::default();
+        self.derived = Cached::default();
         let enc = self.encoding;
         let base = self.base_level as usize;
         for chain in &mut self.faces {
@@ -337,7 +358,7 @@ impl Texture {
         &self,
         derive: impl FnOnce(&Texture) -> Option<Vec<Image>>,
     ) -> Option<&[Image]> {
-        self.derived.0.get_or_init(|| derive(self)).as_deref()
+        self.derived.get_or_init(|| derive(self)).as_deref()
     }
 
     /// Number of faces (1 or 6).
