@@ -18,10 +18,13 @@
 //! Every value is computed by the same operations in the same order as the reference path,
 //! so the results are identical bit for bit.
 //!
-//! What is compiled more than once, and why: the AVX2 forms exist per result type (the
-//! rasteriser's channel arrays and RGBA8 pairs, `sample_many`'s `Vec4`s) and per kind of
-//! eight-lane wrap ([`super::simd::RepeatPow2`], the hot case, and
-//! [`super::simd::AnyWrap`]); the baseline forms exist once.
+//! What is compiled more than once, and why: the isotropic AVX2 forms exist per result type
+//! (the rasteriser's channel arrays and RGBA8 pairs, `sample_many`'s `Vec4`s, which calls
+//! them eight lanes at a time) and per kind of eight-lane wrap ([`super::simd::RepeatPow2`],
+//! the hot case, and [`super::simd::AnyWrap`]); the anisotropic ones per kind of wrap only
+//! (out of line: probes are many lookups, a call is nothing beside them); only the cube-map
+//! form carries the seamless kernels; the baseline forms exist once. Each inlined copy of
+//! the level kernels is seconds of every release build.
 
 use glam::{Vec2, Vec4};
 
@@ -139,7 +142,7 @@ impl Sink8 for Rgba8Pairs {
 /// Which level filter the eight-lane step uses: the binding's scalar kernels lane by lane
 /// (`Plain`, the baseline build, which keeps the defaults), or the AVX2 kernels of one kind
 /// of wrap where a level has an eight-lane form.
-trait Kernels {
+trait Kernels: Sized {
     /// Filters `img` at the eight lanes into `out`, or returns `false` (nothing written) if
     /// this is not possible with these kernels.
     #[inline(always)]
@@ -178,6 +181,13 @@ trait Kernels {
         _out: &mut impl Sink8,
     ) -> Option<u8> {
         None
+    }
+    /// The anisotropic eight-lane lookup ([`aniso_lanes`]) into `out`, or `false` (nothing
+    /// written) as there. Out of line for the AVX2 kernels: one copy per kind of wrap
+    /// serves every sink, where inlined it was one more copy of every level kernel per sink.
+    #[inline(always)]
+    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> bool {
+        aniso_lanes::<Self>(b, fp, unit_bias, out)
     }
 }
 
@@ -286,6 +296,27 @@ impl<W: Wrap8> Kernels for Avx2<W> {
             }
         }
     }
+    #[inline(always)]
+    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> bool {
+        // SAFETY: as in `level`.
+        unsafe { aniso_avx2::<W>(b, fp, unit_bias, out) }
+    }
+}
+
+/// [`aniso_lanes`] compiled for AVX2 and FMA, out of line (see [`Kernels::aniso`]).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn aniso_avx2<W: Wrap8>(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+    out: &mut [Vec4; LANES],
+) -> bool {
+    aniso_lanes::<Avx2<W>>(b, fp, unit_bias, out)
 }
 
 impl BoundTexture<'_> {
@@ -330,19 +361,18 @@ impl BoundTexture<'_> {
             }
             return;
         }
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::simd() {
-            // SAFETY: the CPU has the features the functions are compiled for.
-            unsafe {
-                if self.repeats() {
-                    many_avx2::<RepeatPow2>(self, fps, unit_bias, out);
-                } else {
-                    many_avx2::<AnyWrap>(self, fps, unit_bias, out);
-                }
-            }
-            return;
+        // Eight at a time through the eight-lane lookup (one call per eight: its AVX2 forms
+        // are large, and a second inlined copy of them here was a tenth of the crate's code).
+        let eight = self.sample8_untiled::<[Vec4; LANES]>();
+        let n = fps.len().min(out.len());
+        let (f8s, f_rest) = fps[..n].as_chunks::<LANES>();
+        let (o8s, o_rest) = out[..n].as_chunks_mut::<LANES>();
+        for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
+            eight(self, &Lanes8::from_footprints(f8), unit_bias, o8);
         }
-        many_plain(self, fps, unit_bias, out);
+        for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
+            *o = self.sample(fp, unit_bias);
+        }
     }
 
     /// Samples every `(s, t)` of `st` with one pair of window-space derivatives shared by all
@@ -511,10 +541,10 @@ fn eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32
     if b.lanes_ok(false) && lanes::<K, O>(b, fp, unit_bias, out) {
         return;
     }
-    if b.aniso_lanes_ok() && aniso_lanes::<K, O>(b, fp, unit_bias, out) {
-        return;
+    let mut c = [Vec4::ZERO; LANES];
+    if !(b.aniso_lanes_ok() && K::aniso(b, fp, unit_bias, &mut c)) {
+        c = one_by_one(b, fp, unit_bias);
     }
-    let c = one_by_one(b, fp, unit_bias);
     (0..LANES).for_each(|k| out.set_lane(k, c[k]));
 }
 
@@ -556,41 +586,6 @@ unsafe fn eight_avx2<O: Sink8, W: Wrap8>(
     out: &mut O,
 ) {
     eight::<Avx2<W>, O>(b, fp, unit_bias, out);
-}
-
-/// `sample_many` eight footprints at a time.
-#[inline(always)]
-fn many<K: Kernels>(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
-    let n = fps.len().min(out.len());
-    let (fps, out) = (&fps[..n], &mut out[..n]);
-    let (f8s, f_rest) = fps.as_chunks::<LANES>();
-    let (o8s, o_rest) = out.as_chunks_mut::<LANES>();
-    for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
-        eight::<K, _>(b, &Lanes8::from_footprints(f8), unit_bias, o8);
-    }
-    for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
-        *o = b.sample(fp, unit_bias);
-    }
-}
-
-/// The baseline `sample_many`.
-fn many_plain(b: &BoundTexture<'_>, fps: &[Footprint], unit_bias: f32, out: &mut [Vec4]) {
-    many::<Plain>(b, fps, unit_bias, out);
-}
-
-/// [`many`] compiled for AVX2 and FMA.
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2,fma")]
-unsafe fn many_avx2<W: Wrap8>(
-    b: &BoundTexture<'_>,
-    fps: &[Footprint],
-    unit_bias: f32,
-    out: &mut [Vec4],
-) {
-    many::<Avx2<W>>(b, fps, unit_bias, out);
 }
 
 /// Filters the same level for eight lanes: with `K`'s kernels where they apply, else lane by
@@ -644,7 +639,7 @@ fn lanes<K: Kernels, O: Sink8>(
     out: &mut O,
 ) -> bool {
     let lam = lambdas(b, fp, unit_bias);
-    at_lambdas::<K, O>(b, 0, &lam, &fp.s, &fp.t, out)
+    at_lambdas::<K, O, false>(b, 0, &lam, &fp.s, &fp.t, out)
 }
 
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
@@ -652,15 +647,16 @@ fn lanes<K: Kernels, O: Sink8>(
 /// or magnified). Lanes are grouped by their number of probes (at most three groups, which
 /// neighbouring pixels nearly always make); each group's probes are eight-lane lookups, the
 /// other lanes standing in with the group's first lane's footprint so that all eight share
-/// its levels. `false` where a group's lanes do not share their levels. Inlined, like every
-/// function between the AVX2 entry points and the kernels: out of line, it would lose the entry's
-/// target features and its kernels' intrinsics would become calls (20x slower, measured).
+/// its levels. `false` where a group's lanes do not share their levels. Inlined into
+/// [`Kernels::aniso`], like every function between the AVX2 entry points and the kernels: out
+/// of line without the entry's target features, its kernels' intrinsics would become calls
+/// (20x slower, measured).
 #[inline(always)]
-fn aniso_lanes<K: Kernels, O: Sink8>(
+fn aniso_lanes<K: Kernels>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
-    out: &mut O,
+    out: &mut [Vec4; LANES],
 ) -> bool {
     const GROUPS: usize = 3;
     let mut lam = [0f32; LANES];
@@ -696,7 +692,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
         );
         if g == 0 {
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _>(b, 0, &glam, &s0, &t0, &mut c) {
+            if !at_lambdas::<K, _, false>(b, 0, &glam, &s0, &t0, &mut c) {
                 return false;
             }
             for k in (0..LANES).filter(|&k| n[k] == g) {
@@ -716,7 +712,7 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
                 (s[k], t[k]) = (p.x, p.y);
             }
             let mut c = [Vec4::ZERO; LANES];
-            if !at_lambdas::<K, _>(b, 0, &glam, &s, &t, &mut c) {
+            if !at_lambdas::<K, _, false>(b, 0, &glam, &s, &t, &mut c) {
                 return false;
             }
             for k in 0..LANES {
@@ -727,17 +723,16 @@ fn aniso_lanes<K: Kernels, O: Sink8>(
             result[k] = acc[k] / nf;
         }
     }
-    for (k, c) in result.iter().enumerate() {
-        out.set_lane(k, *c);
-    }
+    *out = result;
     true
 }
 
 /// Eight lookups at levels of detail `lam` and points `(s, t)` of face `face` (0 but for a
-/// cube map, whose seamless LINEAR reads across the face's edges); `false` if the lanes do
-/// not share their levels.
+/// cube map, whose seamless LINEAR reads across the face's edges: `CUBE`, false for 1D and
+/// 2D lookups, which then carry no copy of the seamless kernels); `false` if the lanes do not
+/// share their levels.
 #[inline(always)]
-fn at_lambdas<K: Kernels, O: Sink8>(
+fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
     b: &BoundTexture<'_>,
     face: usize,
     lam: &[f32; LANES],
@@ -769,7 +764,7 @@ fn at_lambdas<K: Kernels, O: Sink8>(
             if !same {
                 return false;
             }
-            if b.seamless() && f == MagFilter::Linear {
+            if CUBE && b.seamless() && f == MagFilter::Linear {
                 cube_lanes::<K, _>(b, face, (d, None), (s, t), out);
             } else {
                 level_lanes::<K, _>(b, &levels[d as usize], f, s, t, out);
@@ -792,7 +787,7 @@ fn at_lambdas<K: Kernels, O: Sink8>(
                 return false;
             }
             let f = st.min_filter.texel_filter();
-            if b.seamless() && f == MagFilter::Linear {
+            if CUBE && b.seamless() && f == MagFilter::Linear {
                 cube_lanes::<K, _>(b, face, (d1, Some((d2, &frac))), (s, t), out);
                 return true;
             }
@@ -880,7 +875,7 @@ fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: 
     // the same whichever face it is computed on.
     if b.lanes_ok(true) && faces.iter().all(|&f| f == faces[0]) {
         let lam = lambdas(b, &fp, unit_bias);
-        if at_lambdas::<K, _>(b, faces[0], &lam, &fp.s, &fp.t, out) {
+        if at_lambdas::<K, _, true>(b, faces[0], &lam, &fp.s, &fp.t, out) {
             return;
         }
     }

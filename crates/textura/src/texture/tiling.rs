@@ -474,13 +474,16 @@ fn poisson(img: &Image) -> Result<Image> {
 /// Solves `L c = b` on a `w x h` torus (`L` the graph Laplacian: 4 c - the four neighbours)
 /// by the 2D FFT, for `b` summing to zero; the solution with zero mean.
 fn solve_torus(b: &[f64], w: usize, h: usize) -> Vec<f64> {
-    use rustfft::{num_complex::Complex, FftPlanner};
+    use rustfft::{num_complex::Complex, FftPlannerScalar};
     // The torus's 5-point operator `4 x - (the four neighbours)` is a circulant, diagonal in
     // the 2D Fourier basis with eigenvalues 4 - 2 cos(2 pi k / w) - 2 cos(2 pi l / h): the
     // solve is a forward transform, a division and an inverse transform, exact and
     // O(n log n) (2048 x 2048 in well under a second). The zero frequency, which the operator
     // cannot see, is set to 0: the zero-mean solution.
-    let mut planner = FftPlanner::<f64>::new();
+    // The scalar planner: the default one also compiles every SSE/AVX/NEON algorithm for
+    // both float types (a third of this crate's code before optimisation, a minute of every
+    // release build) for a transform that runs once per texture at load time.
+    let mut planner = FftPlannerScalar::<f64>::new();
     let (fw, iw) = (planner.plan_fft_forward(w), planner.plan_fft_inverse(w));
     let (fh, ih) = (planner.plan_fft_forward(h), planner.plan_fft_inverse(h));
     let mut x: Vec<Complex<f64>> = b.iter().map(|&v| Complex::new(v, 0.0)).collect();
