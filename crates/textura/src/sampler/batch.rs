@@ -19,8 +19,8 @@
 //! so the results are identical bit for bit.
 //!
 //! What is compiled more than once, and why: the isotropic AVX2 forms exist per result type
-//! (the rasteriser's channel arrays and RGBA8 pairs, `sample_many`'s `Vec4`s, which calls
-//! them eight lanes at a time) and per kind of eight-lane wrap ([`super::simd::RepeatPow2`],
+//! (the rasteriser's channel arrays, which `sample_many` also calls eight lanes at a time,
+//! and its RGBA8 pairs) and per kind of eight-lane wrap ([`super::simd::RepeatPow2`],
 //! the hot case, and [`super::simd::AnyWrap`]); the anisotropic ones per kind of wrap only
 //! (out of line: probes are many lookups, a call is nothing beside them); only the cube-map
 //! form carries the seamless kernels; the baseline forms exist once. Each inlined copy of
@@ -361,14 +361,20 @@ impl BoundTexture<'_> {
             }
             return;
         }
-        // Eight at a time through the eight-lane lookup (one call per eight: its AVX2 forms
-        // are large, and a second inlined copy of them here was a tenth of the crate's code).
-        let eight = self.sample8_untiled::<[Vec4; LANES]>();
+        // Eight at a time through the rasteriser's eight-lane lookup, results channel by
+        // channel (the same numbers as any sink), then as `Vec4`s: its AVX2 forms are large,
+        // and an inlined copy of them here, then a form for `Vec4` results, were a tenth of
+        // the crate's code.
+        let eight = self.sample8_untiled::<Texels8>();
         let n = fps.len().min(out.len());
         let (f8s, f_rest) = fps[..n].as_chunks::<LANES>();
         let (o8s, o_rest) = out[..n].as_chunks_mut::<LANES>();
         for (f8, o8) in f8s.iter().zip(o8s.iter_mut()) {
-            eight(self, &Lanes8::from_footprints(f8), unit_bias, o8);
+            let mut c = Texels8::default();
+            eight(self, &Lanes8::from_footprints(f8), unit_bias, &mut c);
+            for (k, o) in o8.iter_mut().enumerate() {
+                *o = Vec4::new(c[0][k], c[1][k], c[2][k], c[3][k]);
+            }
         }
         for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
             *o = self.sample(fp, unit_bias);
