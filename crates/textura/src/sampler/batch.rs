@@ -30,7 +30,7 @@ use glam::{Vec2, Vec4};
 
 use super::bound::{cube_footprint, BoundTexture, INCOMPLETE_COLOR};
 use super::filter::{self, Filtered, NoTrace};
-use super::lanes::{Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
+use super::lanes::{lane, Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, Wrap};
 use crate::texture::image::to_unorm8x4;
@@ -74,7 +74,7 @@ pub(crate) trait Sink8 {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe { float8::store_lanes(c, &mut t) };
         for k in 0..LANES {
-            self.set_lane(k, float8::lane(&t, k));
+            self.set_lane(k, lane(&t, k));
         }
     }
 }
@@ -182,8 +182,8 @@ trait Kernels: Sized {
     ) -> Option<u8> {
         None
     }
-    /// The anisotropic eight-lane lookup ([`aniso_lanes`]) into `out`, or `false` (nothing
-    /// written) as there. Out of line for the AVX2 kernels: one copy per kind of wrap
+    /// The anisotropic eight-lane lookup ([`aniso_lanes`]) into `out`, or `false` as there
+    /// (`out` then holds nothing of use). Out of line for the AVX2 kernels: one copy per kind of wrap
     /// serves every sink, where inlined it was one more copy of every level kernel per sink.
     #[inline(always)]
     fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> bool {
@@ -355,17 +355,11 @@ impl BoundTexture<'_> {
             out.iter_mut().for_each(|o| *o = INCOMPLETE_COLOR);
             return;
         }
-        if self.texture().tiling().is_some() {
-            for (fp, o) in fps.iter().zip(out.iter_mut()) {
-                *o = self.sample(fp, unit_bias);
-            }
-            return;
-        }
-        // Eight at a time through the rasteriser's eight-lane lookup, results channel by
-        // channel (the same numbers as any sink), then as `Vec4`s: its AVX2 forms are large,
-        // and an inlined copy of them here, then a form for `Vec4` results, were a tenth of
-        // the crate's code.
-        let eight = self.sample8_untiled::<Texels8>();
+        // Eight at a time through the rasteriser's eight-lane lookup (a tiled texture's too),
+        // results channel by channel (the same numbers as any sink), then as `Vec4`s: its
+        // AVX2 forms are large, and an inlined copy of them here, then a form for `Vec4`
+        // results, were a tenth of the crate's code.
+        let eight = self.sample8::<Texels8>();
         let n = fps.len().min(out.len());
         let (f8s, f_rest) = fps[..n].as_chunks::<LANES>();
         let (o8s, o_rest) = out[..n].as_chunks_mut::<LANES>();
@@ -373,7 +367,7 @@ impl BoundTexture<'_> {
             let mut c = Texels8::default();
             eight(self, &Lanes8::from_footprints(f8), unit_bias, &mut c);
             for (k, o) in o8.iter_mut().enumerate() {
-                *o = Vec4::new(c[0][k], c[1][k], c[2][k], c[3][k]);
+                *o = lane(&c, k);
             }
         }
         for (fp, o) in f_rest.iter().zip(o_rest.iter_mut()) {
@@ -653,10 +647,10 @@ fn lanes<K: Kernels, O: Sink8>(
 /// or magnified). Lanes are grouped by their number of probes (at most three groups, which
 /// neighbouring pixels nearly always make); each group's probes are eight-lane lookups, the
 /// other lanes standing in with the group's first lane's footprint so that all eight share
-/// its levels. `false` where a group's lanes do not share their levels. Inlined into
-/// [`Kernels::aniso`], like every function between the AVX2 entry points and the kernels: out
-/// of line without the entry's target features, its kernels' intrinsics would become calls
-/// (20x slower, measured).
+/// its levels. `false` where a group's lanes do not share their levels (`out` then partly
+/// written). Inlined into [`Kernels::aniso`], like every function between the AVX2 entry
+/// points and the kernels: out of line without the entry's target features, its kernels'
+/// intrinsics would become calls (20x slower, measured).
 #[inline(always)]
 fn aniso_lanes<K: Kernels>(
     b: &BoundTexture<'_>,
@@ -687,7 +681,6 @@ fn aniso_lanes<K: Kernels>(
             count += 1;
         }
     }
-    let mut result = [Vec4::ZERO; LANES];
     for &g in &groups[..count] {
         let rep = n.iter().position(|&x| x == g).unwrap_or(0);
         let pick = |k: usize| if n[k] == g { k } else { rep };
@@ -702,7 +695,7 @@ fn aniso_lanes<K: Kernels>(
                 return false;
             }
             for k in (0..LANES).filter(|&k| n[k] == g) {
-                result[k] = c[k];
+                out[k] = c[k];
             }
             continue;
         }
@@ -726,10 +719,9 @@ fn aniso_lanes<K: Kernels>(
             }
         }
         for k in (0..LANES).filter(|&k| n[k] == g) {
-            result[k] = acc[k] / nf;
+            out[k] = acc[k] / nf;
         }
     }
-    *out = result;
     true
 }
 

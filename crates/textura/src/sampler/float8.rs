@@ -523,9 +523,3 @@ pub(crate) unsafe fn store_lanes(c: Float8, out: &mut Texels8) {
         }
     }
 }
-
-/// Lane `k` of eight results.
-pub(crate) fn lane(c: &Texels8, k: usize) -> Vec4 {
-    debug_assert!(k < LANES);
-    Vec4::new(c[0][k], c[1][k], c[2][k], c[3][k])
-}

@@ -66,6 +66,12 @@ pub(crate) struct Cube8 {
 /// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.
 pub(crate) type Texels8 = [[f32; LANES]; 4];
 
+/// Lane `k` of eight results.
+#[inline(always)]
+pub(crate) fn lane(c: &Texels8, k: usize) -> Vec4 {
+    Vec4::new(c[0][k], c[1][k], c[2][k], c[3][k])
+}
+
 /// Where lane `k` sits in [`Rgba8Pairs`]: lanes 0, 1, 4, 5, then 2, 3, 6, 7 (a permutation
 /// that is its own inverse).
 pub(crate) const PAIR_ORDER: [usize; LANES] = [0, 1, 4, 5, 2, 3, 6, 7];
