@@ -370,6 +370,34 @@ proptest! {
         }
     }
 
+    /// The batch path gives exactly what one-at-a-time sampling gives when the eight lanes of
+    /// a batch want different levels (footprints of sizes 2^-3 to 2^5 texels in one batch,
+    /// so that a batch straddles lambda = 0 and whole levels): the lanes are then looked up in
+    /// groups that share their levels, or one by one.
+    #[test]
+    fn mixed_levels_batch_equals_single(
+        ws in any_wrap(), wt in any_wrap(), min in any_min(), mag_linear in any::<bool>(),
+        (w, h) in prop_oneof![Just((16u32, 8u32)), Just((13, 16)), Just((64, 64))],
+        s0 in -3.0f32..3.0, t0 in -3.0f32..3.0, angle in 0.0f32..6.3,
+        scales in proptest::collection::vec(-3.0f32..5.0, 8..33),
+    ) {
+        let tex = texture(w, h, 7);
+        let state = SamplerState { wrap_s: ws, wrap_t: wt, min_filter: min,
+            mag_filter: if mag_linear { MagFilter::Linear } else { MagFilter::Nearest }, ..SamplerState::default() };
+        let b = state.bind(&tex).unwrap();
+        let fps: Vec<Footprint> = scales.iter().enumerate().map(|(k, &e)| {
+            // A footprint of 2^e texels along the larger axis, at a point that moves a little.
+            let step = e.exp2() / w.max(h) as f32;
+            let (c, sn) = (angle.cos() * step, angle.sin() * step);
+            Footprint::new(s0 + 0.037 * k as f32, t0 - 0.021 * k as f32, c, sn, -sn, c)
+        }).collect();
+        let mut out = vec![Vec4::ZERO; fps.len()];
+        b.sample_many(&fps, 0.0, &mut out);
+        for (fp, o) in fps.iter().zip(&out) {
+            prop_assert_eq!(b.sample(fp, 0.0).to_array().map(f32::to_bits), o.to_array().map(f32::to_bits));
+        }
+    }
+
     /// `sample_grad` (one shared footprint) gives exactly what `sample` gives at each
     /// coordinate, and `sample_grad_rgba8` exactly `to_unorm8x4` of that.
     #[test]

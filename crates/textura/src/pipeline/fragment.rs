@@ -278,7 +278,7 @@ pub(crate) fn shade_block(
     plan: &Plan,
     flat: Option<&[f32; NV]>,
     front: bool,
-    b: &Block,
+    b: &mut Block,
     bits: u8,
     color: &mut [[u8; 4]],
     hdr: &mut [[f32; 4]],
@@ -295,10 +295,10 @@ pub(crate) fn shade_block(
         }
         _ => [b.a[NORMAL], b.a[NORMAL + 1], b.a[NORMAL + 2]],
     };
-    let mut units: [Option<Rgba<F8>>; MAX_UNITS] = [None; MAX_UNITS];
+    // The units that sampled (bit u for unit u); their texels are in `b.units`.
+    let mut active = 0u8;
     for (u, unit) in state.units.iter().enumerate().take(plan.units) {
         let tc = TEX + 4 * u;
-        let mut texels = Texels8::default();
         match plan.lookups[u] {
             Lookup::Off => continue,
             Lookup::Planar(sample) => {
@@ -306,7 +306,7 @@ pub(crate) fn shade_block(
                     &unit.texture,
                     &planar(b.a[tc], b.a[tc + 1], b.a[tc + 3]),
                     unit.lod_bias,
-                    &mut texels,
+                    b.units[u].texels_mut(),
                 );
             }
             Lookup::MappedVertex(sample) => {
@@ -320,7 +320,7 @@ pub(crate) fn shade_block(
                     &unit.texture,
                     &planar(ch(0), ch(1), ch(3)),
                     unit.lod_bias,
-                    &mut texels,
+                    b.units[u].texels_mut(),
                 );
             }
             Lookup::MappedFragment(sample) => {
@@ -335,9 +335,16 @@ pub(crate) fn shade_block(
                     [&b.a[NORMAL], &b.a[NORMAL + 1], &b.a[NORMAL + 2]],
                 );
                 if m.count == 1 {
-                    sample(&unit.texture, &m.sets[0], unit.lod_bias, &mut texels);
+                    sample(
+                        &unit.texture,
+                        &m.sets[0],
+                        unit.lod_bias,
+                        b.units[u].texels_mut(),
+                    );
                 } else {
                     // A blended box: the faces' lookups weighted lane by lane.
+                    let texels = b.units[u].texels_mut();
+                    *texels = Texels8::default();
                     for k in 0..m.count {
                         let mut t = Texels8::default();
                         sample(&unit.texture, &m.sets[k], unit.lod_bias, &mut t);
@@ -372,7 +379,7 @@ pub(crate) fn shade_block(
                     &dirs,
                     unit.lod_bias,
                     bits,
-                    &mut texels,
+                    b.units[u].texels_mut(),
                 );
             }
             Lookup::Cube(sample) => {
@@ -391,17 +398,10 @@ pub(crate) fn shade_block(
                     c.dr_dx[i] = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
                     c.dr_dy[i] = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
                 }
-                sample(&unit.texture, &c, unit.lod_bias, &mut texels);
+                sample(&unit.texture, &c, unit.lod_bias, b.units[u].texels_mut());
             }
         }
-        // Moved channel by channel (`array::map` was left out of line here).
-        let [r, g, b, a] = texels;
-        units[u] = Some(Rgba {
-            r: F8(r),
-            g: F8(g),
-            b: F8(b),
-            a: F8(a),
-        });
+        active |= 1 << u;
     }
     let (primary, secondary) = match (state.lighting.as_ref().filter(|_| plan.phong), flat) {
         // Without two-sided lighting (GL's default) back faces are lit like front faces;
@@ -436,12 +436,13 @@ pub(crate) fn shade_block(
     };
     let mut c = primary;
     for u in 0..plan.units {
-        if let Some(texel) = &units[u] {
+        if active >> u & 1 == 1 {
             let inp = Inputs {
                 previous: &c,
                 primary: &primary,
-                texel,
-                units: &units[..plan.units],
+                texel: &b.units[u],
+                units: &b.units[..plan.units],
+                active,
                 constant: &plan.constants[u],
             };
             let (env, cb, fmt) = &plan.envs[u];

@@ -3,6 +3,8 @@
 //! (eq. 14.10).
 
 use super::raster::{Setup, LANES};
+use super::state::MAX_UNITS;
+use super::texenv::{Rgba, F8};
 use super::vertex::NV;
 use glam::Vec3;
 
@@ -16,6 +18,10 @@ pub(crate) struct Block {
     /// interpolated; the others stay zero, which is what they hold at every vertex of such a
     /// draw (the secondary colour without a separate specular colour, say).
     pub a: [[f32; LANES]; NV],
+    /// Each texture unit's texels, written in place by its lookup (the shader's scratch,
+    /// kept here so that it is neither zeroed nor copied per block; a lane the lookup skips
+    /// keeps an earlier block's value and is never written out).
+    pub units: [Rgba<F8>; MAX_UNITS],
 }
 
 impl Default for Block {
@@ -24,6 +30,7 @@ impl Default for Block {
             k: [0; LANES],
             z: [0.0; LANES],
             a: [[0.0; LANES]; NV],
+            units: [Rgba::splat_f8(0.0); MAX_UNITS],
         }
     }
 }

@@ -10,7 +10,6 @@ use super::raster::LANES;
 use super::state::{CompareFunc, DrawState};
 use super::texenv::{Rgba, F8};
 use crate::sampler::{Rgba8Pairs, PAIR_ORDER};
-use crate::texture::image::to_unorm8x4_lanes;
 
 /// The lanes of a block whose depth passes `f` against the depth buffer (bit `i` for lane
 /// `i`; lanes past the band's end read its last pixel and are never covered).
@@ -98,15 +97,7 @@ pub(crate) fn write_block(
             (0..4).for_each(|k| ch[k][i] = o[k]);
         }
     }
-    let px = to_unorm8x4_lanes(&ch);
-    store_block(
-        state,
-        b,
-        bits,
-        &Rgba8Pairs(PAIR_ORDER.map(|k| px[k])),
-        color,
-        depth,
-    );
+    store_block(state, b, bits, &Rgba8Pairs::from_lanes(&ch), color, depth);
 }
 
 /// Writes the pixels `px` and depths of a block's lanes `bits` (colour and depth writes of

@@ -11,6 +11,7 @@ use glam::Vec4;
 
 use super::state::MAX_UNITS;
 
+use crate::sampler::Texels8;
 use crate::texture::BaseFormat;
 
 /// TEXTURE_ENV_MODE.
@@ -155,9 +156,13 @@ pub struct EnvInputs<'a> {
 /// DECAL on formats where GL leaves it undefined passes the colour through.
 #[must_use]
 pub fn apply(mode: &EnvMode, fmt: BaseFormat, inp: &EnvInputs<'_>) -> Vec4 {
-    let mut units = [None; MAX_UNITS];
-    for (u, v) in units.iter_mut().zip(inp.units) {
-        *u = v.map(Rgba::from);
+    let mut units = [Rgba::splat(0.0); MAX_UNITS];
+    let mut active = 0u8;
+    for (u, v) in inp.units.iter().enumerate().take(MAX_UNITS) {
+        if let Some(v) = v {
+            units[u] = Rgba::from(*v);
+            active |= 1 << u;
+        }
     }
     let n = inp.units.len().min(MAX_UNITS);
     let lanes = Inputs {
@@ -165,6 +170,7 @@ pub fn apply(mode: &EnvMode, fmt: BaseFormat, inp: &EnvInputs<'_>) -> Vec4 {
         primary: &inp.primary.into(),
         texel: &inp.texel.into(),
         units: &units[..n],
+        active,
         constant: &inp.constant.into(),
     };
     apply_lanes(mode, fmt, &lanes).into()
@@ -199,6 +205,7 @@ impl Chan for f32 {
 
 /// One channel of eight lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
 pub(crate) struct F8(pub [f32; 8]);
 
 macro_rules! f8_op {
@@ -227,13 +234,44 @@ impl Chan for F8 {
     }
 }
 
-/// An RGBA colour of one fragment or of eight lanes.
+/// An RGBA colour of one fragment or of eight lanes (for eight, laid out as the sampler's
+/// [`Texels8`]: see [`Rgba::texels_mut`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub(crate) struct Rgba<C> {
     pub r: C,
     pub g: C,
     pub b: C,
     pub a: C,
+}
+
+const _: () = assert!(
+    std::mem::size_of::<Rgba<F8>>() == std::mem::size_of::<Texels8>()
+        && std::mem::align_of::<Rgba<F8>>() == std::mem::align_of::<Texels8>()
+);
+
+impl Rgba<F8> {
+    /// Every channel of every lane `v`.
+    pub(crate) const fn splat_f8(v: f32) -> Self {
+        let c = F8([v; 8]);
+        Rgba {
+            r: c,
+            g: c,
+            b: c,
+            a: c,
+        }
+    }
+
+    /// The same eight colours as the sampler's channel arrays, for a lookup to write them in
+    /// place (copying a unit's 128 bytes of texels into the shader's array was 13% of a
+    /// two-unit frame).
+    #[inline(always)]
+    pub(crate) fn texels_mut(&mut self) -> &mut Texels8 {
+        // SAFETY: `Rgba` is `repr(C)` with four `F8` fields, each a `repr(transparent)`
+        // `[f32; 8]`: the size, alignment and layout of `[[f32; 8]; 4]`, and every bit
+        // pattern is valid for both.
+        unsafe { &mut *(self as *mut Self).cast::<Texels8>() }
+    }
 }
 
 impl From<Vec4> for Rgba<f32> {
@@ -314,7 +352,10 @@ pub(crate) struct Inputs<'a, C> {
     pub previous: &'a Rgba<C>,
     pub primary: &'a Rgba<C>,
     pub texel: &'a Rgba<C>,
-    pub units: &'a [Option<Rgba<C>>],
+    /// Every unit's texel; unit `n`'s is read only if bit `n` of `active` is set.
+    pub units: &'a [Rgba<C>],
+    /// The units that sampled a texel (bit `n` for unit `n`): not a disabled or incomplete one.
+    pub active: u8,
     pub constant: &'a Rgba<C>,
 }
 
@@ -527,7 +568,10 @@ fn source<C: Chan>(s: Source, inp: &Inputs<'_, C>) -> Rgba<C> {
     match s {
         Source::Texture => *inp.texel,
         // Referencing a disabled unit is undefined in GL; textura reads it as the previous colour.
-        Source::TextureUnit(n) => inp.units.get(n).copied().flatten().unwrap_or(*inp.previous),
+        Source::TextureUnit(n) => match inp.units.get(n) {
+            Some(c) if inp.active >> n & 1 == 1 => *c,
+            _ => *inp.previous,
+        },
         Source::Constant => *inp.constant,
         Source::PrimaryColor => *inp.primary,
         Source::Previous => *inp.previous,
@@ -748,6 +792,7 @@ mod tests {
                     primary: &lanes(4),
                     texel: &lanes(8),
                     units: &[],
+                    active: 0,
                     constant: &lanes(12),
                 };
                 let out = env_lanes(&mode)(&cb, fmt, &inp, true);

@@ -53,9 +53,11 @@ pub(crate) type SampleCube8 = fn(&BoundTexture<'_>, &Cube8, f32, &mut Texels8);
 /// Where eight results go: channel by channel ([`Texels8`], what a rasteriser shading eight
 /// lanes wants), as RGBA8 pixels ([`Rgba8Pairs`]) or as eight `Vec4` (`sample_many`); each
 /// stores the AVX2 kernels' fixed-point results directly.
-pub(crate) trait Sink8 {
+pub(crate) trait Sink8: Default {
     /// Stores `c` as lane `k`.
     fn set_lane(&mut self, k: usize, c: Vec4);
+    /// Takes the lanes `mask` (bit `k` for lane `k`) of `from`.
+    fn take_lanes(&mut self, from: &Self, mask: u8);
     /// Stores the eight results of an AVX2 kernel.
     ///
     /// # Safety
@@ -87,6 +89,16 @@ impl Sink8 for Texels8 {
         self[2][k] = c.z;
         self[3][k] = c.w;
     }
+    #[inline(always)]
+    fn take_lanes(&mut self, from: &Self, mask: u8) {
+        for ch in 0..4 {
+            for k in 0..LANES {
+                if mask >> k & 1 == 1 {
+                    self[ch][k] = from[ch][k];
+                }
+            }
+        }
+    }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn store_fixed(&mut self, c: simd::Fixed8) {
@@ -106,6 +118,14 @@ impl Sink8 for [Vec4; LANES] {
     fn set_lane(&mut self, k: usize, c: Vec4) {
         self[k] = c;
     }
+    #[inline(always)]
+    fn take_lanes(&mut self, from: &Self, mask: u8) {
+        for k in 0..LANES {
+            if mask >> k & 1 == 1 {
+                self[k] = from[k];
+            }
+        }
+    }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn store_fixed(&mut self, c: simd::Fixed8) {
@@ -118,6 +138,14 @@ impl Sink8 for Rgba8Pairs {
     #[inline(always)]
     fn set_lane(&mut self, k: usize, c: Vec4) {
         self.0[PAIR_ORDER[k]] = to_unorm8x4(c);
+    }
+    #[inline(always)]
+    fn take_lanes(&mut self, from: &Self, mask: u8) {
+        for k in 0..LANES {
+            if mask >> k & 1 == 1 {
+                self.0[PAIR_ORDER[k]] = from.0[PAIR_ORDER[k]];
+            }
+        }
     }
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
@@ -132,10 +160,7 @@ impl Sink8 for Rgba8Pairs {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe { float8::store_lanes(c, &mut t) };
         // GL's unorm conversion of eight colours at once, the numbers of `set_lane`'s.
-        let px = crate::texture::image::to_unorm8x4_lanes(&t);
-        for (k, p) in px.into_iter().enumerate() {
-            self.0[PAIR_ORDER[k]] = p;
-        }
+        *self = Rgba8Pairs::from_lanes(&t);
     }
 }
 
@@ -327,6 +352,16 @@ impl BoundTexture<'_> {
         self.incomplete().is_none()
             && (self.texture().target() == Target::CubeMap) == cube
             && !self.anisotropic()
+    }
+
+    /// The filter of every lookup when the level of detail cannot change what is read: a
+    /// minification filter without mipmaps reads the base level (section 8.14.3) with the
+    /// filter that magnification uses too (NEAREST with NEAREST, LINEAR with LINEAR), so
+    /// lambda need not be computed (the result of eqs. 8.8-8.10 would be thrown away).
+    fn lod_free(&self) -> Option<MagFilter> {
+        let st = self.state();
+        (!st.min_filter.uses_mipmaps() && st.min_filter.texel_filter() == st.mag_filter)
+            .then_some(st.mag_filter)
     }
 
     /// Whether the anisotropic eight-lane path may apply: anisotropic 1D and 2D lookups of
@@ -638,8 +673,66 @@ fn lanes<K: Kernels, O: Sink8>(
     unit_bias: f32,
     out: &mut O,
 ) -> bool {
+    if let Some(f) = b.lod_free() {
+        let base = &b.texture().levels(0)[b.base_level() as usize];
+        level_lanes::<K, _>(b, base, f, &fp.s, &fp.t, out);
+        return true;
+    }
     let lam = lambdas(b, fp, unit_bias);
-    at_lambdas::<K, O, false>(b, 0, &lam, &fp.s, &fp.t, out)
+    // Usually the eight lanes share their levels and filter. Where they do not (a block
+    // across lambda = 0 or across a whole level, say), they are taken in groups that do,
+    // each group by the eight-lane lookup with the other lanes given a member's lambda (their
+    // results are dropped): the same numbers per lane, each group one eight-lane lookup.
+    // `todo` holds the lanes not yet written, `group` the lanes the next lookup writes.
+    let (mut cur, mut todo, mut group) = (lam, 0xffu8, 0xffu8);
+    let mut spare: Option<O> = None;
+    for _ in 0..=MAX_GROUPS {
+        let whole = todo == 0xff;
+        let sink = if whole {
+            &mut *out
+        } else {
+            spare.get_or_insert_with(O::default)
+        };
+        if at_lambdas::<K, O, false>(b, 0, &cur, &fp.s, &fp.t, sink) {
+            if let (false, Some(from)) = (whole, &spare) {
+                out.take_lanes(from, group);
+            }
+            todo &= !group;
+            if todo == 0 {
+                return true;
+            }
+        } else if group != 0xff {
+            // Not reached (a group shares its levels by construction); the caller's lane by
+            // lane path writes every lane.
+            return false;
+        }
+        let lead = todo.trailing_zeros() as usize;
+        let key = level_key(b, lam[lead]);
+        group = 0;
+        for k in 0..LANES {
+            let member = todo >> k & 1 == 1 && level_key(b, lam[k]) == key;
+            group |= u8::from(member) << k;
+            cur[k] = if member { lam[k] } else { lam[lead] };
+        }
+    }
+    false
+}
+
+/// At most this many groups of lanes sharing their levels are looked up eight lanes at a
+/// time ([`lanes`]); a block with more goes lane by lane.
+const MAX_GROUPS: usize = 3;
+
+/// What a lookup at level of detail `lambda` reads, as [`at_lambdas`] groups lanes: one
+/// level and the filter inside it (magnification and a single minified level alike), or two
+/// levels to blend.
+#[inline(always)]
+fn level_key(b: &BoundTexture<'_>, lambda: f32) -> (u32, u32, MagFilter) {
+    let st = b.state();
+    match lod::select(lambda, st.min_filter, b.base_level(), b.last_level()) {
+        Levels::Magnify => (b.base_level(), u32::MAX, st.mag_filter),
+        Levels::One(d) => (d, u32::MAX, st.min_filter.texel_filter()),
+        Levels::Two(d1, d2, _) => (d1, d2, st.min_filter.texel_filter()),
+    }
 }
 
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as

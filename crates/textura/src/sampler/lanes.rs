@@ -6,7 +6,7 @@
 use glam::{Vec3, Vec4};
 
 use super::{Footprint, MagFilter};
-use crate::texture::image::to_unorm8x4;
+use crate::texture::image::{to_unorm8x4, to_unorm8x4_lanes};
 use crate::texture::Image;
 
 /// Lookups per step of the eight-lane paths.
@@ -84,6 +84,18 @@ pub(crate) const PAIR_ORDER: [usize; LANES] = [0, 1, 4, 5, 2, 3, 6, 7];
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C, align(32))]
 pub(crate) struct Rgba8Pairs(pub(crate) [[u8; 4]; LANES]);
+
+impl Rgba8Pairs {
+    /// GL's unorm conversion of eight colours given channel by channel
+    /// ([`to_unorm8x4_lanes`]), put in [`PAIR_ORDER`].
+    #[inline(always)]
+    pub(crate) fn from_lanes(c: &Texels8) -> Self {
+        let p = to_unorm8x4_lanes(c);
+        // Written out: `PAIR_ORDER.map` was compiled as an out-of-line call in the
+        // rasteriser, which then read its result back four bytes at a time.
+        Rgba8Pairs([p[0], p[1], p[4], p[5], p[2], p[3], p[6], p[7]])
+    }
+}
 
 /// Where a run of lookups writes its results.
 pub(crate) enum Out<'a> {
