@@ -28,7 +28,7 @@
 
 use glam::{Vec2, Vec4};
 
-use super::bound::{cube_footprint, BoundTexture, INCOMPLETE_COLOR};
+use super::bound::{cube_footprints8, BoundTexture, INCOMPLETE_COLOR};
 use super::filter::{self, Filtered, NoTrace};
 use super::lanes::{lane, Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
@@ -679,38 +679,56 @@ fn lanes<K: Kernels, O: Sink8>(
         return true;
     }
     let lam = lambdas(b, fp, unit_bias);
-    // Usually the eight lanes share their levels and filter. Where they do not (a block
-    // across lambda = 0 or across a whole level, say), they are taken in groups that do,
-    // each group by the eight-lane lookup with the other lanes given a member's lambda (their
-    // results are dropped): the same numbers per lane, each group one eight-lane lookup.
-    // `todo` holds the lanes not yet written, `group` the lanes the next lookup writes.
-    let (mut cur, mut todo, mut group) = (lam, 0xffu8, 0xffu8);
+    grouped::<K, O, false>(b, &[0; LANES], &lam, &fp.s, &fp.t, out)
+}
+
+/// Eight lookups at levels of detail `lam` and points `(s, t)` of faces `faces` (all 0 but
+/// for a cube map), [`at_lambdas`] for each group of lanes that share their face and levels.
+/// Usually all eight do. Where they do not (a block across lambda = 0, across a whole level
+/// or across a cube's edge), each group is one eight-lane lookup with the other lanes given
+/// a member's lambda (their results are dropped): the same numbers per lane. `false` (lanes
+/// left to the caller's lane by lane path) past [`MAX_GROUPS`] groups.
+#[inline(always)]
+fn grouped<K: Kernels, O: Sink8, const CUBE: bool>(
+    b: &BoundTexture<'_>,
+    faces: &[usize; LANES],
+    lam: &[f32; LANES],
+    s: &[f32; LANES],
+    t: &[f32; LANES],
+    out: &mut O,
+) -> bool {
+    // `todo` holds the lanes not yet written, `group` the lanes the next lookup writes, all
+    // eight at first if they share their face.
+    let one_face = faces.iter().all(|&f| f == faces[0]);
+    let (mut cur, mut todo, mut group) = (*lam, 0xffu8, if one_face { 0xffu8 } else { 0 });
     let mut spare: Option<O> = None;
     for _ in 0..=MAX_GROUPS {
         let whole = todo == 0xff;
-        let sink = if whole {
-            &mut *out
-        } else {
-            spare.get_or_insert_with(O::default)
-        };
-        if at_lambdas::<K, O, false>(b, 0, &cur, &fp.s, &fp.t, sink) {
-            if let (false, Some(from)) = (whole, &spare) {
-                out.take_lanes(from, group);
+        if group != 0 {
+            let face = faces[group.trailing_zeros() as usize];
+            let sink = if whole {
+                &mut *out
+            } else {
+                spare.get_or_insert_with(O::default)
+            };
+            if at_lambdas::<K, O, CUBE>(b, face, &cur, s, t, sink) {
+                if let (false, Some(from)) = (whole, &spare) {
+                    out.take_lanes(from, group);
+                }
+                todo &= !group;
+                if todo == 0 {
+                    return true;
+                }
+            } else if group != 0xff {
+                // Not reached (a group shares its levels by construction).
+                return false;
             }
-            todo &= !group;
-            if todo == 0 {
-                return true;
-            }
-        } else if group != 0xff {
-            // Not reached (a group shares its levels by construction); the caller's lane by
-            // lane path writes every lane.
-            return false;
         }
         let lead = todo.trailing_zeros() as usize;
-        let key = level_key(b, lam[lead]);
+        let key = (faces[lead], level_key(b, lam[lead]));
         group = 0;
         for k in 0..LANES {
-            let member = todo >> k & 1 == 1 && level_key(b, lam[k]) == key;
+            let member = todo >> k & 1 == 1 && (faces[k], level_key(b, lam[k])) == key;
             group |= u8::from(member) << k;
             cur[k] = if member { lam[k] } else { lam[lead] };
         }
@@ -719,7 +737,7 @@ fn lanes<K: Kernels, O: Sink8>(
 }
 
 /// At most this many groups of lanes sharing their levels are looked up eight lanes at a
-/// time ([`lanes`]); a block with more goes lane by lane.
+/// time ([`grouped`]); a block with more goes lane by lane.
 const MAX_GROUPS: usize = 3;
 
 /// What a lookup at level of detail `lambda` reads, as [`at_lambdas`] groups lanes: one
@@ -951,22 +969,12 @@ fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: 
         return;
     }
     // Lanes not asked for stand in with the first lane asked for.
-    let first = c.bits.trailing_zeros() as usize;
-    let mut fp = Lanes8::default();
-    let mut faces = [0usize; LANES];
-    for k in 0..LANES {
-        let q = if c.bits >> k & 1 == 1 { k } else { first };
-        let (face, f) = cube_footprint(c.r[q], c.dr_dx[q], c.dr_dy[q]);
-        faces[k] = face;
-        (fp.s[k], fp.t[k]) = (f.st.x, f.st.y);
-        (fp.ds_dx[k], fp.dt_dx[k]) = (f.d_dx.x, f.d_dx.y);
-        (fp.ds_dy[k], fp.dt_dy[k]) = (f.d_dy.x, f.d_dy.y);
-    }
+    let (faces, fp) = cube_footprints8(c);
     // The faces of a complete cube map are squares of one size, so the level of detail is
     // the same whichever face it is computed on.
-    if b.lanes_ok(true) && faces.iter().all(|&f| f == faces[0]) {
+    if b.lanes_ok(true) {
         let lam = lambdas(b, &fp, unit_bias);
-        if at_lambdas::<K, _, true>(b, faces[0], &lam, &fp.s, &fp.t, out) {
+        if grouped::<K, _, true>(b, &faces, &lam, &fp.s, &fp.t, out) {
             return;
         }
     }

@@ -9,6 +9,7 @@
 use glam::{Vec2, Vec3, Vec4};
 
 use super::filter::{self, Filtered, Kernel, NoTrace, Trace};
+use super::lanes::{Cube8, Lanes8, LANES};
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, SamplerState, Wrap, MAX_TEXTURE_MAX_ANISOTROPY};
 use crate::texture::cube::select as select_face;
@@ -384,4 +385,81 @@ pub(super) fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footp
             d_dy: d(dr_dy),
         },
     )
+}
+
+/// [`cube_footprint`] of eight lanes at once (lanes outside `c.bits` take the first asked
+/// lane's direction), as plain loops without branches that the compiler vectorises: each
+/// lane's face of table 8.27 becomes a choice of component and sign. The same operations
+/// lane by lane as [`cube_footprint`], so the same bits (the cube tests compare them).
+#[inline(always)]
+pub(super) fn cube_footprints8(c: &Cube8) -> ([usize; LANES], Lanes8) {
+    /// `(s_c, t_c, m_a)` of `v` on the face with major axis x (`xm`), y (`ym`) or z, of
+    /// sign `pos`: table 8.27 ([`crate::texture::CubeFace::project`]).
+    #[inline(always)]
+    fn project(xm: bool, ym: bool, pos: bool, (x, y, z): (f32, f32, f32)) -> (f32, f32, f32) {
+        let sc = match (xm, ym, pos) {
+            (true, _, true) => -z,
+            (true, _, false) => z,
+            (false, true, _) | (false, false, true) => x,
+            (false, false, false) => -x,
+        };
+        let tc = match (xm, ym, pos) {
+            (false, true, true) => z,
+            (false, true, false) => -z,
+            _ => -y,
+        };
+        let ma = if xm {
+            x
+        } else if ym {
+            y
+        } else {
+            z
+        };
+        (sc, tc, ma)
+    }
+    let first = c.bits.trailing_zeros() as usize % LANES;
+    let mut faces = [0usize; LANES];
+    let mut fp = Lanes8::default();
+    for k in 0..LANES {
+        let q = if c.bits >> k & 1 == 1 { k } else { first };
+        // `select`'s stand-in for a zero or non-finite direction.
+        let r = c.r[q];
+        let r = if r.is_finite() && r != Vec3::ZERO {
+            r
+        } else {
+            Vec3::X
+        };
+        let a = r.abs();
+        let xm = a.x >= a.y && a.x >= a.z;
+        let ym = !xm && a.y >= a.z;
+        let pos = if xm {
+            r.x >= 0.0
+        } else if ym {
+            r.y >= 0.0
+        } else {
+            r.z >= 0.0
+        };
+        faces[k] = if xm {
+            0
+        } else if ym {
+            2
+        } else {
+            4
+        } + usize::from(!pos);
+        let (sc, tc, ma) = project(xm, ym, pos, (r.x, r.y, r.z));
+        let inv = 1.0 / ma.abs();
+        fp.s[k] = 0.5 * (sc * inv + 1.0);
+        fp.t[k] = 0.5 * (tc * inv + 1.0);
+        let am = ma.abs();
+        let (dx, dy) = (c.dr_dx[q], c.dr_dy[q]);
+        let (dsc, dtc, dma) = project(xm, ym, pos, (dx.x, dx.y, dx.z));
+        let dam = dma * ma.signum();
+        fp.ds_dx[k] = 0.5 * (dsc * am - sc * dam) / (am * am);
+        fp.dt_dx[k] = 0.5 * (dtc * am - tc * dam) / (am * am);
+        let (dsc, dtc, dma) = project(xm, ym, pos, (dy.x, dy.y, dy.z));
+        let dam = dma * ma.signum();
+        fp.ds_dy[k] = 0.5 * (dsc * am - sc * dam) / (am * am);
+        fp.dt_dy[k] = 0.5 * (dtc * am - tc * dam) / (am * am);
+    }
+    (faces, fp)
 }
