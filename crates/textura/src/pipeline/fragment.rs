@@ -23,7 +23,7 @@ use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
-use super::vertex::{vec4_at, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TEX};
+use super::vertex::{vec4_at, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TANGENT, TEX};
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
 use crate::sampler::{Cube8, Lanes8, Rgba8Pairs, Sample8, SampleCube8, Texels8};
@@ -75,9 +75,11 @@ pub(crate) struct Plan {
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
     /// module's introduction): shading is then that lookup alone.
     pub direct: Option<Sample8<Rgba8Pairs>>,
-    /// Attribute slots `0..slots` are interpolated into a [`Block`]; the others are never
-    /// read. (With [`Plan::direct`] the rasteriser interpolates unit 0's coordinates itself
-    /// and fills no block slots.)
+    /// The attribute slots interpolated into a [`Block`] (bit `c` for slot `c`); the others
+    /// are never read. (With [`Plan::direct`] the rasteriser interpolates unit 0's
+    /// coordinates itself and fills no block slots.)
+    pub used: u64,
+    /// One past the last slot of `used`: what the triangles' setup divides by w.
     pub slots: usize,
 }
 
@@ -159,29 +161,31 @@ impl Plan {
         // A perturbed normal is a per-fragment normal: lit per fragment.
         let phong =
             (state.shading == Shading::Phong || surface.is_some()) && state.lighting.is_some();
-        let mut slots = PRIMARY + 4;
+        // The slots shading reads (bit c for slot c): the primary colour, the units'
+        // coordinates, and what lighting, per-fragment lookups and a bump or normal map need.
+        // The others (the coordinates of units past the draw's, the secondary colour without
+        // a separate specular colour, the back colours) keep the zero of a new Block.
+        let range = |a: usize, b: usize| (u64::MAX >> (64 - b)) & !((1u64 << a) - 1);
+        let mut used = range(PRIMARY, PRIMARY + 4);
         if units > 0 {
-            slots = slots.max(TEX + 4 * units);
+            used |= range(TEX, TEX + 4 * units);
         }
         if state.lighting.as_ref().is_some_and(|l| l.separate_specular) {
-            slots = slots.max(SECONDARY + 4);
-        }
-        if phong {
-            slots = slots.max(NORMAL + 3);
-        }
-        if surface.is_some() {
-            slots = slots.max(BUMP_ST + 2);
+            used |= range(SECONDARY, SECONDARY + 4);
         }
         let per_fragment_env = environments[..units]
             .iter()
             .any(|e| e.is_some_and(|e| e.lookup.per == Per::Fragment));
-        if per_fragment_env
-            || lookups[..units]
-                .iter()
-                .any(|l| matches!(l, Lookup::MappedFragment(_)))
-        {
-            slots = slots.max(NORMAL + 3);
+        let mapped_fragment = lookups[..units]
+            .iter()
+            .any(|l| matches!(l, Lookup::MappedFragment(_)));
+        if phong || per_fragment_env || mapped_fragment {
+            used |= range(EYE, NORMAL + 3);
         }
+        if surface.is_some() {
+            used |= range(EYE, NORMAL + 3) | range(TANGENT, BUMP_ST + 2);
+        }
+        let slots = 64 - used.leading_zeros() as usize;
         Plan {
             lookups,
             maps,
@@ -196,6 +200,7 @@ impl Plan {
             phong,
             direct,
             slots,
+            used,
         }
     }
 }

@@ -74,12 +74,15 @@ pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
     Bary { l, r, z }
 }
 
-/// Perspective-correct attribute slots `0..slots` of a block (eq. 14.9), lane by lane
-/// ([`slot8`] each).
+/// Perspective-correct attribute slots `used` (bit `c` for slot `c`) of a block (eq. 14.9),
+/// lane by lane ([`slot8`] each).
 #[inline(always)]
-pub(crate) fn interpolate8(t: &Setup, b: &Bary, slots: usize, out: &mut [[f32; LANES]; NV]) {
-    for (c, o) in out.iter_mut().enumerate().take(slots) {
-        *o = slot8(t, b, c);
+pub(crate) fn interpolate8(t: &Setup, b: &Bary, used: u64, out: &mut [[f32; LANES]; NV]) {
+    let mut m = used;
+    while m != 0 {
+        let c = m.trailing_zeros() as usize;
+        m &= m - 1;
+        out[c] = slot8(t, b, c);
     }
 }
 

@@ -533,7 +533,7 @@ fn shade(
         fragment::shade_direct(state, sample, &fp, blk, bits, color, depth);
         return;
     }
-    interpolate8(t, bary, plan.slots, &mut blk.a);
+    interpolate8(t, bary, plan.used, &mut blk.a);
     let flat = (state.shading == Shading::Flat).then_some(&t.flat);
     fragment::shade_block(
         state,
@@ -636,7 +636,7 @@ mod tests {
             })
         });
         let mut out = [[0.0; LANES]; NV];
-        interpolate8(&t, &bary8(&t, &e), 3, &mut out);
+        interpolate8(&t, &bary8(&t, &e), 0b111, &mut out);
         assert_eq!(out[0], [0.3; LANES]);
         assert_eq!(out[2], [1.0; LANES]);
         for i in 0..LANES {
