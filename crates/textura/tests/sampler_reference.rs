@@ -372,16 +372,27 @@ proptest! {
 
     /// The batch path gives exactly what one-at-a-time sampling gives when the eight lanes of
     /// a batch want different levels (footprints of sizes 2^-3 to 2^5 texels in one batch,
-    /// so that a batch straddles lambda = 0 and whole levels): the lanes are then looked up in
-    /// groups that share their levels, or one by one.
+    /// so that a batch straddles whole levels, or sizes around one texel, so that it
+    /// straddles lambda = 0): the lanes are then looked up in groups that share their levels,
+    /// magnified lanes with a blend's weight 0, or one by one.
     #[test]
     fn mixed_levels_batch_equals_single(
         ws in any_wrap(), wt in any_wrap(), min in any_min(), mag_linear in any::<bool>(),
         (w, h) in prop_oneof![Just((16u32, 8u32)), Just((13, 16)), Just((64, 64))],
         s0 in -3.0f32..3.0, t0 in -3.0f32..3.0, angle in 0.0f32..6.3,
-        scales in proptest::collection::vec(-3.0f32..5.0, 8..33),
+        (lo, hi) in prop_oneof![Just((-3.0f32, 5.0f32)), Just((-1.0, 1.0)), Just((-0.2, 0.3))],
+        us in proptest::collection::vec(0.0f32..1.0, 8..33),
+        srgb in any::<bool>(),
     ) {
+        // Sizes across all levels, or lambdas around 0 (magnified lanes beside minified ones).
+        let scales: Vec<f32> = us.iter().map(|u| lo + (hi - lo) * u).collect();
+        // RGBA8 levels filter in fixed point, sRGB ones in float.
         let tex = texture(w, h, 7);
+        let tex = if srgb {
+            Texture::with_mipmaps(tex.levels(0)[0].clone(), BaseFormat::Rgba, Encoding::Srgb8).unwrap()
+        } else {
+            tex
+        };
         let state = SamplerState { wrap_s: ws, wrap_t: wt, min_filter: min,
             mag_filter: if mag_linear { MagFilter::Linear } else { MagFilter::Nearest }, ..SamplerState::default() };
         let b = state.bind(&tex).unwrap();

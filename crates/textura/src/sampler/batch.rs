@@ -34,7 +34,7 @@ use super::lanes::{lane, Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LAN
 use super::lod::{self, Levels};
 use super::{Footprint, MagFilter, Wrap};
 use crate::texture::image::to_unorm8x4;
-use crate::texture::{Image, Target};
+use crate::texture::{Encoding, Image, Target};
 
 #[cfg(target_arch = "x86_64")]
 use super::float8;
@@ -644,22 +644,35 @@ fn level_lanes<K: Kernels, O: Sink8>(
 }
 
 /// The isotropic level of detail of eight 2D footprints, each as [`BoundTexture::lambda`]
-/// computes it (the same operations, so the same bits), in a loop the compiler vectorises.
+/// computes it (the same operations, so the same bits), in a loop the compiler vectorises;
+/// or 0 in every lane when all eight are magnified (`lambda <= 0`, all that [`lod::select`]
+/// then reads).
 #[inline(always)]
 pub(super) fn lambdas(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [f32; LANES] {
     let st = b.state();
     let base_img = &b.texture().levels(0)[b.base_level() as usize];
     let (w, h) = (base_img.width() as f32, base_img.height() as f32);
     let bias = st.lod_bias + unit_bias;
-    let mut lam = [0f32; LANES];
+    let mut r2 = [0f32; LANES];
+    let mut magnified = true;
     for k in 0..LANES {
-        let r2 = lod::rho_sq(
+        r2[k] = lod::rho_sq(
             fp.ds_dx[k] * w,
             fp.dt_dx[k] * h,
             fp.ds_dy[k] * w,
             fp.dt_dy[k] * h,
         );
-        lam[k] = lod::lambda_sq(r2, bias, st.min_lod, st.max_lod);
+        magnified &= r2[k] <= 1.0;
+    }
+    // Without a bias, and with MIN_LOD <= 0, lambda <= 0 (magnification, all that is then
+    // asked of it) exactly when rho <= 1: `fast_log2` is <= 0 exactly for arguments <= 1.
+    // A block magnified whole (a texture drawn at or above its size) skips the logarithms.
+    if magnified && bias == 0.0 && st.min_lod <= 0.0 {
+        return [0.0; LANES];
+    }
+    let mut lam = [0f32; LANES];
+    for k in 0..LANES {
+        lam[k] = lod::lambda_sq(r2[k], bias, st.min_lod, st.max_lod);
     }
     lam
 }
@@ -852,7 +865,10 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
     let st = b.state();
     let levels = b.texture().levels(face);
     let base = b.base_level();
-    let first = lod::select(lam[0], st.min_filter, base, b.last_level());
+    // The lanes' levels are told by the largest lambda's (with magnified lanes joining a
+    // blend of the base level, below).
+    let top = lam.iter().fold(f32::NEG_INFINITY, |m, &l| m.max(l));
+    let first = lod::select(top, st.min_filter, base, b.last_level());
     match first {
         Levels::Magnify | Levels::One(_) => {
             // Magnification is `lambda <= 0` (8.15); other single levels ask `select`.
@@ -884,13 +900,27 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
             // `select` gives lane k the same pair exactly when lambda > 0, base + lambda < q
             // and floor(base + lambda) = d1; its weight is then fract(lambda). The test is
             // branch-free so the eight lanes vectorise.
+            //
+            // A magnified lane whose mag filter is the one the levels use inside each (LINEAR
+            // with LINEAR_MIPMAP_LINEAR, NEAREST with NEAREST_MIPMAP_LINEAR) reads what the
+            // blend of the base level and the next with weight 0 gives: the base level's texel
+            // bit for bit, as both blends (`Filtered::blend`, fixed point and float) return
+            // their first level at weight 0 for finite non-negative texels (RGBA8 and sRGB
+            // levels; a float level may hold an infinity). So a block across lambda = 0 (every
+            // block of a texture drawn near its own size) is one lookup.
             let (lo, q) = (d1 as f32, b.last_level() as f32);
+            let joins = !CUBE
+                && d1 == base
+                && st.mag_filter == st.min_filter.texel_filter()
+                && b.texture().encoding() != Encoding::Float32;
             let mut frac = [0f32; LANES];
             let mut same = true;
             for k in 0..LANES {
                 let bl = base as f32 + lam[k];
-                same &= (lam[k] > 0.0) & (bl < q) & (bl >= lo) & (bl < lo + 1.0);
-                frac[k] = lam[k].fract();
+                let magnified = lam[k] <= 0.0;
+                same &= ((lam[k] > 0.0) & (bl < q) & (bl >= lo) & (bl < lo + 1.0))
+                    | (joins & magnified);
+                frac[k] = if magnified { 0.0 } else { lam[k].fract() };
             }
             if !same {
                 return false;
