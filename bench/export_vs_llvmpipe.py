@@ -3,13 +3,14 @@
 
 Each scene is exported with `textura export-gl` (at its own size and at 1024 x 1024), compiled
 against OSMesa and run with LP_NUM_THREADS=2 (no stencil buffer), interleaved over several
-rounds with `textura bench render --threads 2` (clear + draw + finish, median of the frames);
-the printed ratio is textura's median over llvmpipe's (below 1: textura is faster). PSNR
+rounds with `textura bench render --threads 2` (clear + draw + finish, median of the frames;
+each timing at least --frames frames, and as many as fill --min-ms milliseconds for small
+scenes, the same count for both, found by a probe run of textura's); the printed ratio is textura's median over llvmpipe's (below 1: textura is faster). PSNR
 compares textura's PNG with the program's PPM at the scene's own size. Scenes fixed-function GL
 cannot express are listed with the reason export-gl gives.
 
     sudo apt-get install libosmesa6-dev
-    python3 bench/export_vs_llvmpipe.py [--rounds 3] [--frames 10] [--only REGEX] [--markdown]
+    python3 bench/export_vs_llvmpipe.py [--rounds 3] [--frames 10] [--min-ms 60] [--only REGEX] [--markdown]
 
 Needs numpy and Pillow (pip install numpy pillow) for the PSNR.
 """
@@ -53,7 +54,13 @@ def psnr(a, b):
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--rounds", type=int, default=3)
-    ap.add_argument("--frames", type=int, default=10)
+    ap.add_argument("--frames", type=int, default=10, help="frames per timing, at least")
+    ap.add_argument(
+        "--min-ms",
+        type=float,
+        default=60.0,
+        help="more frames per timing (the same for both) where --frames would take less than this",
+    )
     ap.add_argument("--only", default="", help="a regular expression the scene's name must contain a match of")
     ap.add_argument("--markdown", action="store_true")
     args = ap.parse_args()
@@ -82,16 +89,25 @@ def main():
                 skipped.append((name, "cc: " + err.strip().splitlines()[-1]))
                 break
             t_ms, m_ms = [], []
-            ok = True
-            for _ in range(args.rounds):
+            # A probe run sets the frame count: a median of ten frames of a fifth of a
+            # millisecond is mostly noise, so small scenes time as many frames as fill
+            # --min-ms (the same count for textura and llvmpipe).
+            code, out, err = run(
+                [TEXTURA, "bench", "render", scene, "--frames", str(args.frames), "--threads", "2"] + sets
+            )
+            frames = args.frames
+            if code == 0:
+                frames = max(frames, min(1000, math.ceil(args.min_ms / max(ms(out), 1e-3))))
+            ok = code == 0
+            for _ in range(args.rounds if ok else 0):
                 code, out, err = run(
-                    [TEXTURA, "bench", "render", scene, "--frames", str(args.frames), "--threads", "2"] + sets
+                    [TEXTURA, "bench", "render", scene, "--frames", str(frames), "--threads", "2"] + sets
                 )
                 if code != 0:
                     ok = False
                     break
                 t_ms.append(ms(out))
-                code, out, err = run([exe, str(args.frames)], env=env)
+                code, out, err = run([exe, str(frames)], env=env)
                 if code != 0:
                     ok = False
                     break
