@@ -292,15 +292,24 @@ impl<W: Wrap8> Kernels for Avx2<W> {
     ) -> Option<u8> {
         // The bordered faces where the cube map has them (no lane then crosses an edge),
         // else the face itself, whose edge lanes the caller filters one at a time.
+        // (A function, not a closure: the closure was compiled out of line.)
+        #[inline(always)]
+        fn level<'a>(
+            tex: &'a crate::texture::Texture,
+            bordered: Option<&'a [Image]>,
+            face: usize,
+            d: u32,
+        ) -> Option<float8::Level<'a>> {
+            match bordered.and_then(|v| v.get(6 * d as usize + face)) {
+                Some(img) => float8::Level::bordered(img),
+                None => float8::Level::seamless(&tex.levels(face)[d as usize]),
+            }
+        }
         let tex = b.texture();
         let bordered = tex.derived_levels(filter::bordered_levels);
-        let level = |d: u32| match bordered.and_then(|v| v.get(6 * d as usize + face)) {
-            Some(img) => float8::Level::bordered(img),
-            None => float8::Level::seamless(&tex.levels(face)[d as usize]),
-        };
-        let lo = level(d)?;
+        let lo = level(tex, bordered, face, d)?;
         let hi = match two {
-            Some((d2, frac)) => Some((level(d2)?, frac)),
+            Some((d2, frac)) => Some((level(tex, bordered, face, d2)?, frac)),
             None => None,
         };
         // SAFETY: as in `level`.
