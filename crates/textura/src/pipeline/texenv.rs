@@ -564,6 +564,9 @@ impl Env for CombineEnv {
     }
 }
 
+// The helpers of COMBINE are inlined into their environment (`env_avx2` compiles it for
+// AVX2): out of line, they were compiled for the baseline and called per block.
+#[inline(always)]
 fn source<C: Chan>(s: Source, inp: &Inputs<'_, C>) -> Rgba<C> {
     match s {
         Source::Texture => *inp.texel,
@@ -579,6 +582,7 @@ fn source<C: Chan>(s: Source, inp: &Inputs<'_, C>) -> Rgba<C> {
 }
 
 /// An RGB operand, clamped (its alpha is unused).
+#[inline(always)]
 fn operand_rgb<C: Chan>(op: Operand, c: Rgba<C>) -> Rgba<C> {
     let one = C::splat(1.0);
     match op {
@@ -590,6 +594,7 @@ fn operand_rgb<C: Chan>(op: Operand, c: Rgba<C>) -> Rgba<C> {
     .clamp01()
 }
 
+#[inline(always)]
 fn operand_alpha<C: Chan>(op: Operand, c: Rgba<C>) -> C {
     match op {
         Operand::SrcColor | Operand::SrcAlpha => c.a,
@@ -598,10 +603,23 @@ fn operand_alpha<C: Chan>(op: Operand, c: Rgba<C>) -> C {
     .clamp01()
 }
 
+/// Argument `k` of COMBINE's RGB function (Table 16.5).
+#[inline(always)]
+fn arg<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>, k: usize) -> Rgba<C> {
+    operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp))
+}
+
+/// Argument `k` of COMBINE's alpha function (Table 16.6).
+#[inline(always)]
+fn arga<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>, k: usize) -> C {
+    operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp))
+}
+
 /// Table 16.4 with the arguments of Tables 16.5 and 16.6.
+#[inline(always)]
 fn combine<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>) -> Rgba<C> {
-    let arg = |k: usize| operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp));
-    let arga = |k: usize| operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp));
+    let arg = |k: usize| arg(cb, inp, k);
+    let arga = |k: usize| arga(cb, inp, k);
     let (one, half) = (C::splat(1.0), C::splat(0.5));
     let z = C::splat(0.0);
     let rgb = match cb.rgb {
