@@ -258,6 +258,7 @@ pub(crate) const LANE_DY: [i64; LANES] = [0, 0, 1, 1, 0, 0, 1, 1];
 /// Quad `n`'s largest value of edge `k` over its four pixels is linear in `n`; a quad where
 /// that maximum is negative for some edge has no pixel inside, so the row's candidates are
 /// the interval where all three maxima are `>= 0` (exact integer bounds).
+#[inline(always)]
 pub(crate) fn quad_span(t: &Setup, e_row: &[i64; 3], qx0: i64, xb: i64) -> Option<(i64, i64)> {
     let (sx, sy) = (t.step_x(), t.step_y());
     let (mut lo, mut hi) = (0i64, (xb - qx0).div_euclid(2));
