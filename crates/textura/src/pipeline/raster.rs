@@ -24,26 +24,33 @@ use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECOND
 pub const SUBPIXEL: i64 = 256;
 
 /// A triangle ready to rasterise: counter-clockwise, snapped, attributes divided by w.
+///
+/// `repr(C)`, fields in the order the rasteriser first reads them: what every triangle needs
+/// (corners, bounds, area, constant slots) in its first two cache lines, then the provoking
+/// vertex's slots and the three vertices' (of which a draw reads its first few). Left to
+/// Rust's layout, the bounds sat after the kilobyte of attributes: one more cache miss per
+/// triangle.
 #[derive(Clone, Debug)]
+#[repr(C)]
 pub struct Setup {
     pub(crate) x: [i64; 3],
     pub(crate) y: [i64; 3],
-    pub(crate) z: [f32; 3],
-    pub(crate) inv_w: [f32; 3],
-    /// Attributes divided by clip w (for perspective-correct interpolation).
-    pub(crate) attrs: [[f32; NV]; 3],
-    /// The provoking vertex's attributes (flat shading).
-    pub(crate) flat: [f32; NV],
-    /// Bit `c` set: slot `c` has the same value at the three vertices (a constant colour,
-    /// `q = 1`, an unused coordinate). Such a slot is that value at every fragment, exactly,
-    /// so it is not interpolated.
-    pub(crate) constant: u64,
-    /// Whether the triangle is front-facing (counter-clockwise as submitted).
-    pub front: bool,
     /// Inclusive pixel bounds.
     pub(crate) bounds: [i64; 4],
     /// `1 / area`, for the barycentrics.
     pub(crate) inv_area: f64,
+    /// Bit `c` set: slot `c` has the same value at the three vertices (a constant colour,
+    /// `q = 1`, an unused coordinate). Such a slot is that value at every fragment, exactly,
+    /// so it is not interpolated.
+    pub(crate) constant: u64,
+    pub(crate) z: [f32; 3],
+    pub(crate) inv_w: [f32; 3],
+    /// Whether the triangle is front-facing (counter-clockwise as submitted).
+    pub front: bool,
+    /// The provoking vertex's attributes (flat shading).
+    pub(crate) flat: [f32; NV],
+    /// Attributes divided by clip w (for perspective-correct interpolation).
+    pub(crate) attrs: [[f32; NV]; 3],
 }
 
 /// `x.round() as i64` (half away from zero, saturating) without the library call `round`
