@@ -79,8 +79,6 @@ pub(crate) struct Plan {
     /// are never read. (With [`Plan::direct`] the rasteriser interpolates unit 0's
     /// coordinates itself and fills no block slots.)
     pub used: u64,
-    /// One past the last slot of `used`: what the triangles' setup divides by w.
-    pub slots: usize,
 }
 
 impl Plan {
@@ -185,7 +183,6 @@ impl Plan {
         if surface.is_some() {
             used |= range(EYE, NORMAL + 3) | range(TANGENT, BUMP_ST + 2);
         }
-        let slots = 64 - used.leading_zeros() as usize;
         Plan {
             lookups,
             maps,
@@ -199,9 +196,15 @@ impl Plan {
             units,
             phong,
             direct,
-            slots,
             used,
         }
+    }
+}
+
+impl Plan {
+    /// One past the last slot of [`Plan::used`]: what the triangles' setup divides by w.
+    pub(crate) fn slots(&self) -> usize {
+        64 - self.used.leading_zeros() as usize
     }
 }
 

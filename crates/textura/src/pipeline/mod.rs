@@ -159,7 +159,7 @@ fn setup_stage(
         && matches!(state.shading, Shading::Flat | Shading::Gouraud);
     // The slots the draw reads: the shader's, unit 0's coordinates for the direct path,
     // and the back colours that replace the front ones.
-    let mut slots = plan.slots;
+    let mut slots = plan.slots();
     if plan.direct.is_some() {
         slots = slots.max(vertex::TEX + 4);
     }

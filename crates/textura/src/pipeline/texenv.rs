@@ -605,21 +605,21 @@ fn operand_alpha<C: Chan>(op: Operand, c: Rgba<C>) -> C {
 
 /// Argument `k` of COMBINE's RGB function (Table 16.5).
 #[inline(always)]
-fn arg<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>, k: usize) -> Rgba<C> {
+fn rgb_arg<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>, k: usize) -> Rgba<C> {
     operand_rgb(cb.op_rgb[k], source(cb.src_rgb[k], inp))
 }
 
 /// Argument `k` of COMBINE's alpha function (Table 16.6).
 #[inline(always)]
-fn arga<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>, k: usize) -> C {
+fn alpha_arg<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>, k: usize) -> C {
     operand_alpha(cb.op_alpha[k], source(cb.src_alpha[k], inp))
 }
 
 /// Table 16.4 with the arguments of Tables 16.5 and 16.6.
 #[inline(always)]
 fn combine<C: Chan>(cb: &Combine, inp: &Inputs<'_, C>) -> Rgba<C> {
-    let arg = |k: usize| arg(cb, inp, k);
-    let arga = |k: usize| arga(cb, inp, k);
+    let arg = |k: usize| rgb_arg(cb, inp, k);
+    let arga = |k: usize| alpha_arg(cb, inp, k);
     let (one, half) = (C::splat(1.0), C::splat(0.5));
     let z = C::splat(0.0);
     let rgb = match cb.rgb {

@@ -742,7 +742,9 @@ fn grouped<K: Kernels, O: Sink8, const CUBE: bool>(
                     return true;
                 }
             } else if group != 0xff {
-                // Not reached (a group shares its levels by construction).
+                // A group shares its levels by construction; should one still fail (a NaN
+                // lambda reads differently in `select` and in `at_lambdas`' tests), the
+                // caller's lane by lane path writes every lane.
                 return false;
             }
         }
@@ -762,13 +764,24 @@ fn grouped<K: Kernels, O: Sink8, const CUBE: bool>(
 /// time ([`grouped`]); a block with more goes lane by lane.
 const MAX_GROUPS: usize = 3;
 
-/// What a lookup at level of detail `lambda` reads, as [`at_lambdas`] groups lanes: one
-/// level and the filter inside it (magnification and a single minified level alike), or two
-/// levels to blend.
+/// What a lookup at level of detail `lambda` reads ([`reads`] of its levels).
 #[inline(always)]
 fn level_key(b: &BoundTexture<'_>, lambda: f32) -> (u32, u32, MagFilter) {
     let st = b.state();
-    match lod::select(lambda, st.min_filter, b.base_level(), b.last_level()) {
+    reads(
+        b,
+        lod::select(lambda, st.min_filter, b.base_level(), b.last_level()),
+    )
+}
+
+/// What a lookup at `levels` reads, as [`at_lambdas`] and [`grouped`] tell lanes apart: one
+/// level (second field `u32::MAX`) and the filter inside it, magnification and a single
+/// minified level alike (a non-mipmapped LINEAR minifies with what LINEAR magnifies with), or
+/// two levels to blend.
+#[inline(always)]
+fn reads(b: &BoundTexture<'_>, levels: Levels) -> (u32, u32, MagFilter) {
+    let st = b.state();
+    match levels {
         Levels::Magnify => (b.base_level(), u32::MAX, st.mag_filter),
         Levels::One(d) => (d, u32::MAX, st.min_filter.texel_filter()),
         Levels::Two(d1, d2, _) => (d1, d2, st.min_filter.texel_filter()),
@@ -884,17 +897,11 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
             // What a single level reads: the level and the filter inside it. Magnification
             // and minification by a non-mipmapped filter can read the same (LINEAR on the base
             // level both): lanes on either side of lambda = 0 then filter alike.
-            let read = |l: Levels| match l {
-                Levels::Magnify => Some((base, st.mag_filter)),
-                Levels::One(d) => Some((d, st.min_filter.texel_filter())),
-                Levels::Two(..) => None,
-            };
-            let (d, f) = read(first).unwrap_or((base, st.mag_filter));
+            let key = reads(b, first);
+            let (d, f) = (key.0, key.2);
             let same = (first == Levels::Magnify
                 && lam.iter().fold(true, |ok, &l| ok & (l <= 0.0)))
-                || lam.iter().all(|&l| {
-                    read(lod::select(l, st.min_filter, base, b.last_level())) == Some((d, f))
-                });
+                || lam.iter().all(|&l| level_key(b, l) == key);
             if !same {
                 return false;
             }
