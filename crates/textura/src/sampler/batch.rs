@@ -207,11 +207,11 @@ trait Kernels: Sized {
     ) -> Option<u8> {
         None
     }
-    /// The anisotropic eight-lane lookup ([`aniso_lanes`]) into `out`, or `false` as there
-    /// (`out` then holds nothing of use). Out of line for the AVX2 kernels: one copy per kind of wrap
-    /// serves every sink, where inlined it was one more copy of every level kernel per sink.
+    /// The anisotropic eight-lane lookup ([`aniso_lanes`]) into `out`. Out of line for the
+    /// AVX2 kernels: one copy per kind of wrap serves every sink, where inlined it was one
+    /// more copy of every level kernel per sink.
     #[inline(always)]
-    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> bool {
+    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> Aniso {
         aniso_lanes::<Self>(b, fp, unit_bias, out)
     }
 }
@@ -331,7 +331,7 @@ impl<W: Wrap8> Kernels for Avx2<W> {
         }
     }
     #[inline(always)]
-    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> bool {
+    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> Aniso {
         // SAFETY: as in `level`.
         unsafe { aniso_avx2::<W>(b, fp, unit_bias, out) }
     }
@@ -349,7 +349,7 @@ unsafe fn aniso_avx2<W: Wrap8>(
     fp: &Lanes8,
     unit_bias: f32,
     out: &mut [Vec4; LANES],
-) -> bool {
+) -> Aniso {
     aniso_lanes::<Avx2<W>>(b, fp, unit_bias, out)
 }
 
@@ -371,14 +371,6 @@ impl BoundTexture<'_> {
         let st = self.state();
         (!st.min_filter.uses_mipmaps() && st.min_filter.texel_filter() == st.mag_filter)
             .then_some(st.mag_filter)
-    }
-
-    /// Whether the anisotropic eight-lane path may apply: anisotropic 1D and 2D lookups of
-    /// a complete texture.
-    fn aniso_lanes_ok(&self) -> bool {
-        self.incomplete().is_none()
-            && self.texture().target() != Target::CubeMap
-            && self.anisotropic()
     }
 
     /// Whether both wrap modes are REPEAT on a power-of-two texture (so on every level of
@@ -582,13 +574,14 @@ fn eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32
     } else {
         fp
     };
-    if b.lanes_ok(false) && lanes::<K, O>(b, fp, unit_bias, out) {
+    // Complete 1D and 2D textures, isotropic or not, go eight lanes at a time.
+    if b.incomplete().is_none()
+        && b.texture().target() != Target::CubeMap
+        && lanes::<K, O>(b, fp, unit_bias, out)
+    {
         return;
     }
-    let mut c = [Vec4::ZERO; LANES];
-    if !(b.aniso_lanes_ok() && K::aniso(b, fp, unit_bias, &mut c)) {
-        c = one_by_one(b, fp, unit_bias);
-    }
+    let c = one_by_one(b, fp, unit_bias);
     (0..LANES).for_each(|k| out.set_lane(k, c[k]));
 }
 
@@ -687,7 +680,8 @@ pub(super) fn lambdas(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [f32
 }
 
 /// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
-/// takes the one-at-a-time path).
+/// takes the one-at-a-time path). An anisotropic binding's lanes whose footprints are round
+/// or magnified (a texture drawn face on) take the isotropic path, straight into `out`.
 #[inline(always)]
 fn lanes<K: Kernels, O: Sink8>(
     b: &BoundTexture<'_>,
@@ -695,12 +689,23 @@ fn lanes<K: Kernels, O: Sink8>(
     unit_bias: f32,
     out: &mut O,
 ) -> bool {
-    if let Some(f) = b.lod_free() {
+    let lam = if b.anisotropic() {
+        let mut c = [Vec4::ZERO; LANES];
+        match K::aniso(b, fp, unit_bias, &mut c) {
+            Aniso::Probed => {
+                (0..LANES).for_each(|k| out.set_lane(k, c[k]));
+                return true;
+            }
+            Aniso::Isotropic(lam) => lam,
+            Aniso::Failed => return false,
+        }
+    } else if let Some(f) = b.lod_free() {
         let base = &b.texture().levels(0)[b.base_level() as usize];
         level_lanes::<K, _>(b, base, f, &fp.s, &fp.t, out);
         return true;
-    }
-    let lam = lambdas(b, fp, unit_bias);
+    } else {
+        lambdas(b, fp, unit_bias)
+    };
     grouped::<K, O, false>(b, &[0; LANES], &lam, &fp.s, &fp.t, out)
 }
 
@@ -788,40 +793,54 @@ fn reads(b: &BoundTexture<'_>, levels: Levels) -> (u32, u32, MagFilter) {
     }
 }
 
+/// What [`aniso_lanes`] did with eight lookups.
+pub(super) enum Aniso {
+    /// Some lanes took probes; all eight results are in `out`.
+    Probed,
+    /// No lane takes probes: nothing written; these are the lanes' isotropic levels of
+    /// detail, for the isotropic path.
+    Isotropic([f32; LANES]),
+    /// A group's lanes did not share their levels (`out` partly written).
+    Failed,
+}
+
 /// Eight anisotropic lookups at once (each the mean of its probes along its major axis, as
 /// [`BoundTexture::sample`] takes them, or one isotropic lookup where the footprint is round
-/// or magnified). Lanes are grouped by their number of probes (at most three groups, which
-/// neighbouring pixels nearly always make); each group's probes are eight-lane lookups, the
-/// other lanes standing in with the group's first lane's footprint so that all eight share
-/// its levels. `false` where a group's lanes do not share their levels (`out` then partly
-/// written). Inlined into [`Kernels::aniso`], like every function between the AVX2 entry
-/// points and the kernels: out of line without the entry's target features, its kernels'
-/// intrinsics would become calls (20x slower, measured).
+/// or magnified; a block with no probes at all is left to the isotropic path). Lanes are
+/// grouped by their number of probes (at most three groups, which neighbouring pixels nearly
+/// always make); each group's probes are eight-lane lookups, the other lanes standing in with
+/// the group's first lane's footprint so that all eight share its levels. Inlined into
+/// [`Kernels::aniso`], like every function between the AVX2 entry points and the kernels:
+/// out of line without the entry's target features, its kernels' intrinsics would become
+/// calls (20x slower, measured).
 #[inline(always)]
 fn aniso_lanes<K: Kernels>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
     unit_bias: f32,
     out: &mut [Vec4; LANES],
-) -> bool {
+) -> Aniso {
     const GROUPS: usize = 3;
-    let mut lam = [0f32; LANES];
-    let mut axis = [Vec2::ZERO; LANES];
-    // 0: no probes (the isotropic lookup).
-    let mut n = [0u32; LANES];
-    for k in 0..LANES {
-        let f = fp.footprint(k);
-        match b.anisotropy(0, f.d_dx, f.d_dy, unit_bias) {
-            Some(a) => (lam[k], axis[k], n[k]) = (a.lambda, a.axis, a.probes),
-            None => lam[k] = b.lambda(0, f.d_dx, f.d_dy, unit_bias).1,
-        }
+    // Eight lanes' probe counts and levels at once (vectorised), where this was lane by lane
+    // 3.5x the cost of a face-on quad's bilinear lookup.
+    let p = b.anisotropy8(fp, unit_bias);
+    let (lam, n) = (&p.lambda, &p.probes);
+    if n.iter().all(|&nk| nk == 0) {
+        return Aniso::Isotropic(*lam);
     }
+    let axis: [Vec2; LANES] = std::array::from_fn(|k| {
+        if p.major_x[k] {
+            Vec2::new(fp.ds_dx[k], fp.dt_dx[k])
+        } else {
+            Vec2::new(fp.ds_dy[k], fp.dt_dy[k])
+        }
+    });
     let mut groups = [0u32; GROUPS];
     let mut count = 0;
-    for &nk in &n {
+    for &nk in n {
         if !groups[..count].contains(&nk) {
             if count == GROUPS {
-                return false;
+                return Aniso::Failed;
             }
             groups[count] = nk;
             count += 1;
@@ -838,7 +857,7 @@ fn aniso_lanes<K: Kernels>(
         if g == 0 {
             let mut c = [Vec4::ZERO; LANES];
             if !at_lambdas::<K, _, false>(b, 0, &glam, &s0, &t0, &mut c) {
-                return false;
+                return Aniso::Failed;
             }
             for k in (0..LANES).filter(|&k| n[k] == g) {
                 out[k] = c[k];
@@ -858,7 +877,7 @@ fn aniso_lanes<K: Kernels>(
             }
             let mut c = [Vec4::ZERO; LANES];
             if !at_lambdas::<K, _, false>(b, 0, &glam, &s, &t, &mut c) {
-                return false;
+                return Aniso::Failed;
             }
             for k in 0..LANES {
                 acc[k] += c[k];
@@ -868,7 +887,7 @@ fn aniso_lanes<K: Kernels>(
             out[k] = acc[k] / nf;
         }
     }
-    true
+    Aniso::Probed
 }
 
 /// Eight lookups at levels of detail `lam` and points `(s, t)` of face `face` (0 but for a

@@ -71,6 +71,17 @@ pub(super) struct Probes {
     pub(super) axis: Vec2,
 }
 
+/// The anisotropy of eight lookups ([`BoundTexture::anisotropy8`]), lane by lane.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Probes8 {
+    /// The level of detail: the probes' where they apply, else the isotropic one.
+    pub(super) lambda: [f32; LANES],
+    /// N, or 0 for an isotropic lookup.
+    pub(super) probes: [u32; LANES],
+    /// Whether the major axis is the x derivative (else the y one).
+    pub(super) major_x: [bool; LANES],
+}
+
 /// A [`SamplerState`] paired with a [`Texture`] (GL's texture unit binding): completeness is
 /// known, the border colour is in the texture's format and the kernels are chosen.
 #[derive(Clone)]
@@ -285,6 +296,47 @@ impl<'a> BoundTexture<'a> {
             probes: n as u32,
             axis: if rx > ry { dx } else { dy },
         })
+    }
+
+    /// [`BoundTexture::anisotropy`] of eight 2D footprints, with the isotropic level of
+    /// detail of [`BoundTexture::lambda`] where no probes apply: the same operations lane by
+    /// lane, so the same bits, but branch-free (both levels of detail are computed and one is
+    /// picked) so that the eight lanes vectorise. For an anisotropic binding only.
+    #[inline(always)]
+    pub(super) fn anisotropy8(&self, fp: &Lanes8, unit_bias: f32) -> Probes8 {
+        let base_img = &self.texture.levels(0)[self.base as usize];
+        let (w, h) = (base_img.width() as f32, base_img.height() as f32);
+        let bias = self.state.lod_bias + unit_bias;
+        let (min_lod, max_lod) = (self.state.min_lod, self.state.max_lod);
+        let max_n = self
+            .state
+            .max_anisotropy
+            .min(MAX_TEXTURE_MAX_ANISOTROPY)
+            .floor();
+        let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
+        let mut p = Probes8::default();
+        for k in 0..LANES {
+            let (ux, vx) = (fp.ds_dx[k] * w, fp.dt_dx[k] * h);
+            let (uy, vy) = (fp.ds_dy[k] * w, fp.dt_dy[k] * h);
+            let iso = lod::lambda_sq(lod::rho_sq(ux, vx, uy, vy), bias, min_lod, max_lod);
+            let rx = nan_inf((ux * ux + vx * vx).sqrt());
+            let ry = nan_inf((uy * uy + vy * vy).sqrt());
+            let (pmax, pmin) = (rx.max(ry), rx.min(ry));
+            let ratio = (pmax / pmin).ceil();
+            let n = if ratio.is_nan() {
+                1.0
+            } else {
+                ratio.min(max_n).max(1.0)
+            };
+            // (`lambda` is never NaN: its clamps take the finite bound.)
+            let probed =
+                lod::lambda(pmax, bias, min_lod, max_lod) > 0.0 && n > 1.0 && pmax.is_finite();
+            let at_probes = lod::lambda(pmax / n, bias, min_lod, max_lod);
+            p.lambda[k] = if probed { at_probes } else { iso };
+            p.probes[k] = if probed { n as u32 } else { 0 };
+            p.major_x[k] = rx > ry;
+        }
+        p
     }
 
     /// The level(s) a lookup with derivatives `dx`, `dy` reads (section 8.14.3): at the
