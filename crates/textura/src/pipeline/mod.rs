@@ -292,7 +292,11 @@ fn raster_stage(
             hdr.fill(c.color.to_array());
             depth.fill(framebuffer::clear_value_depth(c.depth));
         }
-        for &i in &binned[first[b]..first[b + 1]] {
+        let mine = &binned[first[b]..first[b + 1]];
+        for (j, &i) in mine.iter().enumerate() {
+            if let Some(&n) = mine.get(j + 1) {
+                tris[n as usize].prefetch(plan.used);
+            }
             let t = &tris[i as usize];
             let band = Band {
                 y0,

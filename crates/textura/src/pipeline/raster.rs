@@ -187,6 +187,33 @@ impl Setup {
         true
     }
 
+    /// Asks the CPU to fetch what rasterising this triangle reads first (its corners and
+    /// bounds, and the attribute slots `used` of its three vertices) while the triangle
+    /// before it is being shaded.
+    #[inline(always)]
+    pub(crate) fn prefetch(&self, used: u64) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
+            let lo = used.trailing_zeros().min(NV as u32 - 1) as usize;
+            let hi = (63 - used.leading_zeros().min(63)) as usize;
+            let lines: [*const i8; 8] = [
+                (self as *const Setup).cast(),
+                (&self.constant as *const u64).cast(),
+                (&self.attrs[0][lo] as *const f32).cast(),
+                (&self.attrs[1][lo] as *const f32).cast(),
+                (&self.attrs[2][lo] as *const f32).cast(),
+                (&self.attrs[0][hi] as *const f32).cast(),
+                (&self.attrs[1][hi] as *const f32).cast(),
+                (&self.attrs[2][hi] as *const f32).cast(),
+            ];
+            for p in lines {
+                // SAFETY: prefetching is a hint and never faults; SSE is x86-64's baseline.
+                unsafe { _mm_prefetch::<_MM_HINT_T0>(p) };
+            }
+        }
+    }
+
     /// Interpolates this triangle's attributes affinely in window space (FASTEST): the
     /// attributes are taken back from their division by w, and the weights no longer divide.
     pub(crate) fn make_affine(&mut self) {
