@@ -125,3 +125,79 @@ fn cube_faces_must_be_square_and_equal() {
         .to_string();
     assert!(e.contains("-y") && e.contains("square"), "{e}");
 }
+
+/// A reflection-mapped sphere in front of a cube map, through the scene loader.
+fn reflective_sphere(env: &str, cube: &str) -> Vec<[u8; 4]> {
+    let src = format!(
+        r#"
+[output]
+width = 96
+height = 80
+[camera]
+eye = [0.0, 0.4, 3.0]
+center = [0.0, 0.0, 0.0]
+[[texture]]
+name = "room"
+{cube}
+[[object]]
+primitive = {{ kind = "sphere", slices = 24, stacks = 12 }}
+lighting = false
+[[object.unit]]
+texture = "room"
+env = "{env}"
+texgen = {{ s = {{ mode = "reflection_map" }}, t = {{ mode = "reflection_map" }}, r = {{ mode = "reflection_map" }} }}
+"#
+    );
+    let p = textura::scene::load_str(
+        &src,
+        std::path::Path::new("test.toml"),
+        &[],
+        &textura::scene::Budget::default(),
+    )
+    .unwrap();
+    p.render().unwrap().0.read_pixels().to_vec()
+}
+
+#[test]
+fn cube_replace_writes_the_same_pixels_as_modulate_by_white() {
+    // REPLACE of an RGBA cube map takes the cube lookup's RGBA8 pixels straight to the
+    // framebuffer (the direct path); MODULATE by the white primary colour goes through the
+    // float texel, the environment and the colour sum. Bit for bit the same, seamless or
+    // not, for RGBA8 faces, float ones (an HDR room) and a border colour (the fixed-point,
+    // float and lane-by-lane paths).
+    for cube in [
+        r#"layout = "cube"
+procedural = { kind = "room", size = 32 }
+min_filter = "linear_mipmap_linear"
+seamless = true"#,
+        r#"layout = "cube"
+procedural = { kind = "room", size = 32 }
+min_filter = "linear_mipmap_nearest"
+seamless = false"#,
+        r#"layout = "cube"
+procedural = { kind = "room", size = 32, lamp = 6.0 }
+min_filter = "linear_mipmap_linear""#,
+        r#"layout = "cube"
+procedural = { kind = "room", size = 32 }
+seamless = false
+wrap_s = "clamp_to_border"
+wrap_t = "clamp_to_border"
+border_color = [0.2, 0.9, 0.4, 0.7]
+min_filter = "linear"
+mag_filter = "nearest""#,
+    ] {
+        let (replace, modulate) = (
+            reflective_sphere("replace", cube),
+            reflective_sphere("modulate", cube),
+        );
+        let covered = replace
+            .iter()
+            .filter(|p| p[3] != 0 && **p != replace[0])
+            .count();
+        assert!(
+            covered > 96 * 80 / 8,
+            "{cube}: {covered} pixels on the sphere"
+        );
+        assert!(replace == modulate, "{cube}");
+    }
+}

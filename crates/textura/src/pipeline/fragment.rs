@@ -7,9 +7,10 @@
 //! 2. then, over the eight lanes: Phong lighting, the texture environments in unit order and
 //!    the colour sum, handed to the per-fragment operations ([`super::output`]).
 //!
-//! When the texel is the fragment's colour (one unit, REPLACE of an RGBA texture, no colour
-//! to add after texturing, no blending or alpha test), step 2 does nothing to the texel but
-//! clamp it to [0, 1] and convert it to RGBA8, and the sampler can do both: [`Plan`] then
+//! When the texel is the fragment's colour (one unit, REPLACE of an RGBA texture, a 1D or 2D
+//! one or a cube map, no colour to add after texturing, no blending or alpha test), step 2
+//! does nothing to the texel but clamp it to [0, 1] and convert it to RGBA8, and the sampler
+//! can do both: [`Plan`] then
 //! asks it for RGBA8 pixels directly, which are what the framebuffer takes. The pixels are
 //! the same bit for bit (the clamp and the conversion are GL's either way); what is skipped is
 //! the float texel, the environment and the copies in between.
@@ -48,6 +49,15 @@ enum Lookup {
     Environment(EnvSample),
 }
 
+/// Unit 0's lookup on the direct path ([`Plan::direct`]), into RGBA8 pixels.
+#[derive(Clone, Copy)]
+pub(crate) enum Direct {
+    /// A 1D or 2D texture at `(s/q, t/q)`.
+    Planar(Sample8<Rgba8Pairs>),
+    /// A cube map in direction `(s, t, r)`.
+    Cube(SampleCube8<Rgba8Pairs>),
+}
+
 /// An environment unit's lookup, its space and the texture matrix's linear part (None for
 /// the identity).
 #[derive(Clone, Copy)]
@@ -74,7 +84,7 @@ pub(crate) struct Plan {
     phong: bool,
     /// The lookup of unit 0 as RGBA8 pixels when they are the fragment's colours (see the
     /// module's introduction): shading is then that lookup alone.
-    pub direct: Option<Sample8<Rgba8Pairs>>,
+    pub direct: Option<Direct>,
     /// The attribute slots interpolated into a [`Block`] (bit `c` for slot `c`); the others
     /// are never read. (With [`Plan::direct`] the rasteriser interpolates unit 0's
     /// coordinates itself and fills no block slots.)
@@ -135,7 +145,7 @@ impl Plan {
         // after texturing (the secondary colour is zero without SEPARATE_SPECULAR_COLOR) and
         // no per-fragment operation that reads the colour as a float.
         let direct = match (&state.units[..], lookups[0]) {
-            ([unit], Lookup::Planar(_))
+            ([unit], Lookup::Planar(_) | Lookup::Cube(_))
                 if unit.env == EnvMode::Replace
                     && !hdr
                     && unit.texture.texture().base_format() == BaseFormat::Rgba
@@ -143,7 +153,11 @@ impl Plan {
                     && state.alpha_test.is_none()
                     && !state.lighting.as_ref().is_some_and(|l| l.separate_specular) =>
             {
-                Some(unit.texture.sample8())
+                Some(if matches!(lookups[0], Lookup::Cube(_)) {
+                    Direct::Cube(unit.texture.sample_cube8())
+                } else {
+                    Direct::Planar(unit.texture.sample8())
+                })
             }
             _ => None,
         };
@@ -256,17 +270,35 @@ pub(crate) fn planar(s: [f32; LANES], t: [f32; LANES], q: [f32; LANES]) -> Lanes
     }
 }
 
-/// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block with [`Plan::direct`]
-/// (unit 0's lookup, whose footprints are `fp`) and writes them. The block's attribute slots
-/// are not read: the rasteriser computes `fp` straight from the block's barycentrics, so the
-/// texture coordinates never go through memory between interpolation and lookup. `bits`
-/// have passed the depth test already: the direct path has no alpha test, so the rasteriser
-/// tests depth before shading.
+/// The eight lanes of a cube-map lookup in directions `(s, t, r)` (a unit's interpolated
+/// coordinates), with their quad-local derivatives; lanes `bits` are asked for.
 #[inline(always)]
+pub(crate) fn cube(s: &[f32; LANES], t: &[f32; LANES], r: &[f32; LANES], bits: u8) -> Cube8 {
+    let d = [derivs8(s), derivs8(t), derivs8(r)];
+    let mut c = Cube8 {
+        bits,
+        ..Cube8::default()
+    };
+    for i in 0..LANES {
+        c.r[i] = Vec3::new(s[i], t[i], r[i]);
+        c.dr_dx[i] = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
+        c.dr_dy[i] = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
+    }
+    c
+}
+
+/// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block with [`Plan::direct`]
+/// (unit 0's lookup at its coordinates `s`, `t` and `third`: `q` for a planar texture, `r`
+/// for a cube map) and writes them. The block's attribute slots are not read: the rasteriser
+/// interpolates the coordinates straight from the block's barycentrics, so they never go
+/// through memory between interpolation and lookup. `bits` have passed the depth test
+/// already: the direct path has no alpha test, so the rasteriser tests depth before shading.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn shade_direct(
     state: &DrawState<'_>,
-    sample: Sample8<Rgba8Pairs>,
-    fp: &Lanes8,
+    direct: Direct,
+    (s, t, third): ([f32; LANES], [f32; LANES], [f32; LANES]),
     b: &Block,
     bits: u8,
     color: &mut [[u8; 4]],
@@ -274,7 +306,17 @@ pub(crate) fn shade_direct(
 ) {
     let unit = &state.units[0];
     let mut px = Rgba8Pairs::default();
-    sample(&unit.texture, fp, unit.lod_bias, &mut px);
+    match direct {
+        Direct::Planar(sample) => {
+            sample(&unit.texture, &planar(s, t, third), unit.lod_bias, &mut px)
+        }
+        Direct::Cube(sample) => sample(
+            &unit.texture,
+            &cube(&s, &t, &third, bits),
+            unit.lod_bias,
+            &mut px,
+        ),
+    }
     store_block(state, b, bits, &px, color, depth);
 }
 
@@ -392,20 +434,7 @@ pub(crate) fn shade_block(
             }
             Lookup::Cube(sample) => {
                 // The direction (r_x, r_y, r_z) and its derivatives, per component.
-                let d = [
-                    derivs8(&b.a[tc]),
-                    derivs8(&b.a[tc + 1]),
-                    derivs8(&b.a[tc + 2]),
-                ];
-                let mut c = Cube8 {
-                    bits,
-                    ..Cube8::default()
-                };
-                for i in 0..LANES {
-                    c.r[i] = b.vec3(tc, i);
-                    c.dr_dx[i] = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
-                    c.dr_dy[i] = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
-                }
+                let c = cube(&b.a[tc], &b.a[tc + 1], &b.a[tc + 2], bits);
                 sample(&unit.texture, &c, unit.lod_bias, b.units[u].texels_mut());
             }
         }

@@ -13,7 +13,7 @@
 //! 5. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
 //!    barycentrics; depth linearly in window space (eq. 14.10).
 
-use super::fragment::{self, Plan};
+use super::fragment::{self, Direct, Plan};
 use super::interpolate::{bary8, interpolate8, slot8, Bary, Block};
 use super::output;
 use super::state::{DrawState, Shading};
@@ -556,16 +556,19 @@ fn shade(
             }
         }
     }
-    if let Some(sample) = plan.direct {
+    if let Some(direct) = plan.direct {
         // Plan::direct excludes the alpha test, so depth was tested above.
         debug_assert!(early_depth);
-        let tc = TEX;
-        let fp = fragment::planar(
-            slot8(t, bary, tc),
-            slot8(t, bary, tc + 1),
-            slot8(t, bary, tc + 3),
+        let third = match direct {
+            Direct::Planar(_) => TEX + 3,
+            Direct::Cube(_) => TEX + 2,
+        };
+        let st = (
+            slot8(t, bary, TEX),
+            slot8(t, bary, TEX + 1),
+            slot8(t, bary, third),
         );
-        fragment::shade_direct(state, sample, &fp, blk, bits, color, depth);
+        fragment::shade_direct(state, direct, st, blk, bits, color, depth);
         return;
     }
     interpolate8(t, bary, plan.used, &mut blk.a);

@@ -47,8 +47,9 @@ use super::simd::{self, AnyWrap, RepeatPow2, Wrap8};
 pub(crate) type Sample8<O = Texels8> = fn(&BoundTexture<'_>, &Lanes8, f32, &mut O);
 
 /// Eight cube-map lookups, each with the result of [`BoundTexture::sample_cube`] bit for bit
-/// in the lanes asked for: what [`BoundTexture::sample_cube8`] hands out.
-pub(crate) type SampleCube8 = fn(&BoundTexture<'_>, &Cube8, f32, &mut Texels8);
+/// in the lanes asked for, stored in `O` as for [`Sample8`]: what
+/// [`BoundTexture::sample_cube8`] hands out.
+pub(crate) type SampleCube8<O = Texels8> = fn(&BoundTexture<'_>, &Cube8, f32, &mut O);
 
 /// Where eight results go: channel by channel ([`Texels8`], what a rasteriser shading eight
 /// lanes wants), as RGBA8 pixels ([`Rgba8Pairs`]) or as eight `Vec4` (`sample_many`); each
@@ -526,12 +527,12 @@ impl BoundTexture<'_> {
 
     /// The eight-lane cube-map lookup of this binding ([`BoundTexture::sample_cube`] for each
     /// lane asked for), compiled for AVX2 and FMA where the CPU has them.
-    pub(crate) fn sample_cube8(&self) -> SampleCube8 {
+    pub(crate) fn sample_cube8<O: Sink8>(&self) -> SampleCube8<O> {
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd() {
-            return cube_eight_avx2_entry;
+            return cube_eight_avx2_entry::<O>;
         }
-        cube_eight_plain
+        cube_eight_plain::<O>
     }
 
     /// [`BoundTexture::sample8`] reading the levels as GL does, whatever the texture's tiling
@@ -1029,7 +1030,7 @@ fn cube_lane(
 /// Eight cube-map lookups: where the lanes asked for select one face and share its levels
 /// (isotropic filtering), at once as eight 2D lookups on that face; else lane by lane.
 #[inline(always)]
-fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
+fn cube_eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut O) {
     if c.bits == 0 {
         return;
     }
@@ -1051,12 +1052,12 @@ fn cube_eight<K: Kernels>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: 
     }
 }
 
-fn cube_eight_plain(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
-    cube_eight::<Plain>(b, c, unit_bias, out);
+fn cube_eight_plain<O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut O) {
+    cube_eight::<Plain, O>(b, c, unit_bias, out);
 }
 
 #[cfg(target_arch = "x86_64")]
-fn cube_eight_avx2_entry(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
+fn cube_eight_avx2_entry<O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut O) {
     // SAFETY: `sample_cube8` hands this function out only where `cpu::simd` found AVX2 and FMA.
     unsafe { cube_eight_avx2(b, c, unit_bias, out) }
 }
@@ -1068,8 +1069,8 @@ fn cube_eight_avx2_entry(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &
 /// The CPU must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn cube_eight_avx2(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut Texels8) {
-    cube_eight::<Avx2<AnyWrap>>(b, c, unit_bias, out);
+unsafe fn cube_eight_avx2<O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: f32, out: &mut O) {
+    cube_eight::<Avx2<AnyWrap>, O>(b, c, unit_bias, out);
 }
 
 #[cfg(test)]
@@ -1160,7 +1161,10 @@ mod tests {
                     ..SamplerState::default()
                 };
                 let b = state.bind(&tex).unwrap();
-                let forms: [SampleCube8; 2] = [b.sample_cube8(), cube_eight_plain];
+                let forms: [(SampleCube8, SampleCube8<Rgba8Pairs>); 2] = [
+                    (b.sample_cube8(), b.sample_cube8()),
+                    (cube_eight_plain, cube_eight_plain),
+                ];
                 for round in 0..400 {
                     // A centre direction, near +z's edge towards +x in the first rounds.
                     let centre = if round < 100 {
@@ -1185,16 +1189,20 @@ mod tests {
                         c.r[0] = Vec3::ZERO;
                         c.dr_dx[3] = Vec3::splat(f32::NAN);
                     }
-                    for (form, sample) in forms.iter().enumerate() {
+                    for (form, (sample, sample_rgba8)) in forms.iter().enumerate() {
                         let mut out = Texels8::default();
                         sample(&b, &c, 0.25, &mut out);
+                        let mut px = Rgba8Pairs::default();
+                        sample_rgba8(&b, &c, 0.25, &mut px);
                         for k in (0..LANES).filter(|&k| c.bits >> k & 1 == 1) {
                             let one = b.sample_cube(c.r[k], c.dr_dx[k], c.dr_dy[k], 0.25);
                             let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
-                            assert_eq!(
-                                lane, one,
+                            let at = format!(
                                 "{enc:?} (bordered {bordered}) {min:?} {mag:?} seamless {seamless} x{aniso} round {round} lane {k} form {form}"
                             );
+                            assert_eq!(lane, one, "{at}");
+                            // The RGBA8 sink (the direct path's): GL's unorm conversion.
+                            assert_eq!(px.0[PAIR_ORDER[k]], to_unorm8x4(one), "{at}, RGBA8");
                         }
                     }
                 }
