@@ -335,19 +335,25 @@ pub(crate) fn shade_block(
     depth: &mut [f32],
     depth_tested: bool,
 ) {
-    // The fragments' normals: interpolated, or perturbed by a bump or normal map.
-    let normals = match (&plan.surface, &state.surface) {
+    // The fragments' normals: perturbed by a bump or normal map, else the interpolated ones
+    // (borrowed from the block, not copied: most draws never read them).
+    let perturbed = match (&plan.surface, &state.surface) {
         (Some((kind, sp)), Some(sf)) => {
             let mut texels = Texels8::default();
             let (s, t) = surface::coords(b);
             (sp.sample)(&sf.texture, &planar(s, t, [1.0; LANES]), 0.0, &mut texels);
-            surface::perturb8(*kind, sp, b, &texels)
+            Some(surface::perturb8(*kind, sp, b, &texels))
         }
-        _ => [b.a[NORMAL], b.a[NORMAL + 1], b.a[NORMAL + 2]],
+        _ => None,
+    };
+    let normals: [&[f32; LANES]; 3] = match &perturbed {
+        Some(n) => [&n[0], &n[1], &n[2]],
+        None => [&b.a[NORMAL], &b.a[NORMAL + 1], &b.a[NORMAL + 2]],
     };
     // The units that sampled (bit u for unit u); their texels are in `b.units`.
     let mut active = 0u8;
-    for (u, unit) in state.units.iter().enumerate().take(plan.units) {
+    for u in 0..plan.units {
+        let unit = &state.units[u];
         let tc = TEX + 4 * u;
         match plan.lookups[u] {
             Lookup::Off => continue,
@@ -415,7 +421,7 @@ pub(crate) fn shade_block(
                         &e.lookup,
                         &e.space,
                         [&b.a[EYE], &b.a[EYE + 1], &b.a[EYE + 2]],
-                        [&normals[0], &normals[1], &normals[2]],
+                        normals,
                     )
                 } else {
                     let v: [Vec3; LANES] = std::array::from_fn(|i| b.vec3(tc, i));
