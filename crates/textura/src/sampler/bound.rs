@@ -71,6 +71,20 @@ pub(super) struct Probes {
     pub(super) axis: Vec2,
 }
 
+/// What [`BoundTexture::probe_rule`] finds for one footprint.
+#[derive(Clone, Copy, Debug)]
+struct ProbeRule {
+    rho_max: f32,
+    /// The level of detail of rho_max / N.
+    lambda: f32,
+    /// N, as a float.
+    n: f32,
+    /// Whether the probes apply (N > 1, minified, finite).
+    probed: bool,
+    /// Whether the major axis is the x derivative.
+    major_x: bool,
+}
+
 /// The anisotropy of eight lookups ([`BoundTexture::anisotropy8`]), lane by lane.
 #[derive(Clone, Copy, Debug, Default)]
 pub(super) struct Probes8 {
@@ -269,72 +283,70 @@ impl<'a> BoundTexture<'a> {
         let base_img = &self.texture.levels(face)[self.base as usize];
         let (w, h) = (base_img.width() as f32, base_img.height() as f32);
         // Texel-space derivatives of the base level (eq. 8.11).
-        let (ux, vx, uy, vy) = (dx.x * w, dx.y * h, dy.x * w, dy.y * h);
+        let a = self.probe_rule(dx.x * w, dx.y * h, dy.x * w, dy.y * h, unit_bias);
+        a.probed.then_some(Probes {
+            rho_max: a.rho_max,
+            lambda: a.lambda,
+            probes: a.n as u32,
+            axis: if a.major_x { dx } else { dy },
+        })
+    }
+
+    /// The anisotropic rule for one footprint whose base-level texel-space derivatives are
+    /// `(ux, vx)` along x and `(uy, vy)` along y: rho_max and rho_min are the two lengths,
+    /// N = min(ceil(rho_max / rho_min), max anisotropy), and probes apply where N > 1 and the
+    /// lookup minifies (lambda of rho_max > 0). Branch-free (the probes' level of detail is
+    /// computed whether or not they apply) so that [`BoundTexture::anisotropy8`]'s eight
+    /// lanes vectorise; [`BoundTexture::anisotropy`] is the one-lookup form.
+    #[inline(always)]
+    fn probe_rule(&self, ux: f32, vx: f32, uy: f32, vy: f32, unit_bias: f32) -> ProbeRule {
         let bias = self.state.lod_bias + unit_bias;
         let (min_lod, max_lod) = (self.state.min_lod, self.state.max_lod);
-        let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
-        let rx = nan_inf((ux * ux + vx * vx).sqrt());
-        let ry = nan_inf((uy * uy + vy * vy).sqrt());
-        let (pmax, pmin) = (rx.max(ry), rx.min(ry));
-        if lod::lambda(pmax, bias, min_lod, max_lod) <= 0.0 {
-            return None;
-        }
         let max_n = self
             .state
             .max_anisotropy
             .min(MAX_TEXTURE_MAX_ANISOTROPY)
             .floor();
+        let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
+        let rx = nan_inf((ux * ux + vx * vx).sqrt());
+        let ry = nan_inf((uy * uy + vy * vy).sqrt());
+        let (pmax, pmin) = (rx.max(ry), rx.min(ry));
         let ratio = (pmax / pmin).ceil();
         let n = if ratio.is_nan() {
             1.0
         } else {
             ratio.min(max_n).max(1.0)
         };
-        (n > 1.0 && pmax.is_finite()).then(|| Probes {
+        // (`lambda` is never NaN: its clamps take the finite bound.)
+        let probed = lod::lambda(pmax, bias, min_lod, max_lod) > 0.0 && n > 1.0 && pmax.is_finite();
+        ProbeRule {
             rho_max: pmax,
             lambda: lod::lambda(pmax / n, bias, min_lod, max_lod),
-            probes: n as u32,
-            axis: if rx > ry { dx } else { dy },
-        })
+            n,
+            probed,
+            major_x: rx > ry,
+        }
     }
 
     /// [`BoundTexture::anisotropy`] of eight 2D footprints, with the isotropic level of
-    /// detail of [`BoundTexture::lambda`] where no probes apply: the same operations lane by
-    /// lane, so the same bits, but branch-free (both levels of detail are computed and one is
-    /// picked) so that the eight lanes vectorise. For an anisotropic binding only.
+    /// detail of [`BoundTexture::lambda`] where no probes apply: [`BoundTexture::probe_rule`]
+    /// lane by lane, both levels of detail computed and one picked, so that the eight lanes
+    /// vectorise. For an anisotropic binding only.
     #[inline(always)]
     pub(super) fn anisotropy8(&self, fp: &Lanes8, unit_bias: f32) -> Probes8 {
         let base_img = &self.texture.levels(0)[self.base as usize];
         let (w, h) = (base_img.width() as f32, base_img.height() as f32);
         let bias = self.state.lod_bias + unit_bias;
         let (min_lod, max_lod) = (self.state.min_lod, self.state.max_lod);
-        let max_n = self
-            .state
-            .max_anisotropy
-            .min(MAX_TEXTURE_MAX_ANISOTROPY)
-            .floor();
-        let nan_inf = |v: f32| if v.is_nan() { f32::INFINITY } else { v };
         let mut p = Probes8::default();
         for k in 0..LANES {
             let (ux, vx) = (fp.ds_dx[k] * w, fp.dt_dx[k] * h);
             let (uy, vy) = (fp.ds_dy[k] * w, fp.dt_dy[k] * h);
             let iso = lod::lambda_sq(lod::rho_sq(ux, vx, uy, vy), bias, min_lod, max_lod);
-            let rx = nan_inf((ux * ux + vx * vx).sqrt());
-            let ry = nan_inf((uy * uy + vy * vy).sqrt());
-            let (pmax, pmin) = (rx.max(ry), rx.min(ry));
-            let ratio = (pmax / pmin).ceil();
-            let n = if ratio.is_nan() {
-                1.0
-            } else {
-                ratio.min(max_n).max(1.0)
-            };
-            // (`lambda` is never NaN: its clamps take the finite bound.)
-            let probed =
-                lod::lambda(pmax, bias, min_lod, max_lod) > 0.0 && n > 1.0 && pmax.is_finite();
-            let at_probes = lod::lambda(pmax / n, bias, min_lod, max_lod);
-            p.lambda[k] = if probed { at_probes } else { iso };
-            p.probes[k] = if probed { n as u32 } else { 0 };
-            p.major_x[k] = rx > ry;
+            let a = self.probe_rule(ux, vx, uy, vy, unit_bias);
+            p.lambda[k] = if a.probed { a.lambda } else { iso };
+            p.probes[k] = if a.probed { a.n as u32 } else { 0 };
+            p.major_x[k] = a.major_x;
         }
         p
     }
