@@ -5,7 +5,8 @@ Each scene is exported with `textura export-gl` (at its own size and at 1024 x 1
 against OSMesa and run with LP_NUM_THREADS=2 (no stencil buffer), interleaved over several
 rounds with `textura bench render --threads 2` (clear + draw + finish, median of the frames;
 each timing at least --frames frames, and as many as fill --min-ms milliseconds for small
-scenes, the same count for both, found by a probe run of textura's); the printed ratio is textura's median over llvmpipe's (below 1: textura is faster). PSNR
+scenes, the same count for both, found by a probe run of textura's); the printed ratio is
+textura's median over llvmpipe's (below 1: textura is faster). PSNR
 compares textura's PNG with the program's PPM at the scene's own size. Scenes fixed-function GL
 cannot express are listed with the reason export-gl gives.
 

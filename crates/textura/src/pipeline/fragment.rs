@@ -10,10 +10,10 @@
 //! When the texel is the fragment's colour (one unit, REPLACE of an RGBA texture, a 1D or 2D
 //! one or a cube map, no colour to add after texturing, no blending or alpha test), step 2
 //! does nothing to the texel but clamp it to [0, 1] and convert it to RGBA8, and the sampler
-//! can do both: [`Plan`] then
-//! asks it for RGBA8 pixels directly, which are what the framebuffer takes. The pixels are
-//! the same bit for bit (the clamp and the conversion are GL's either way); what is skipped is
-//! the float texel, the environment and the copies in between.
+//! can do both: [`Plan`] then asks it for RGBA8 pixels directly, which are what the
+//! framebuffer takes. The pixels are the same bit for bit (the clamp and the conversion are
+//! GL's either way); what is skipped is the float texel, the environment and the copies in
+//! between.
 
 use glam::{Mat3, Mat4, Vec3, Vec4};
 
@@ -213,9 +213,7 @@ impl Plan {
             used,
         }
     }
-}
 
-impl Plan {
     /// One past the last slot of [`Plan::used`]: what the triangles' setup divides by w.
     pub(crate) fn slots(&self) -> usize {
         64 - self.used.leading_zeros() as usize
@@ -294,7 +292,6 @@ pub(crate) fn cube(s: &[f32; LANES], t: &[f32; LANES], r: &[f32; LANES], bits: u
 /// through memory between interpolation and lookup. `bits` have passed the depth test
 /// already: the direct path has no alpha test, so the rasteriser tests depth before shading.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 pub(crate) fn shade_direct(
     state: &DrawState<'_>,
     direct: Direct,

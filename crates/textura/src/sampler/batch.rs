@@ -208,12 +208,18 @@ trait Kernels: Sized {
     ) -> Option<u8> {
         None
     }
-    /// The anisotropic eight-lane lookup ([`aniso_lanes`]) into `out`. Out of line for the
-    /// AVX2 kernels: one copy per kind of wrap serves every sink, where inlined it was one
-    /// more copy of every level kernel per sink.
+    /// The anisotropic eight-lane lookup ([`aniso_lanes`]; `iso` the lanes' isotropic levels
+    /// of detail) into `out`. Out of line for the AVX2 kernels: one copy per kind of wrap
+    /// serves every sink, where inlined it was one more copy of every level kernel per sink.
     #[inline(always)]
-    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> Aniso {
-        aniso_lanes::<Self>(b, fp, unit_bias, out)
+    fn aniso(
+        b: &BoundTexture<'_>,
+        fp: &Lanes8,
+        iso: &[f32; LANES],
+        unit_bias: f32,
+        out: &mut [Vec4; LANES],
+    ) -> Aniso {
+        aniso_lanes::<Self>(b, fp, iso, unit_bias, out)
     }
 }
 
@@ -332,9 +338,15 @@ impl<W: Wrap8> Kernels for Avx2<W> {
         }
     }
     #[inline(always)]
-    fn aniso(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut [Vec4; LANES]) -> Aniso {
+    fn aniso(
+        b: &BoundTexture<'_>,
+        fp: &Lanes8,
+        iso: &[f32; LANES],
+        unit_bias: f32,
+        out: &mut [Vec4; LANES],
+    ) -> Aniso {
         // SAFETY: as in `level`.
-        unsafe { aniso_avx2::<W>(b, fp, unit_bias, out) }
+        unsafe { aniso_avx2::<W>(b, fp, iso, unit_bias, out) }
     }
 }
 
@@ -348,10 +360,11 @@ impl<W: Wrap8> Kernels for Avx2<W> {
 unsafe fn aniso_avx2<W: Wrap8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
+    iso: &[f32; LANES],
     unit_bias: f32,
     out: &mut [Vec4; LANES],
 ) -> Aniso {
-    aniso_lanes::<Avx2<W>>(b, fp, unit_bias, out)
+    aniso_lanes::<Avx2<W>>(b, fp, iso, unit_bias, out)
 }
 
 impl BoundTexture<'_> {
@@ -690,23 +703,24 @@ fn lanes<K: Kernels, O: Sink8>(
     unit_bias: f32,
     out: &mut O,
 ) -> bool {
-    let lam = if b.anisotropic() {
+    // (Never for an anisotropic binding: anisotropy needs a mipmapped min filter.)
+    if let Some(f) = b.lod_free() {
+        let base = &b.texture().levels(0)[b.base_level() as usize];
+        level_lanes::<K, _>(b, base, f, &fp.s, &fp.t, out);
+        return true;
+    }
+    let lam = lambdas(b, fp, unit_bias);
+    if b.anisotropic() {
         let mut c = [Vec4::ZERO; LANES];
-        match K::aniso(b, fp, unit_bias, &mut c) {
+        match K::aniso(b, fp, &lam, unit_bias, &mut c) {
             Aniso::Probed => {
                 (0..LANES).for_each(|k| out.set_lane(k, c[k]));
                 return true;
             }
-            Aniso::Isotropic(lam) => lam,
+            Aniso::Isotropic => {}
             Aniso::Failed => return false,
         }
-    } else if let Some(f) = b.lod_free() {
-        let base = &b.texture().levels(0)[b.base_level() as usize];
-        level_lanes::<K, _>(b, base, f, &fp.s, &fp.t, out);
-        return true;
-    } else {
-        lambdas(b, fp, unit_bias)
-    };
+    }
     grouped::<K, O, false>(b, &[0; LANES], &lam, &fp.s, &fp.t, out)
 }
 
@@ -798,9 +812,8 @@ fn reads(b: &BoundTexture<'_>, levels: Levels) -> (u32, u32, MagFilter) {
 pub(super) enum Aniso {
     /// Some lanes took probes; all eight results are in `out`.
     Probed,
-    /// No lane takes probes: nothing written; these are the lanes' isotropic levels of
-    /// detail, for the isotropic path.
-    Isotropic([f32; LANES]),
+    /// No lane takes probes: nothing written, the isotropic path is the lookup.
+    Isotropic,
     /// A group's lanes did not share their levels (`out` partly written).
     Failed,
 }
@@ -818,16 +831,17 @@ pub(super) enum Aniso {
 fn aniso_lanes<K: Kernels>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,
+    iso: &[f32; LANES],
     unit_bias: f32,
     out: &mut [Vec4; LANES],
 ) -> Aniso {
     const GROUPS: usize = 3;
     // Eight lanes' probe counts and levels at once (vectorised), where this was lane by lane
     // 3.5x the cost of a face-on quad's bilinear lookup.
-    let p = b.anisotropy8(fp, unit_bias);
+    let p = b.anisotropy8(fp, iso, unit_bias);
     let (lam, n) = (&p.lambda, &p.probes);
     if n.iter().all(|&nk| nk == 0) {
-        return Aniso::Isotropic(*lam);
+        return Aniso::Isotropic;
     }
     let axis: [Vec2; LANES] = std::array::from_fn(|k| {
         if p.major_x[k] {
@@ -1275,25 +1289,40 @@ mod tests {
                         (eight_plain::<Texels8>, eight_plain::<Rgba8Pairs>),
                     ];
                     // Spread -1 is anisotropic: long in x, short in y, the same number of
-                    // probes in every lane; -2 magnifies every lane.
-                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0] {
+                    // probes in every lane; -2 magnifies every lane; -3 mixes lanes 0-3,
+                    // anisotropic, with lanes 4-7, round (one probe: the isotropic lookup) at
+                    // slightly different levels of detail.
+                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0, -3.0] {
                         let aniso_fp = spread == -1.0;
+                        let mixed = spread == -3.0;
+                        let round = |k: usize| mixed && k >= 4;
                         let scale = if spread == -2.0 { 0.01 } else { 1.0 };
                         let spread = spread.max(0.0);
                         let fp = Lanes8 {
                             s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
                             t: std::array::from_fn(|k| 0.9 - 0.21 * k as f32),
                             ds_dx: std::array::from_fn(|k| {
-                                if aniso_fp {
+                                if round(k) {
+                                    0.03 + 0.001 * k as f32
+                                } else if aniso_fp || mixed {
                                     0.2 + 0.001 * k as f32
                                 } else {
                                     0.03 * scale * (1.0 + spread * k as f32)
                                 }
                             }),
-                            dt_dx: [0.01 * scale; 8],
-                            ds_dy: [-0.004 * scale; 8],
+                            dt_dx: std::array::from_fn(
+                                |k| if round(k) { 0.0 } else { 0.01 * scale },
+                            ),
+                            ds_dy: std::array::from_fn(
+                                |k| if round(k) { 0.0 } else { -0.004 * scale },
+                            ),
                             dt_dy: std::array::from_fn(|k| {
-                                scale * (0.02 + spread * 0.001 * k as f32)
+                                if round(k) {
+                                    // The same length in texels as along x.
+                                    (0.03 + 0.001 * k as f32) * w as f32 / h as f32
+                                } else {
+                                    scale * (0.02 + spread * 0.001 * k as f32)
+                                }
                             }),
                         };
                         for (form, (sample8, sample8_rgba8)) in forms.iter().enumerate() {

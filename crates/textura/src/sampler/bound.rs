@@ -328,23 +328,20 @@ impl<'a> BoundTexture<'a> {
         }
     }
 
-    /// [`BoundTexture::anisotropy`] of eight 2D footprints, with the isotropic level of
-    /// detail of [`BoundTexture::lambda`] where no probes apply: [`BoundTexture::probe_rule`]
-    /// lane by lane, both levels of detail computed and one picked, so that the eight lanes
-    /// vectorise. For an anisotropic binding only.
+    /// [`BoundTexture::anisotropy`] of eight 2D footprints: [`BoundTexture::probe_rule`] lane
+    /// by lane, so that the eight lanes vectorise; where no probes apply, a lane's level of
+    /// detail is its isotropic one, `iso` (what [`super::batch::lambdas`] gives). For an
+    /// anisotropic binding only.
     #[inline(always)]
-    pub(super) fn anisotropy8(&self, fp: &Lanes8, unit_bias: f32) -> Probes8 {
+    pub(super) fn anisotropy8(&self, fp: &Lanes8, iso: &[f32; LANES], unit_bias: f32) -> Probes8 {
         let base_img = &self.texture.levels(0)[self.base as usize];
         let (w, h) = (base_img.width() as f32, base_img.height() as f32);
-        let bias = self.state.lod_bias + unit_bias;
-        let (min_lod, max_lod) = (self.state.min_lod, self.state.max_lod);
         let mut p = Probes8::default();
         for k in 0..LANES {
             let (ux, vx) = (fp.ds_dx[k] * w, fp.dt_dx[k] * h);
             let (uy, vy) = (fp.ds_dy[k] * w, fp.dt_dy[k] * h);
-            let iso = lod::lambda_sq(lod::rho_sq(ux, vx, uy, vy), bias, min_lod, max_lod);
             let a = self.probe_rule(ux, vx, uy, vy, unit_bias);
-            p.lambda[k] = if a.probed { a.lambda } else { iso };
+            p.lambda[k] = if a.probed { a.lambda } else { iso[k] };
             p.probes[k] = if a.probed { a.n as u32 } else { 0 };
             p.major_x[k] = a.major_x;
         }
