@@ -115,8 +115,9 @@ pub(super) unsafe fn split(x: (__m256d, __m256d)) -> (__m256i, __m256) {
 pub(super) unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
     // SAFETY: register arithmetic only; the caller guarantees AVX2.
     unsafe {
+        let n = _mm256_set1_ps(size as f32);
         if size.is_power_of_two() {
-            let u = _mm256_mul_ps(x, _mm256_set1_ps(size as f32));
+            let u = _mm256_mul_ps(x, n);
             let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), u);
             let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps((1u32 << 21) as f32));
             if _mm256_movemask_ps(small) == 0xff {
@@ -130,10 +131,68 @@ pub(super) unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __
                 let i = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_castps_si256(below));
                 return (i, _mm256_sub_ps(u, c));
             }
+        } else if let Some(split) = texel_split_npot(x, n, off) {
+            return split;
         }
         let u = texel_space(x, size);
         let o = _mm256_set1_pd(off as f64);
         split((_mm256_sub_pd(u.0, o), _mm256_sub_pd(u.1, o)))
+    }
+}
+
+/// [`texel_split`] for a size that is not a power of two, in f32, where every lane has
+/// `1 <= |u| < 2^21`; `None` (the f64 path) otherwise.
+///
+/// `u = x * size` (up to 24 + 15 significant bits) is not exact in f32, but it is exactly
+/// `hi + lo` with `hi = fl(x * size)` and `lo = fma(x, size, -hi)`: the rounding error of a
+/// product is representable when nothing underflows, which `|hi| >= 1` rules out. Then, with
+/// `ulp(hi)` between 2^-23 and 2^-3:
+/// - `floor(u)` is `floor(hi)`, less one where `hi` is an integer and `lo < 0`;
+/// - `u < c` for a multiple `c` of 1/2 is `hi < c`, or `hi == c` and `lo < 0` (rounding is
+///   monotonic and `c` is a float), so `floor(u - 1/2)` follows as in the power-of-two case;
+/// - `hi - c` for that floor's `c = floor(u - off) + off` is exact (both are multiples of
+///   `ulp(hi)`, and the difference is below 2 in magnitude, fewer than 24 bits of them), so
+///   the fraction `(hi - c) + lo` is the exact `u - off - floor(u - off)` rounded once, as
+///   the f64 path rounds it.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn texel_split_npot(x: __m256, n: __m256, off: f32) -> Option<(__m256i, __m256)> {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2 and FMA.
+    unsafe {
+        let hi = _mm256_mul_ps(x, n);
+        let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), hi);
+        let ok = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(abs, _mm256_set1_ps(1.0)),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps((1u32 << 21) as f32)),
+        );
+        if _mm256_movemask_ps(ok) != 0xff {
+            return None;
+        }
+        let lo = _mm256_fmsub_ps(x, n, hi);
+        let neg = _mm256_cmp_ps::<_CMP_LT_OQ>(lo, _mm256_setzero_ps());
+        let one = _mm256_set1_ps(1.0);
+        let f = _mm256_floor_ps(hi);
+        if off == 0.0 {
+            // u just below the integer hi: its floor is hi - 1.
+            let down = _mm256_and_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(hi, f), neg);
+            let f = _mm256_sub_ps(f, _mm256_and_ps(down, one));
+            return Some((
+                _mm256_cvttps_epi32(f),
+                _mm256_add_ps(_mm256_sub_ps(hi, f), lo),
+            ));
+        }
+        // (Where floor(u) is hi - 1, hi is an integer below c = hi + 1/2, so `below` holds
+        // and gives floor(u - 1/2) = hi - 1 all the same: no correction of f needed.)
+        let c = _mm256_add_ps(f, _mm256_set1_ps(off));
+        let below = _mm256_or_ps(
+            _mm256_cmp_ps::<_CMP_LT_OQ>(hi, c),
+            _mm256_and_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(hi, c), neg),
+        );
+        let c = _mm256_sub_ps(c, _mm256_and_ps(below, one));
+        let i = _mm256_add_epi32(_mm256_cvttps_epi32(f), _mm256_castps_si256(below));
+        Some((i, _mm256_add_ps(_mm256_sub_ps(hi, c), lo)))
     }
 }
 
@@ -268,8 +327,9 @@ impl Wrap8 for AnyWrap {
     }
 }
 
-/// `i mod m` (non-negative) of eight `i32` for any `m` in `[1, 2^16]`, in f64 (exact: every
-/// `i32` and every product below is an integer under 2^53): `q = floor(i / m)` from the
+/// `i mod m` (non-negative) of eight `i32` for any `m` in `[1, 2^16]`, in f32 where every
+/// lane is below 2^21 in magnitude, else in f64 (exact: every `i32` and every product below
+/// is an integer under 2^53): `q = floor(i / m)` from the
 /// rounded reciprocal may be one off near a multiple of `m`, which leaves `i - q m` in
 /// `[-m, 2m)`; one correction either way brings it into `[0, m)`.
 ///
@@ -292,6 +352,24 @@ unsafe fn modulo8(i: __m256i, m: i32) -> __m256i {
     }
     // SAFETY: register arithmetic only; the caller guarantees AVX2.
     unsafe {
+        // Indices below 2^21 in magnitude (every index the f32 texel splits give) in f32:
+        // `i * fl(1/m)` is within `|i/m| 2^-23 < 1/(4m)` of `i/m`, closer than any other
+        // multiple of 1/m to `i/m`, so its floor is `floor(i/m)` except where `i/m` is an
+        // integer `k` and the product rounds below it (`q = k - 1`, `r = m`): one correction
+        // downwards. `i`, `q m` and their difference are integers below 2^24, exact.
+        let lim = _mm256_set1_epi32(1 << 21);
+        let small = _mm256_and_si256(
+            _mm256_cmpgt_epi32(lim, i),
+            _mm256_cmpgt_epi32(i, _mm256_sub_epi32(_mm256_setzero_si256(), lim)),
+        );
+        if _mm256_movemask_epi8(small) == -1 {
+            let (mv, inv) = (_mm256_set1_ps(m as f32), _mm256_set1_ps(1.0 / m as f32));
+            let x = _mm256_cvtepi32_ps(i);
+            let q = _mm256_floor_ps(_mm256_mul_ps(x, inv));
+            let r = _mm256_fnmadd_ps(q, mv, x);
+            let r = _mm256_sub_ps(r, _mm256_and_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(r, mv), mv));
+            return _mm256_cvttps_epi32(r);
+        }
         let (mv, inv) = (_mm256_set1_pd(m as f64), _mm256_set1_pd(1.0 / m as f64));
         let lo = half(_mm256_castsi256_si128(i), mv, inv);
         let hi = half(_mm256_extracti128_si256::<1>(i), mv, inv);
@@ -874,6 +952,18 @@ mod tests {
             -(1 << 30),
             1 << 30,
         ]);
+        // Around the f32 modulo's limit, 2^21, on both sides, and inside it: multiples of
+        // sizes and their neighbours (where the rounded quotient can be one off either way).
+        for c in [1 << 21, -(1 << 21)] {
+            idx.extend((-8..8).map(|d| c + d));
+        }
+        let mut next = crate::sampler::xorshift(0x5eed_0123);
+        for _ in 0..400 {
+            let m = [3, 5, 7, 24, 243, 486, (1 << 15) - 1][next() as usize % 7];
+            let i = (next() % (1 << 21)) as i32 / m * m;
+            let i = if next() & 1 == 1 { -i } else { i };
+            idx.extend([i - 1, i, i + 1]);
+        }
         for &mode in Wrap::ALL {
             for size in [
                 1u32,
@@ -995,12 +1085,28 @@ mod tests {
         ];
         let mut next = crate::sampler::xorshift(0x1234_5678);
         us.extend((0..4000).map(|_| f32::from_bits(next()) % 3000.0));
-        for size in [1u32, 2, 256, 1024, 24] {
-            for chunk in us.chunks(8) {
-                let x: [f32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()] / size as f32);
+        for size in [1u32, 2, 256, 1024, 24, 3, 85, 170, 243, 1000, (1 << 15) - 1] {
+            let mut xs: Vec<f32> = us.iter().map(|u| u / size as f32).collect();
+            // The floats nearest to and either side of integer and half-integer texel-space
+            // positions: for a size that is not a power of two, `x * size` rounds onto the
+            // integer or the half from below or above (the cases the f32 split corrects).
+            for k in (-40..40).chain([-2_097_150, 1_000_003, 2_097_150]) {
+                for h in [0.0, 0.5] {
+                    let x = ((k as f64 + h) / size as f64) as f32;
+                    xs.extend([x.next_down(), x, x.next_up()]);
+                }
+            }
+            xs.extend((0..4000).map(|_| (next() % 1_000_000) as f32 / 1_000_000.0));
+            let mut fast = 0;
+            for chunk in xs.chunks(8) {
+                let x: [f32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()]);
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
                 let (got, near) = unsafe {
                     let xv = _mm256_loadu_ps(x.as_ptr());
+                    let n = _mm256_set1_ps(size as f32);
+                    fast += usize::from(
+                        !size.is_power_of_two() && texel_split_npot(xv, n, 0.5).is_some(),
+                    );
                     let (i, f) = texel_split(xv, size, 0.5);
                     let (j, _) = texel_split(xv, size, 0.0);
                     let (mut a, mut b, mut c) = ([0i32; 8], [0f32; 8], [0i32; 8]);
@@ -1020,6 +1126,11 @@ mod tests {
                     );
                     assert_eq!(near[k], floor_i32(u), "x = {}", x[k]);
                 }
+            }
+            // Many blocks of a size that is not a power of two take the f32 split (the
+            // random bit patterns above are mostly tiny, |u| < 1, which it leaves).
+            if !size.is_power_of_two() && size > 3 {
+                assert!(fast * 4 > xs.len() / 8, "size {size}: {fast} fast blocks");
             }
         }
     }
