@@ -392,12 +392,72 @@ struct Walk {
     /// Each edge's smallest offset over the block's lanes: a block whose corner value plus
     /// that is positive for all three edges is inside whole (no tie to break).
     off_min: [i64; 3],
+    /// Whether every edge value the walk reads (at the pixels of its rectangle and of the
+    /// blocks that overlap it) is below 2^30 in magnitude: then coverage and the lanes' edge
+    /// values are computed in `i32` ([`Walk::off32`]), eight lanes to one AVX2 compare or
+    /// add, where `i64` takes two and AVX2 converts no `i64` to `f64`. Every triangle up to
+    /// about a hundred pixels across (the small triangles of tessellated meshes, whose
+    /// coverage is mostly partial blocks) is small; the values are the same either way.
+    small: bool,
+    /// `off` as `i32`, for a small walk.
+    off32: [[i32; LANES]; 3],
+}
+
+/// [`lane_offsets`] in `i32`, for a triangle whose steps fit (a small walk's).
+#[inline(always)]
+fn lane_offsets32(t: &Setup) -> [[i32; LANES]; 3] {
+    let (sx, sy) = (t.step_x(), t.step_y());
+    let mut off = [[0i32; LANES]; 3];
+    for k in 0..3 {
+        let (a, b) = (sx[k] as i32, sy[k] as i32);
+        for i in 0..LANES {
+            off[k][i] = a * LANE_DX32[0][i] + b * LANE_DY32[0][i];
+        }
+    }
+    off
+}
+
+/// An inclusive pixel rectangle: `((x0, x1), (y0, y1))`.
+type Rect = ((i64, i64), (i64, i64));
+
+/// [`LANE_DX`] as `i32`, and negated.
+const LANE_DX32: [[i32; LANES]; 2] = [[0, 1, 0, 1, 2, 3, 2, 3], [0, -1, 0, -1, -2, -3, -2, -3]];
+/// [`LANE_DY`] as `i32`, and negated.
+const LANE_DY32: [[i32; LANES]; 2] = [[0, 0, 1, 1, 0, 0, 1, 1], [0, 0, -1, -1, 0, 0, -1, -1]];
+
+/// The lanes (bit `i` for lane `i`) where `a[i] > thr`. Two SSE2 compares and their sign
+/// masks on x86-64 (SSE2 is part of its baseline): LLVM compiles the plain loop, which the
+/// other targets run, into a compare and a shift per lane.
+#[inline(always)]
+fn gt_mask(a: &[i32; LANES], thr: i32) -> u8 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::*;
+        // SAFETY: two unaligned 16-byte loads of the eight lanes; SSE2 is part of x86-64.
+        unsafe {
+            let t = _mm_set1_epi32(thr);
+            let p = a.as_ptr() as *const __m128i;
+            let lo = _mm_cmpgt_epi32(_mm_loadu_si128(p), t);
+            let hi = _mm_cmpgt_epi32(_mm_loadu_si128(p.add(1)), t);
+            (_mm_movemask_ps(_mm_castsi128_ps(lo)) | _mm_movemask_ps(_mm_castsi128_ps(hi)) << 4)
+                as u8
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        let mut m = 0u8;
+        for i in 0..LANES {
+            m |= u8::from(a[i] > thr) << i;
+        }
+        m
+    }
 }
 
 impl Walk {
-    /// The traversal of `t` over rows `y0..y1`, or `None` if nothing of it is there.
+    /// The pixel rectangle of `t` in rows `y0..y1` inside the scissor box (x, y inclusive),
+    /// or `None` if nothing of it is there.
     #[inline(always)]
-    fn new(state: &DrawState<'_>, t: &Setup, y0: i64, y1: i64) -> Option<Walk> {
+    fn rect(state: &DrawState<'_>, t: &Setup, y0: i64, y1: i64) -> Option<Rect> {
         let (mut xa, mut ya, mut xb, mut yb) = (
             t.bounds[0],
             t.bounds[1].max(y0),
@@ -410,19 +470,35 @@ impl Walk {
             xb = xb.min(sx as i64 + sw as i64 - 1);
             yb = yb.min(sy as i64 + sh as i64 - 1);
         }
-        if xa > xb || ya > yb {
-            return None;
-        }
+        (xa <= xb && ya <= yb).then_some(((xa, xb), (ya, yb)))
+    }
+
+    /// The traversal of `t` over the rectangle `r` ([`Walk::rect`]). (Built in place, not
+    /// returned in an `Option`: moving it out of one copied its half kilobyte per triangle.)
+    #[inline(always)]
+    fn new(t: &Setup, ((xa, xb), (ya, yb)): Rect) -> Walk {
         let off = lane_offsets(t);
-        Some(Walk {
+        // The pixels the blocks reach (x from xa & !1 to xb + 3, y from ya & !1 to yb + 1)
+        // are within 4 pixels of the corners' extents (w, h in subpixels), so an edge
+        // function `dx (py - ya) - dy (px - xa)` there is at most `2 (w + 4S)(h + 4S)`.
+        let ext = |c: &[i64; 3]| c.iter().max().unwrap_or(&0) - c.iter().min().unwrap_or(&0);
+        let pad = 4 * SUBPIXEL;
+        let small = (ext(&t.x) + pad).saturating_mul(ext(&t.y) + pad) < 1 << 29;
+        Walk {
             x: (xa, xb),
             y: (ya, yb),
             tl: [t.top_left(0), t.top_left(1), t.top_left(2)],
             sx: t.step_x(),
             off,
-            off_f: off.map(|o| o.map(|v| v as f64)),
+            off_f: if small {
+                [[0.0; LANES]; 3]
+            } else {
+                off.map(|o| o.map(|v| v as f64))
+            },
             off_min: std::array::from_fn(|k| off[k].iter().copied().fold(0, i64::min)),
-        })
+            small,
+            off32: small.then(|| lane_offsets32(t)).unwrap_or_default(),
+        }
     }
 
     /// The covered lanes (bit `i` for lane `i`) of the block at pixel `(qx, qy)` whose corner
@@ -445,19 +521,29 @@ impl Walk {
         let mut bits = 0xffu8;
         for k in 0..3 {
             let thr = -(self.tl[k] as i64) - corner[k];
-            let mut m = 0u8;
-            for i in 0..LANES {
-                m |= u8::from(self.off[k][i] > thr) << i;
+            if self.small {
+                bits &= gt_mask(&self.off32[k], thr as i32);
+            } else {
+                let mut m = 0u8;
+                for i in 0..LANES {
+                    m |= u8::from(self.off[k][i] > thr) << i;
+                }
+                bits &= m;
             }
-            bits &= m;
         }
-        let (x0, x1, y0, y1) = (xa - qx, xb - qx, ya - qy, yb - qy);
-        let mut m = 0u8;
-        for i in 0..LANES {
-            let (dx, dy) = (LANE_DX[i], LANE_DY[i]);
-            m |= u8::from(dx >= x0 && dx <= x1 && dy >= y0 && dy <= y1) << i;
-        }
-        bits & m
+        // The rectangle lies in the framebuffer (at most `MAX_SIZE` a side), so its bounds
+        // relative to the block are small: `x0 <= dx <= x1` is `dx > x0 - 1` and
+        // `-dx > -x1 - 1`.
+        let (x0, x1, y0, y1) = (
+            (xa - qx) as i32,
+            (xb - qx) as i32,
+            (ya - qy) as i32,
+            (yb - qy) as i32,
+        );
+        bits & gt_mask(&LANE_DX32[0], x0 - 1)
+            & gt_mask(&LANE_DX32[1], -x1 - 1)
+            & gt_mask(&LANE_DY32[0], y0 - 1)
+            & gt_mask(&LANE_DY32[1], -y1 - 1)
     }
 
     /// Each lane's edge values as `f64`, for the barycentrics. A quad with no covered pixel
@@ -475,6 +561,18 @@ impl Walk {
             _ => (0, 7),
         };
         let mut e = [[0f64; LANES]; 3];
+        if self.small {
+            // Each choice with its indices known: an add, a shuffle and a convert.
+            for k in 0..3 {
+                let (c, o) = (corner[k] as i32, &self.off32[k]);
+                match keep {
+                    7 => (0..LANES).for_each(|i| e[k][i] = (c + o[i]) as f64),
+                    _ if from == 0 => (0..LANES).for_each(|i| e[k][i] = (c + o[i & 3]) as f64),
+                    _ => (0..LANES).for_each(|i| e[k][i] = (c + o[4 + (i & 3)]) as f64),
+                }
+            }
+            return e;
+        }
         for k in 0..3 {
             let c = corner[k] as f64;
             for i in 0..LANES {
@@ -489,9 +587,10 @@ impl Walk {
 /// of quads, and shades each block that has a covered pixel.
 #[inline(always)]
 fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, blk: &mut Block) {
-    let Some(walk) = Walk::new(state, t, band.y0, band.y1) else {
+    let Some(rect) = Walk::rect(state, t, band.y0, band.y1) else {
         return;
     };
+    let walk = Walk::new(t, rect);
     let Band {
         y0,
         w,
@@ -737,5 +836,70 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn small_and_wide_walks_cover_by_the_top_left_rule() {
+        // Random triangles, a few pixels to thousands across: each block's coverage (i32
+        // lanes for a small walk, i64 for a wide one) is the per-pixel rule inside the
+        // rectangle, and each lane's edge values as f64 are its pixel's. Both kinds occur.
+        let (w, h) = (3000u32, 2000u32);
+        let mut seed = 777u32;
+        let mut rnd = |m: f32| {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 * m
+        };
+        let (mut kinds, mut ties) = ([0usize; 2], 0);
+        for n in 0..800 {
+            let size = [6.0, 40.0, 130.0, 2500.0][n % 4];
+            let (cx, cy) = (rnd(w as f32), rnd(h as f32));
+            // Every other triangle has its corners on pixel centres, so that its edges pass
+            // through pixel centres (the top-left rule's ties).
+            let snap = |v: f32| if n % 8 < 4 { v } else { v.floor() + 0.5 };
+            let p: [(f32, f32); 3] = std::array::from_fn(|_| {
+                let (x, y) = (cx + rnd(size) - size / 2.0, cy + rnd(size) - size / 2.0);
+                (snap(x), snap(y))
+            });
+            let Some(t) = setup(p, w, h) else { continue };
+            let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
+            // A band of 64 rows through the middle of the triangle, as the binning gives.
+            let y0 = ((t.bounds[1] + t.bounds[3]) / 2) & !63;
+            let Some(rect) = Walk::rect(&DrawState::new(w, h), &t, y0, y0 + 64) else {
+                continue;
+            };
+            let walk = Walk::new(&t, rect);
+            kinds[usize::from(walk.small)] += 1;
+            let ((xa, xb), (ya, yb)) = rect;
+            // Every block of the rectangle's columns (large triangles: a stretch of them).
+            for qy in (ya & !1..=yb).step_by(2) {
+                for qx in ((xa & !1)..=xb.min((xa & !1) + 200)).step_by(4) {
+                    let corner = edges_at(&t, qx, qy);
+                    let bits = walk.coverage(&corner, qx, qy);
+                    let e = walk.lane_edges(&corner, bits);
+                    for i in 0..LANES {
+                        let (px, py) = (qx + LANE_DX[i], qy + LANE_DY[i]);
+                        let inside = px >= xa && px <= xb && py >= ya && py <= yb;
+                        let want = inside && covered(&edges_at(&t, px, py), &tl);
+                        assert_eq!(bits >> i & 1 == 1, want, "{p:?} ({px}, {py})");
+                        ties += usize::from(edges_at(&t, px, py).contains(&0));
+                        // A lane of a quad with nothing covered takes the other quad's.
+                        let j = match (bits & 0x0f, bits & 0xf0) {
+                            (0, _) => 4 + (i & 3),
+                            (_, 0) => i & 3,
+                            _ => i,
+                        };
+                        let pe = edges_at(&t, qx + LANE_DX[j], qy + LANE_DY[j]);
+                        for k in 0..3 {
+                            assert_eq!(e[k][i], pe[k] as f64, "{p:?} ({px}, {py}) edge {k}");
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            kinds[0] > 20 && kinds[1] > 20,
+            "wide and small walks: {kinds:?}"
+        );
+        assert!(ties > 100, "{ties} pixel centres on an edge");
     }
 }
