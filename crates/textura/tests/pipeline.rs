@@ -596,3 +596,72 @@ fn a_draw_larger_than_one_chunk_keeps_submission_order_and_clears_once() {
         "the first chunk's pixels stay"
     );
 }
+
+#[test]
+fn parallel_set_up_keeps_submission_order_with_clipped_pieces() {
+    // Over a thousand overlapping triangles of distinct colours, without a depth test (so the
+    // last one drawn wins each pixel); every third reaches far outside the window, so the
+    // clipper cuts it into several pieces (more triangles than a set-up run has slots). One
+    // draw of them all, on 1, 2 and 3 threads, must equal drawing them one draw at a time.
+    let (w, h) = (24u32, 20u32);
+    let mut seed = 99u32;
+    let mut rnd = |m: f32| {
+        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        (seed >> 8) as f32 / (1u32 << 24) as f32 * m
+    };
+    let mut mesh = Mesh::default();
+    for i in 0..1100u32 {
+        let reach = if i % 3 == 0 { 80.0 } else { 24.0 };
+        let color = Vec4::new(rnd(1.0), rnd(1.0), rnd(1.0), 1.0);
+        for _ in 0..3 {
+            let mut v = vtx(
+                rnd(reach) - reach / 3.0,
+                rnd(reach) - reach / 3.0,
+                0.0,
+                0.0,
+                0.0,
+            );
+            v.color = color;
+            mesh.vertices.push(v);
+        }
+        // Both windings, so neither kind is culled away by accident.
+        let b = 3 * i;
+        mesh.triangles.push(if i % 2 == 0 {
+            [b, b + 1, b + 2]
+        } else {
+            [b, b + 2, b + 1]
+        });
+    }
+    let mut st = pixel_state(w, h);
+    st.depth_test = None;
+    let mut one_by_one = Framebuffer::new(w, h).unwrap();
+    let mut pieces = 0;
+    for t in &mesh.triangles {
+        let single = Mesh {
+            vertices: mesh.vertices.clone(),
+            triangles: vec![*t],
+            ..Mesh::default()
+        };
+        pieces += pipeline::draw(&mut one_by_one, &single, &st)
+            .unwrap()
+            .triangles;
+    }
+    assert!(
+        pieces > mesh.triangles.len() + 100,
+        "{pieces} pieces: too few clipped"
+    );
+    for threads in [1, 2, 3] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut fb = Framebuffer::new(w, h).unwrap();
+        let r = pool.install(|| pipeline::draw(&mut fb, &mesh, &st).unwrap());
+        assert_eq!(r.triangles, pieces, "{threads} threads");
+        assert_eq!(
+            fb.read_pixels(),
+            one_by_one.read_pixels(),
+            "{threads} threads"
+        );
+    }
+}

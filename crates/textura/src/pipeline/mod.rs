@@ -43,6 +43,7 @@ pub use texgen::TexGen;
 pub use transform::Viewport;
 
 use rayon::prelude::*;
+use std::mem::MaybeUninit;
 
 use crate::error::{Error, Result, Warning};
 use fragment::Plan;
@@ -73,8 +74,8 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     let plan = Plan::new(state, fb.is_hdr());
     let mut clear = state.clear;
     for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
-        let tris = setup_stage(chunk, state, &plan, &processed, fb.width(), fb.height());
-        report.triangles += tris.len();
+        let tris = setup_stage(chunk, state, &plan, &processed, (fb.width(), fb.height()));
+        report.triangles += tris.iter().count();
         raster_stage(fb, state, &plan, clear.take(), &tris);
     }
     if let Some(c) = clear {
@@ -144,27 +145,78 @@ fn vertex_stage(mesh: &Mesh, state: &DrawState<'_>) -> Vec<vertex::Processed> {
         .collect()
 }
 
-/// Stages 2-3: each triangle clipped, its pieces set up, culled or kept, in submission order.
+/// Triangles one set-up task takes ([`setup_stage`]).
+const SETUP_TASK: usize = 256;
+
+/// A chunk's set-up triangles in submission order: run `r`'s (triangles
+/// `r * SETUP_TASK..` of the chunk) are `all[r * SETUP_TASK..][..used]`, then its `extra`
+/// (the pieces of clipped triangles beyond one per triangle).
+struct SetUp {
+    all: Vec<Setup>,
+    runs: Vec<(usize, Vec<Setup>)>,
+}
+
+impl SetUp {
+    /// The triangles in submission order.
+    fn iter(&self) -> impl Iterator<Item = &Setup> {
+        self.runs
+            .iter()
+            .enumerate()
+            .flat_map(|(r, (used, extra))| self.all[r * SETUP_TASK..][..*used].iter().chain(extra))
+    }
+}
+
+/// Stages 2-3: each triangle clipped, its pieces set up, culled or kept, in submission order:
+/// runs of [`SETUP_TASK`] triangles in parallel (each triangle's set-up is its own, so the
+/// runs, kept in order, are the same whatever the thread count). A tessellated mesh's
+/// set-up was a tenth of its frame, run on one thread while the others waited.
+///
+/// The runs write into one list allocated here, a slot per triangle: one allocation on the
+/// drawing thread, as when the set-up was serial (lists allocated per run on the pool's
+/// threads went back to the system and came back page-faulted every frame).
 fn setup_stage(
     triangles: &[[u32; 3]],
     state: &DrawState<'_>,
     plan: &Plan,
     processed: &[vertex::Processed],
-    w: u32,
-    h: u32,
-) -> Vec<Setup> {
+    size: (u32, u32),
+) -> SetUp {
+    let n = triangles.len();
+    let mut all: Vec<Setup> = Vec::with_capacity(n);
+    let runs = all.spare_capacity_mut()[..n]
+        .par_chunks_mut(SETUP_TASK)
+        .zip(triangles.par_chunks(SETUP_TASK))
+        .map(|(slots, run)| setup_run(run, state, plan, processed, size, slots))
+        .collect();
+    // SAFETY: `setup_run` initialises every slot of its run (its contract), and the runs
+    // cover the first `n` slots of the capacity.
+    unsafe { all.set_len(n) };
+    SetUp { all, runs }
+}
+
+/// [`setup_stage`] of one run of triangles, in order: the first `used` of `slots` (the
+/// returned count), then the returned extra triangles. Every slot is initialised on return
+/// (the unused ones to [`Setup::ZERO`]).
+fn setup_run(
+    triangles: &[[u32; 3]],
+    state: &DrawState<'_>,
+    plan: &Plan,
+    processed: &[vertex::Processed],
+    (w, h): (u32, u32),
+    slots: &mut [MaybeUninit<Setup>],
+) -> (usize, Vec<Setup>) {
     // Two-sided per-vertex lighting: back faces take the back colours (Phong lights each
     // fragment with the facing it has, in `fragment::shade_block`).
     let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
         && matches!(state.shading, Shading::Flat | Shading::Gouraud);
     // The slots the draw reads: the shader's, unit 0's coordinates for the direct path,
     // and the back colours that replace the front ones.
-    let mut slots = plan.slots();
+    let mut n_attrs = plan.slots();
     if plan.direct.is_some() {
-        slots = slots.max(vertex::TEX + 4);
+        n_attrs = n_attrs.max(vertex::TEX + 4);
     }
     if back_colors {
-        slots = slots.max(vertex::BACK_SECONDARY + 4);
+        n_attrs = n_attrs.max(vertex::BACK_SECONDARY + 4);
     }
     // Per-vertex mappings with a periodic coordinate (atan2's seam): the slots to resolve.
     let seams: Vec<usize> = state
@@ -178,24 +230,32 @@ fn setup_stage(
             Some(vertex::TEX + 4 * u + um.periodic()?)
         })
         .collect();
-    let mut tris = Vec::with_capacity(triangles.len());
     let mut poly = Vec::with_capacity(9);
-    // Set up one triangle of clipped vertices: cull, back colours, affine.
+    let (mut used, mut extra) = (0, Vec::new());
+    let n_slots = slots.len();
+    // Set up one triangle of clipped vertices: cull, back colours, affine. In place (see
+    // `Setup::set_up`) in the next free slot, or at the end of `extra` once the slots are
+    // full, which is kept only if it is neither degenerate nor culled.
     let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
-        // Set up in place at the end of the list (see `Setup::set_up`), popped if it is
-        // degenerate or culled.
-        tris.push(Setup::ZERO);
-        let Some(s) = tris.last_mut() else {
-            return;
-        };
-        let culled = !s.set_up(tri, provoking, &state.viewport, (w, h), slots)
-            || match state.cull {
-                Cull::None => false,
-                Cull::Back => !s.front,
-                Cull::Front => s.front,
+        let s = if used < n_slots {
+            slots[used].write(Setup::ZERO)
+        } else {
+            extra.push(Setup::ZERO);
+            let Some(s) = extra.last_mut() else {
+                return;
             };
-        if culled {
-            tris.pop();
+            s
+        };
+        let kept = s.set_up(tri, provoking, &state.viewport, (w, h), n_attrs)
+            && match state.cull {
+                Cull::None => true,
+                Cull::Back => s.front,
+                Cull::Front => !s.front,
+            };
+        if !kept {
+            if used >= n_slots {
+                extra.pop();
+            }
             return;
         }
         if back_colors && !s.front {
@@ -203,6 +263,9 @@ fn setup_stage(
         }
         if !state.perspective_correct {
             s.make_affine();
+        }
+        if used < n_slots {
+            used += 1;
         }
     };
     for t in triangles {
@@ -231,7 +294,10 @@ fn setup_stage(
             push([&poly[0], &poly[k], &poly[k + 1]], &provoking);
         }
     }
-    tris
+    for s in &mut slots[used..] {
+        s.write(Setup::ZERO);
+    }
+    (used, extra)
 }
 
 /// Resolves the seam of the periodic coordinate in slot `c` ([`crate::mapping::unwrap_periodic`]).
@@ -251,7 +317,7 @@ fn raster_stage(
     state: &DrawState<'_>,
     plan: &Plan,
     clear: Option<Clear>,
-    tris: &[Setup],
+    tris: &SetUp,
 ) {
     let wu = fb.width() as usize;
     let rows = BAND_ROWS * wu;
@@ -264,7 +330,7 @@ fn raster_stage(
         (y0 / BAND_ROWS).min(bands)..(y1 / BAND_ROWS + 1).min(bands)
     };
     let mut first = vec![0usize; bands + 1];
-    for t in tris {
+    for t in tris.iter() {
         for b in band_range(t) {
             first[b + 1] += 1;
         }
@@ -272,11 +338,12 @@ fn raster_stage(
     for b in 0..bands {
         first[b + 1] += first[b];
     }
-    let mut binned = vec![0u32; first[bands]];
+    let empty = Setup::ZERO;
+    let mut binned: Vec<&Setup> = vec![&empty; first[bands]];
     let mut next = first.clone();
-    for (i, t) in tris.iter().enumerate() {
+    for t in tris.iter() {
         for b in band_range(t) {
-            binned[next[b]] = i as u32;
+            binned[next[b]] = t;
             next[b] += 1;
         }
     }
@@ -293,11 +360,10 @@ fn raster_stage(
             depth.fill(framebuffer::clear_value_depth(c.depth));
         }
         let mine = &binned[first[b]..first[b + 1]];
-        for (j, &i) in mine.iter().enumerate() {
-            if let Some(&n) = mine.get(j + 1) {
-                tris[n as usize].prefetch(plan.used);
+        for (j, &t) in mine.iter().enumerate() {
+            if let Some(n) = mine.get(j + 1) {
+                n.prefetch(plan.used);
             }
-            let t = &tris[i as usize];
             let band = Band {
                 y0,
                 y1,
