@@ -217,6 +217,15 @@ pub(crate) fn progress(len: u64, msg: &'static str) -> indicatif::ProgressBar {
 }
 
 fn main() -> ExitCode {
+    // A reader that stops early (`textura bench render ... | head -1`) closes the pipe. Rust
+    // ignores SIGPIPE, so the next `println!` panicked; with the default disposition the
+    // program ends quietly there, as Unix tools do. Output files are written to temporary
+    // names and renamed when complete, so none is left half-written.
+    #[cfg(unix)]
+    // SAFETY: sets a signal's disposition to its default, before any thread is started.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
     // Ctrl-C: remove the temporary files being written, so nothing partial is left, and exit
     // as an interrupted program does (128 + SIGINT).
     let _ = ctrlc::set_handler(|| {

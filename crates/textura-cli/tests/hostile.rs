@@ -508,3 +508,33 @@ fn bump_turns_a_height_ramp_into_normals_tilted_against_it() {
     assert_eq!(code, 1);
     assert!(err.contains("give a .exr name"), "{err}");
 }
+
+#[cfg(unix)]
+#[test]
+fn a_reader_that_stops_early_ends_the_program_without_a_panic() {
+    // `bench render` prints two lines; a reader that closes the pipe after the first (as
+    // `| head -1` does) must not make the second `println!` panic.
+    use std::io::Read;
+    use std::process::Stdio;
+    let scene = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenes/procedural_bricks.toml");
+    let mut child = bin()
+        .args(["bench", "render"])
+        .arg(&scene)
+        .args(["--frames", "2"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let mut err = String::new();
+    child
+        .stderr
+        .take()
+        .unwrap()
+        .read_to_string(&mut err)
+        .unwrap();
+    let status = child.wait().unwrap();
+    assert!(!err.contains("panicked"), "{err}");
+    // Killed by SIGPIPE (no exit code), or done before the pipe closed.
+    assert!(status.code().is_none_or(|c| c == 0), "{status:?}: {err}");
+}
