@@ -640,7 +640,6 @@ fn parallel_set_up_keeps_submission_order_with_clipped_pieces() {
         let single = Mesh {
             vertices: mesh.vertices.clone(),
             triangles: vec![*t],
-            ..Mesh::default()
         };
         pieces += pipeline::draw(&mut one_by_one, &single, &st)
             .unwrap()

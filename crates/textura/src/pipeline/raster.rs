@@ -497,7 +497,11 @@ impl Walk {
             },
             off_min: std::array::from_fn(|k| off[k].iter().copied().fold(0, i64::min)),
             small,
-            off32: small.then(|| lane_offsets32(t)).unwrap_or_default(),
+            off32: if small {
+                lane_offsets32(t)
+            } else {
+                [[0; LANES]; 3]
+            },
         }
     }
 
