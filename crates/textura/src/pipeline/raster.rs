@@ -578,9 +578,11 @@ impl Walk {
             return e;
         }
         for k in 0..3 {
-            let c = corner[k] as f64;
-            for i in 0..LANES {
-                e[k][i] = c + self.off_f[k][from + (i & keep)];
+            let (c, o) = (corner[k] as f64, &self.off_f[k]);
+            match keep {
+                7 => (0..LANES).for_each(|i| e[k][i] = c + o[i]),
+                _ if from == 0 => (0..LANES).for_each(|i| e[k][i] = c + o[i & 3]),
+                _ => (0..LANES).for_each(|i| e[k][i] = c + o[4 + (i & 3)]),
             }
         }
         e
