@@ -604,9 +604,12 @@ fn parallel_set_up_keeps_submission_order_with_clipped_pieces() {
     // clipper cuts it into several pieces (more triangles than a set-up run has slots). One
     // draw of them all, on 1, 2 and 3 threads, must equal drawing them one draw at a time.
     let (w, h) = (24u32, 20u32);
+    // A xorshift stream of f32 in [0, m).
     let mut seed = 99u32;
     let mut rnd = |m: f32| {
-        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+        seed ^= seed << 13;
+        seed ^= seed >> 17;
+        seed ^= seed << 5;
         (seed >> 8) as f32 / (1u32 << 24) as f32 * m
     };
     let mut mesh = Mesh::default();

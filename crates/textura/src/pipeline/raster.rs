@@ -791,17 +791,21 @@ mod tests {
         }
     }
 
+    /// A linear congruential stream of `f32` in `[0, m)` for seed `seed`.
+    fn uniform(mut seed: u32) -> impl FnMut(f32) -> f32 {
+        move |m| {
+            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32 * m
+        }
+    }
+
     #[test]
     fn quad_spans_hold_every_covered_quad_and_blocks_match_pixels() {
         // Triangles of every orientation and slope, thin slivers and ones with horizontal and
         // vertical edges: each covered pixel's quad lies in its row's span, and the lane
         // offsets give each lane the edge values of its own pixel.
         let (w, h) = (64u32, 48u32);
-        let mut seed = 12345u32;
-        let mut rnd = |m: f32| {
-            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-            (seed >> 8) as f32 / (1u32 << 24) as f32 * m
-        };
+        let mut rnd = uniform(12345);
         let mut tris: Vec<[(f32, f32); 3]> = (0..300)
             .map(|_| std::array::from_fn(|_| (rnd(70.0) - 3.0, rnd(54.0) - 3.0)))
             .collect();
@@ -850,11 +854,7 @@ mod tests {
         // lanes for a small walk, i64 for a wide one) is the per-pixel rule inside the
         // rectangle, and each lane's edge values as f64 are its pixel's. Both kinds occur.
         let (w, h) = (3000u32, 2000u32);
-        let mut seed = 777u32;
-        let mut rnd = |m: f32| {
-            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-            (seed >> 8) as f32 / (1u32 << 24) as f32 * m
-        };
+        let mut rnd = uniform(777);
         let (mut kinds, mut ties) = ([0usize; 2], 0);
         for n in 0..800 {
             let size = [6.0, 40.0, 130.0, 2500.0][n % 4];
