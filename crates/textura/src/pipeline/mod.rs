@@ -75,7 +75,7 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     let mut clear = state.clear;
     for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
         let tris = setup_stage(chunk, state, &plan, &processed, (fb.width(), fb.height()));
-        report.triangles += tris.iter().count();
+        report.triangles += tris.len();
         raster_stage(fb, state, &plan, clear.take(), &tris);
     }
     if let Some(c) = clear {
@@ -157,6 +157,14 @@ struct SetUp {
 }
 
 impl SetUp {
+    /// How many triangles it holds.
+    fn len(&self) -> usize {
+        self.runs
+            .iter()
+            .map(|(used, extra)| used + extra.len())
+            .sum()
+    }
+
     /// The triangles in submission order.
     fn iter(&self) -> impl Iterator<Item = &Setup> {
         self.runs
@@ -181,17 +189,64 @@ fn setup_stage(
     processed: &[vertex::Processed],
     size: (u32, u32),
 ) -> SetUp {
+    let draw = SetupDraw::new(state, plan, size);
     let n = triangles.len();
     let mut all: Vec<Setup> = Vec::with_capacity(n);
     let runs = all.spare_capacity_mut()[..n]
         .par_chunks_mut(SETUP_TASK)
         .zip(triangles.par_chunks(SETUP_TASK))
-        .map(|(slots, run)| setup_run(run, state, plan, processed, size, slots))
+        .map(|(slots, run)| setup_run(run, state, &draw, processed, slots))
         .collect();
     // SAFETY: `setup_run` initialises every slot of its run (its contract), and the runs
     // cover the first `n` slots of the capacity.
     unsafe { all.set_len(n) };
     SetUp { all, runs }
+}
+
+/// What every triangle of a draw is set up with, found once per draw ([`setup_stage`]).
+struct SetupDraw {
+    /// Two-sided per-vertex lighting: back faces take the back colours (Phong lights each
+    /// fragment with the facing it has, in `fragment::shade_block`).
+    back_colors: bool,
+    /// The attribute slots the draw reads: the shader's, unit 0's coordinates for the direct
+    /// path, and the back colours that replace the front ones.
+    n_attrs: usize,
+    /// Per-vertex mappings with a periodic coordinate (atan2's seam): the slots to resolve.
+    seams: Vec<usize>,
+    /// The framebuffer's size.
+    size: (u32, u32),
+}
+
+impl SetupDraw {
+    /// The parameters of a draw with `state` and `plan` into a framebuffer of `size`.
+    fn new(state: &DrawState<'_>, plan: &Plan, size: (u32, u32)) -> SetupDraw {
+        let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
+            && matches!(state.shading, Shading::Flat | Shading::Gouraud);
+        let mut n_attrs = plan.slots();
+        if plan.direct.is_some() {
+            n_attrs = n_attrs.max(vertex::TEX + 4);
+        }
+        if back_colors {
+            n_attrs = n_attrs.max(vertex::BACK_SECONDARY + 4);
+        }
+        let seams = state
+            .units
+            .iter()
+            .enumerate()
+            .filter_map(|(u, unit)| {
+                let um = unit
+                    .mapping
+                    .filter(|m| m.per == crate::mapping::Per::Vertex)?;
+                Some(vertex::TEX + 4 * u + um.periodic()?)
+            })
+            .collect();
+        SetupDraw {
+            back_colors,
+            n_attrs,
+            seams,
+            size,
+        }
+    }
 }
 
 /// [`setup_stage`] of one run of triangles, in order: the first `used` of `slots` (the
@@ -200,36 +255,16 @@ fn setup_stage(
 fn setup_run(
     triangles: &[[u32; 3]],
     state: &DrawState<'_>,
-    plan: &Plan,
+    draw: &SetupDraw,
     processed: &[vertex::Processed],
-    (w, h): (u32, u32),
     slots: &mut [MaybeUninit<Setup>],
 ) -> (usize, Vec<Setup>) {
-    // Two-sided per-vertex lighting: back faces take the back colours (Phong lights each
-    // fragment with the facing it has, in `fragment::shade_block`).
-    let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
-        && matches!(state.shading, Shading::Flat | Shading::Gouraud);
-    // The slots the draw reads: the shader's, unit 0's coordinates for the direct path,
-    // and the back colours that replace the front ones.
-    let mut n_attrs = plan.slots();
-    if plan.direct.is_some() {
-        n_attrs = n_attrs.max(vertex::TEX + 4);
-    }
-    if back_colors {
-        n_attrs = n_attrs.max(vertex::BACK_SECONDARY + 4);
-    }
-    // Per-vertex mappings with a periodic coordinate (atan2's seam): the slots to resolve.
-    let seams: Vec<usize> = state
-        .units
-        .iter()
-        .enumerate()
-        .filter_map(|(u, unit)| {
-            let um = unit
-                .mapping
-                .filter(|m| m.per == crate::mapping::Per::Vertex)?;
-            Some(vertex::TEX + 4 * u + um.periodic()?)
-        })
-        .collect();
+    let SetupDraw {
+        back_colors,
+        n_attrs,
+        ref seams,
+        size,
+    } = *draw;
     let mut poly = Vec::with_capacity(9);
     let (mut used, mut extra) = (0, Vec::new());
     let n_slots = slots.len();
@@ -237,7 +272,8 @@ fn setup_run(
     // `Setup::set_up`) in the next free slot, or at the end of `extra` once the slots are
     // full, which is kept only if it is neither degenerate nor culled.
     let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
-        let s = if used < n_slots {
+        let in_slots = used < n_slots;
+        let s = if in_slots {
             slots[used].write(Setup::ZERO)
         } else {
             extra.push(Setup::ZERO);
@@ -246,14 +282,14 @@ fn setup_run(
             };
             s
         };
-        let kept = s.set_up(tri, provoking, &state.viewport, (w, h), n_attrs)
+        let kept = s.set_up(tri, provoking, &state.viewport, size, n_attrs)
             && match state.cull {
                 Cull::None => true,
                 Cull::Back => s.front,
                 Cull::Front => !s.front,
             };
         if !kept {
-            if used >= n_slots {
+            if !in_slots {
                 extra.pop();
             }
             return;
@@ -264,9 +300,7 @@ fn setup_run(
         if !state.perspective_correct {
             s.make_affine();
         }
-        if used < n_slots {
-            used += 1;
-        }
+        used += usize::from(in_slots);
     };
     for t in triangles {
         // Most triangles are wholly inside the view volume: set up from the vertices where
@@ -283,7 +317,7 @@ fn setup_run(
             provoking
         } else {
             let mut v = v;
-            for &c in &seams {
+            for &c in seams {
                 unwrap_seam(&mut v, c);
             }
             let provoking = v[2];
@@ -338,6 +372,9 @@ fn raster_stage(
     for b in 0..bands {
         first[b + 1] += first[b];
     }
+    // References straight to the triangles (a placeholder fills the list until the second
+    // pass has put every one in place): an index into a flattened list of them was 1% more
+    // instructions on a tessellated mesh.
     let empty = Setup::ZERO;
     let mut binned: Vec<&Setup> = vec![&empty; first[bands]];
     let mut next = first.clone();

@@ -394,8 +394,9 @@ struct Walk {
     off_min: [i64; 3],
     /// Whether every edge value the walk reads (at the pixels of its rectangle and of the
     /// blocks that overlap it) is below 2^30 in magnitude: then coverage and the lanes' edge
-    /// values are computed in `i32` ([`Walk::off32`]), eight lanes to one AVX2 compare or
-    /// add, where `i64` takes two and AVX2 converts no `i64` to `f64`. Every triangle up to
+    /// values are computed in `i32` ([`Walk::off32`]): four lanes to one SSE2 compare
+    /// ([`gt_mask`]), and a conversion to `f64` that AVX2 has (it has none from `i64`,
+    /// whose compares LLVM had left one lane at a time). Every triangle up to
     /// about a hundred pixels across (the small triangles of tessellated meshes, whose
     /// coverage is mostly partial blocks) is small; the values are the same either way.
     small: bool,
