@@ -126,8 +126,9 @@ fn cube_faces_must_be_square_and_equal() {
     assert!(e.contains("-y") && e.contains("square"), "{e}");
 }
 
-/// A reflection-mapped sphere in front of a cube map, through the scene loader.
-fn reflective_sphere(env: &str, cube: &str) -> Vec<[u8; 4]> {
+/// A reflection-mapped sphere in front of a cube map, through the scene loader; `object`
+/// adds keys to the sphere's object.
+fn reflective_sphere(env: &str, cube: &str, object: &str) -> Vec<[u8; 4]> {
     let src = format!(
         r#"
 [output]
@@ -142,6 +143,7 @@ name = "room"
 [[object]]
 primitive = {{ kind = "sphere", slices = 24, stacks = 12 }}
 lighting = false
+{object}
 [[object.unit]]
 texture = "room"
 env = "{env}"
@@ -161,10 +163,11 @@ texgen = {{ s = {{ mode = "reflection_map" }}, t = {{ mode = "reflection_map" }}
 #[test]
 fn cube_replace_writes_the_same_pixels_as_modulate_by_white() {
     // REPLACE of an RGBA cube map takes the cube lookup's RGBA8 pixels straight to the
-    // framebuffer (the direct path); MODULATE by the white primary colour goes through the
-    // float texel, the environment and the colour sum. Bit for bit the same, seamless or
-    // not, for RGBA8 faces, float ones (an HDR room) and a border colour (the fixed-point,
-    // float and lane-by-lane paths).
+    // framebuffer (the direct path), as MODULATE by the white primary colour does; with an
+    // alpha test that passes everything, MODULATE goes through the float texel, the
+    // environment and the colour sum. Bit for bit the same, seamless or not, for RGBA8
+    // faces, float ones (an HDR room) and a border colour (the fixed-point, float and
+    // lane-by-lane paths).
     for cube in [
         r#"layout = "cube"
 procedural = { kind = "room", size = 32 }
@@ -187,9 +190,14 @@ min_filter = "linear"
 mag_filter = "nearest""#,
     ] {
         let (replace, modulate) = (
-            reflective_sphere("replace", cube),
-            reflective_sphere("modulate", cube),
+            reflective_sphere("replace", cube, ""),
+            reflective_sphere(
+                "modulate",
+                cube,
+                r#"alpha_test = { func = "always", ref = 0.0 }"#,
+            ),
         );
+        assert!(replace == reflective_sphere("modulate", cube, ""), "{cube}");
         let covered = replace
             .iter()
             .filter(|p| p[3] != 0 && **p != replace[0])

@@ -382,10 +382,18 @@ fn incomplete_texture_disables_its_unit_with_a_warning() {
 }
 
 fn floor_scene(fb: &mut Framebuffer, tex: &Texture) {
-    floor_scene_with(fb, tex, EnvMode::Replace, Wrap::Repeat);
+    floor_scene_with(fb, tex, EnvMode::Replace, Wrap::Repeat, |_| {});
 }
 
-fn floor_scene_with(fb: &mut Framebuffer, tex: &Texture, env: EnvMode, wrap: Wrap) {
+/// The receding floor textured with `tex` by `env`, `wrap` in both directions; `adjust`
+/// changes the state before the draw.
+fn floor_scene_with(
+    fb: &mut Framebuffer,
+    tex: &Texture,
+    env: EnvMode,
+    wrap: Wrap,
+    adjust: impl Fn(&mut DrawState<'_>),
+) {
     let sampler = SamplerState {
         min_filter: MinFilter::LinearMipmapLinear,
         wrap_s: wrap,
@@ -404,6 +412,7 @@ fn floor_scene_with(fb: &mut Framebuffer, tex: &Texture, env: EnvMode, wrap: Wra
     let mut unit = TextureUnit::new(sampler.bind(tex).unwrap());
     unit.env = env;
     st.units.push(unit);
+    adjust(&mut st);
     let mesh = Mesh::quad([
         vtx(-50.0, 0.0, 50.0, 0.0, 0.0),
         vtx(50.0, 0.0, 50.0, 50.0, 0.0),
@@ -443,29 +452,112 @@ fn images_are_identical_for_any_thread_count_and_the_near_plane_is_clipped() {
     let _ = Mat4::IDENTITY;
 }
 
+/// An alpha test that passes every fragment: it changes no pixel, but it takes a draw off
+/// the direct path (the texel written as the colour) onto the general shader.
+fn general_path(st: &mut DrawState<'_>) {
+    st.alpha_test = Some((CompareFunc::Always, 0.0));
+}
+
 #[test]
 fn replace_writes_the_same_pixels_as_modulate_by_white() {
     // REPLACE of an RGBA texture takes the sampler's RGBA8 pixels straight to the framebuffer
-    // (no float texel, no environment); MODULATE by the default white primary colour computes
-    // texel * 1 = texel in floats and converts it after the colour sum. The two must agree
-    // bit for bit, for the fixed-point path (Unorm8), the float paths (sRGB, float, the
-    // border colour) and the lanes that fall back to one lookup at a time.
+    // (no float texel, no environment), and so does MODULATE by the default white primary
+    // colour (texel * 1 = texel); the general shader computes texel * 1 in floats and
+    // converts it after the colour sum. All must agree bit for bit, for the fixed-point
+    // path (Unorm8), the float paths (sRGB, float, the border colour) and the lanes that
+    // fall back to one lookup at a time.
     let img = Procedural::Random { seed: 11 }.generate(64, 48).unwrap();
     for enc in [Encoding::Unorm8, Encoding::Srgb8, Encoding::Float32] {
         let tex = Texture::with_mipmaps(img.clone(), BaseFormat::Rgba, enc).unwrap();
         for wrap in [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToBorder] {
-            let render = |env| {
+            let render = |env, general: bool| {
                 let mut fb = Framebuffer::new(120, 90).unwrap();
-                floor_scene_with(&mut fb, &tex, env, wrap);
+                floor_scene_with(&mut fb, &tex, env, wrap, |st| {
+                    if general {
+                        general_path(st);
+                    }
+                });
                 fb.read_pixels().to_vec()
             };
-            let (replace, modulate) = (render(EnvMode::Replace), render(EnvMode::Modulate));
+            let replace = render(EnvMode::Replace, false);
             let covered = replace.iter().filter(|&&p| p != [0; 4]).count();
             assert!(
                 covered > 120 * 40,
                 "{enc:?} {wrap:?}: {covered} pixels covered"
             );
-            assert!(replace == modulate, "{enc:?} {wrap:?}");
+            for (env, general) in [
+                (EnvMode::Modulate, false),
+                (EnvMode::Replace, true),
+                (EnvMode::Modulate, true),
+            ] {
+                assert!(
+                    replace == render(env, general),
+                    "{enc:?} {wrap:?} {env:?} general {general}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_texel_as_colour_agrees_with_the_texture_environment_for_every_format() {
+    // The direct path writes the texel as the colour when Table 16.2 says the result is the
+    // texel: REPLACE of a format with alpha, REPLACE of one without when the fragment's
+    // alpha is 1, MODULATE when the fragment is white; never for ALPHA (whose colour is the
+    // fragment's). Every format, fragment colour and lighting against the general shader.
+    let img = Procedural::Random { seed: 5 }.generate(32, 32).unwrap();
+    let lit = |phong: bool, alpha: f32| {
+        move |st: &mut DrawState<'_>| {
+            st.lighting = Some(pipeline::lighting::Lighting {
+                lights: vec![pipeline::lighting::Light::white()],
+                ..Default::default()
+            });
+            st.material.diffuse.w = alpha;
+            if phong {
+                st.shading = pipeline::state::Shading::Phong;
+            }
+        }
+    };
+    type Adjust = Box<dyn Fn(&mut DrawState<'_>)>;
+    let colour = |c: Vec4| -> Adjust { Box::new(move |st: &mut DrawState<'_>| st.color = Some(c)) };
+    let fragments: Vec<(&str, Adjust)> = vec![
+        ("white", colour(Vec4::ONE)),
+        ("opaque tint", colour(Vec4::new(0.9, 0.5, 1.0, 1.0))),
+        ("translucent white", colour(Vec4::new(1.0, 1.0, 1.0, 0.5))),
+        ("lit per vertex", Box::new(lit(false, 1.0))),
+        ("lit per fragment", Box::new(lit(true, 1.0))),
+        ("lit translucent", Box::new(lit(true, 0.25))),
+    ];
+    for fmt in [
+        BaseFormat::Rgba,
+        BaseFormat::Rgb,
+        BaseFormat::Luminance,
+        BaseFormat::LuminanceAlpha,
+        BaseFormat::Intensity,
+        BaseFormat::Alpha,
+        BaseFormat::Red,
+        BaseFormat::Rg,
+    ] {
+        let tex = Texture::with_mipmaps(img.clone(), fmt, Encoding::Unorm8).unwrap();
+        for env in [EnvMode::Replace, EnvMode::Modulate] {
+            for (name, frag) in &fragments {
+                let render = |general: bool| {
+                    let mut fb = Framebuffer::new(64, 48).unwrap();
+                    floor_scene_with(&mut fb, &tex, env, Wrap::Repeat, |st| {
+                        frag(st);
+                        if general {
+                            general_path(st);
+                        }
+                    });
+                    fb.read_pixels().to_vec()
+                };
+                let (fast, reference) = (render(false), render(true));
+                assert!(
+                    reference.iter().filter(|&&p| p != [0; 4]).count() > 64 * 20,
+                    "{fmt:?} {env:?} {name}: the floor is drawn"
+                );
+                assert!(fast == reference, "{fmt:?} {env:?} {name}");
+            }
         }
     }
 }

@@ -24,7 +24,9 @@ use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
 use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
-use super::vertex::{vec4_at, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TANGENT, TEX};
+use super::vertex::{
+    vec4_at, Processed, BACK_PRIMARY, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TANGENT, TEX,
+};
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
 use crate::sampler::{Cube8, Lanes8, Rgba8Pairs, Sample8, SampleCube8, Texels8};
@@ -92,8 +94,8 @@ pub(crate) struct Plan {
 }
 
 impl Plan {
-    /// The plan of `state`'s draw.
-    pub(crate) fn new(state: &DrawState<'_>, hdr: bool) -> Self {
+    /// The plan of `state`'s draw, whose fragments' primary colours are as `primary` says.
+    pub(crate) fn new(state: &DrawState<'_>, hdr: bool, primary: Primary) -> Self {
         let units = state.units.len().min(MAX_UNITS);
         let mut lookups = [Lookup::Off; MAX_UNITS];
         let mut envs = [(
@@ -141,14 +143,13 @@ impl Plan {
                 (None, _, Some(Per::Fragment)) => Lookup::MappedFragment(unit.texture.sample8()),
             };
         }
-        // The texel is the colour: REPLACE of an RGBA texture (table 16.2) with nothing added
-        // after texturing (the secondary colour is zero without SEPARATE_SPECULAR_COLOR) and
-        // no per-fragment operation that reads the colour as a float.
+        // The texel is the colour (`texel_is_colour`) with nothing added after texturing
+        // (the secondary colour is zero without SEPARATE_SPECULAR_COLOR) and no per-fragment
+        // operation that reads the colour as a float.
         let direct = match (&state.units[..], lookups[0]) {
             ([unit], Lookup::Planar(_) | Lookup::Cube(_))
-                if unit.env == EnvMode::Replace
+                if texel_is_colour(unit.env, unit.texture.texture().base_format(), primary)
                     && !hdr
-                    && unit.texture.texture().base_format() == BaseFormat::Rgba
                     && state.blend.is_none()
                     && state.alpha_test.is_none()
                     && !state.lighting.as_ref().is_some_and(|l| l.separate_specular) =>
@@ -217,6 +218,75 @@ impl Plan {
     /// One past the last slot of [`Plan::used`]: what the triangles' setup divides by w.
     pub(crate) fn slots(&self) -> usize {
         64 - self.used.leading_zeros() as usize
+    }
+}
+
+/// What every fragment of a draw is known to have as its primary colour `Cf` (the colour
+/// that reaches texture unit 0), found from the processed vertices and the lighting state.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct Primary {
+    /// The alpha is exactly 1 in every fragment.
+    pub opaque: bool,
+    /// The colour is exactly (1, 1, 1, 1) in every fragment.
+    pub white: bool,
+}
+
+impl Primary {
+    /// What the fragments of a draw with `state` and the vertex stage's `processed`
+    /// vertices have as primary colour. Per-vertex colours (unlit, or lit per vertex) reach
+    /// a fragment exactly when its triangle's three vertices agree: a slot constant over a
+    /// triangle is its value (the set-up's constant slots), and clipping between equal
+    /// values keeps them (`a + (b - a) t`). Lit per fragment, the alpha is the material's
+    /// diffuse alpha (section 12.2.1) and the colour varies.
+    pub(crate) fn of(state: &DrawState<'_>, processed: &[Processed]) -> Primary {
+        let per_fragment = (state.shading == Shading::Phong || state.surface.is_some())
+            && state.lighting.is_some();
+        if let (true, Some(l)) = (per_fragment, &state.lighting) {
+            let back = state.back_material.as_ref().unwrap_or(&state.material);
+            let alpha = |m: &super::lighting::Material| m.diffuse.w.clamp(0.0, 1.0) == 1.0;
+            return Primary {
+                opaque: alpha(&state.material) && (!l.two_side || alpha(back)),
+                white: false,
+            };
+        }
+        // Two-sided lighting per vertex: back faces take the back colours.
+        let back = state.lighting.as_ref().is_some_and(|l| l.two_side);
+        let colours = |v: &Processed| {
+            let front = vec4_at(&v.attrs, PRIMARY);
+            [
+                front,
+                if back {
+                    vec4_at(&v.attrs, BACK_PRIMARY)
+                } else {
+                    front
+                },
+            ]
+        };
+        let all =
+            |f: &dyn Fn(Vec4) -> bool| processed.iter().all(|v| colours(v).into_iter().all(f));
+        Primary {
+            opaque: all(&|c| c.w == 1.0),
+            white: all(&|c| c == Vec4::ONE),
+        }
+    }
+}
+
+/// Whether texture environment `env` of a texture of format `fmt` (Table 16.2) gives the
+/// texel itself as the colour when the fragment's colour is as `primary` says: REPLACE
+/// takes the texel's colour, and its alpha where the format has one (else the fragment's,
+/// which must then be 1, the alpha of the stored texel); MODULATE of a white fragment
+/// multiplies by exactly 1. (Texels are stored expanded, Table 16.1: `(L, L, L, 1)`,
+/// `(I, I, I, I)`, `(R, G, B, 1)`.) An ALPHA texture's colour is the fragment's.
+fn texel_is_colour(env: EnvMode, fmt: BaseFormat, primary: Primary) -> bool {
+    let has_alpha = matches!(
+        fmt,
+        BaseFormat::Rgba | BaseFormat::LuminanceAlpha | BaseFormat::Intensity
+    );
+    match env {
+        _ if fmt == BaseFormat::Alpha => false,
+        EnvMode::Replace => has_alpha || primary.opaque,
+        EnvMode::Modulate => primary.white,
+        _ => false,
     }
 }
 

@@ -46,7 +46,7 @@ use rayon::prelude::*;
 use std::mem::MaybeUninit;
 
 use crate::error::{Error, Result, Warning};
-use fragment::Plan;
+use fragment::{Plan, Primary};
 use interpolate::Block;
 use raster::{Band, Setup};
 
@@ -71,7 +71,7 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     // with the mesh: clip, set up and cull in submission order (2-3), then rasterise,
     // interpolate, shade and write, one band of rows per task (4-7). Every band sees the
     // chunks in order, so the image is the one an unchunked draw makes.
-    let plan = Plan::new(state, fb.is_hdr());
+    let plan = Plan::new(state, fb.is_hdr(), Primary::of(state, &processed));
     let mut clear = state.clear;
     for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
         let tris = setup_stage(chunk, state, &plan, &processed, (fb.width(), fb.height()));
