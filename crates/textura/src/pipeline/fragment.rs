@@ -23,7 +23,7 @@ use super::output::{store_block, write_block};
 use super::raster::LANES;
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
-use super::texenv::{env_lanes, Chan, Combine, EnvLanes, EnvMode, Inputs, Rgba, F8};
+use super::texenv::{Chan, Combine, EnvMode, EnvRun, Inputs, Rgba, F8};
 use super::vertex::{
     vec4_at, Processed, BACK_PRIMARY, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TANGENT, TEX,
 };
@@ -79,7 +79,7 @@ pub(crate) struct Plan {
     environments: [Option<EnvUnit>; MAX_UNITS],
     /// The bump or normal map's lookup.
     surface: Option<(SurfaceKind, SurfacePlan)>,
-    envs: [(EnvLanes, Combine, BaseFormat); MAX_UNITS],
+    envs: [(EnvRun, Combine, BaseFormat); MAX_UNITS],
     /// Each unit's TEXTURE_ENV_COLOR in every lane.
     constants: [Rgba<F8>; MAX_UNITS],
     units: usize,
@@ -98,18 +98,14 @@ impl Plan {
     pub(crate) fn new(state: &DrawState<'_>, hdr: bool, primary: Primary) -> Self {
         let units = state.units.len().min(MAX_UNITS);
         let mut lookups = [Lookup::Off; MAX_UNITS];
-        let mut envs = [(
-            env_lanes(&EnvMode::Replace),
-            Combine::default(),
-            BaseFormat::Rgba,
-        ); MAX_UNITS];
+        let mut envs = [(EnvRun::Replace, Combine::default(), BaseFormat::Rgba); MAX_UNITS];
         for (e, unit) in envs.iter_mut().zip(&state.units) {
             let cb = match unit.env {
                 EnvMode::Combine(cb) => cb,
                 _ => Combine::default(),
             };
             *e = (
-                env_lanes(&unit.env),
+                EnvRun::new(&unit.env),
                 cb,
                 unit.texture.texture().base_format(),
             );
@@ -558,7 +554,7 @@ pub(crate) fn shade_block(
             let (env, cb, fmt) = &plan.envs[u];
             // Fragment colour clamping (CLAMP_FRAGMENT_COLOR FIXED_ONLY): not for a float
             // colour buffer.
-            c = env(cb, *fmt, &inp, hdr.is_empty());
+            c = env.run(cb, *fmt, &inp, hdr.is_empty());
         }
     }
     // Colour sum (section 16.3): the secondary colour is added after texturing.

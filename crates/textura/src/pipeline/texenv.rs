@@ -391,6 +391,53 @@ pub(crate) fn env_lanes(mode: &EnvMode) -> EnvLanes {
     }
 }
 
+/// How a unit's eight-lane environment runs in the shader: REPLACE and MODULATE, nearly
+/// every draw's, inlined into the rasteriser's loop (compiled with its instruction set, the
+/// lanes in registers); the other modes through their [`EnvLanes`]. The same operations
+/// either way, so the same numbers.
+#[derive(Clone, Copy)]
+pub(crate) enum EnvRun {
+    /// GL_REPLACE, inlined.
+    Replace,
+    /// GL_MODULATE, inlined.
+    Modulate,
+    /// Any mode, called.
+    Call(EnvLanes),
+}
+
+impl EnvRun {
+    /// How `mode` runs.
+    pub(crate) fn new(mode: &EnvMode) -> EnvRun {
+        match mode {
+            EnvMode::Replace => EnvRun::Replace,
+            EnvMode::Modulate => EnvRun::Modulate,
+            _ => EnvRun::Call(env_lanes(mode)),
+        }
+    }
+
+    /// The environment's colour for eight lanes, clamped to [0, 1] where `clamp` asks (as
+    /// an [`EnvLanes`]).
+    #[inline(always)]
+    pub(crate) fn run(
+        self,
+        cb: &Combine,
+        fmt: BaseFormat,
+        inp: &Inputs<'_, F8>,
+        clamp: bool,
+    ) -> Rgba<F8> {
+        let c = match self {
+            EnvRun::Replace => ReplaceEnv::apply(cb, fmt, inp),
+            EnvRun::Modulate => ModulateEnv::apply(cb, fmt, inp),
+            EnvRun::Call(f) => return f(cb, fmt, inp, clamp),
+        };
+        if clamp {
+            c.clamp01()
+        } else {
+            c
+        }
+    }
+}
+
 /// Environment `M` for eight lanes, baseline.
 fn env_plain<M: Env>(cb: &Combine, fmt: BaseFormat, inp: &Inputs<'_, F8>, clamp: bool) -> Rgba<F8> {
     let c = M::apply(cb, fmt, inp);
