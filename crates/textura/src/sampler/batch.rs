@@ -665,6 +665,16 @@ fn level_lanes<K: Kernels, O: Sink8>(
 /// then reads).
 #[inline(always)]
 pub(super) fn lambdas(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [f32; LANES] {
+    lambdas_unless_magnified(b, fp, unit_bias).unwrap_or([0.0; LANES])
+}
+
+/// [`lambdas`], or `None` when all eight lanes are magnified (`lambda <= 0`).
+#[inline(always)]
+fn lambdas_unless_magnified(
+    b: &BoundTexture<'_>,
+    fp: &Lanes8,
+    unit_bias: f32,
+) -> Option<[f32; LANES]> {
     let st = b.state();
     let base_img = &b.texture().levels(0)[b.base_level() as usize];
     let (w, h) = (base_img.width() as f32, base_img.height() as f32);
@@ -684,13 +694,13 @@ pub(super) fn lambdas(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32) -> [f32
     // asked of it) exactly when rho <= 1: `fast_log2` is <= 0 exactly for arguments <= 1.
     // A block magnified whole (a texture drawn at or above its size) skips the logarithms.
     if magnified && bias == 0.0 && st.min_lod <= 0.0 {
-        return [0.0; LANES];
+        return None;
     }
     let mut lam = [0f32; LANES];
     for k in 0..LANES {
         lam[k] = lod::lambda_sq(r2[k], bias, st.min_lod, st.max_lod);
     }
-    lam
+    Some(lam)
 }
 
 /// Eight lookups at once; `false` if the lanes do not share their levels (the caller then
@@ -709,7 +719,14 @@ fn lanes<K: Kernels, O: Sink8>(
         level_lanes::<K, _>(b, base, f, &fp.s, &fp.t, out);
         return true;
     }
-    let lam = lambdas(b, fp, unit_bias);
+    let Some(lam) = lambdas_unless_magnified(b, fp, unit_bias) else {
+        // Every lane magnified (a texture drawn above its size): the base level with the
+        // mag filter (section 8.15), what the grouping below would find, without it.
+        // Anisotropic probes apply to minification only.
+        let base = &b.texture().levels(0)[b.base_level() as usize];
+        level_lanes::<K, _>(b, base, b.state().mag_filter, &fp.s, &fp.t, out);
+        return true;
+    };
     if b.anisotropic() {
         let mut c = [Vec4::ZERO; LANES];
         match K::aniso(b, fp, &lam, unit_bias, &mut c) {
@@ -1264,21 +1281,18 @@ mod tests {
                 (Wrap::Clamp, Wrap::MirroredRepeat),
             ];
             for (ws, wt) in wraps {
-                for (min, aniso) in [
-                    (MinFilter::LinearMipmapLinear, 1.0),
-                    (MinFilter::NearestMipmapNearest, 1.0),
-                    (MinFilter::LinearMipmapLinear, 4.0),
-                    (MinFilter::NearestMipmapLinear, 16.0),
+                for (min, mag, aniso) in [
+                    (MinFilter::LinearMipmapLinear, MagFilter::Linear, 1.0),
+                    (MinFilter::NearestMipmapNearest, MagFilter::Nearest, 1.0),
+                    (MinFilter::LinearMipmapLinear, MagFilter::Linear, 4.0),
+                    (MinFilter::NearestMipmapLinear, MagFilter::Linear, 16.0),
+                    (MinFilter::LinearMipmapLinear, MagFilter::Nearest, 2.0),
                 ] {
                     let state = SamplerState {
                         wrap_s: ws,
                         wrap_t: wt,
                         min_filter: min,
-                        mag_filter: if min == MinFilter::NearestMipmapNearest {
-                            MagFilter::Nearest
-                        } else {
-                            MagFilter::Linear
-                        },
+                        mag_filter: mag,
                         max_anisotropy: aniso,
                         border_color: Vec4::new(0.25, 0.5, 0.75, 1.0),
                         ..SamplerState::default()
@@ -1325,16 +1339,19 @@ mod tests {
                                 }
                             }),
                         };
-                        for (form, (sample8, sample8_rgba8)) in forms.iter().enumerate() {
+                        // A unit bias, and none (a block magnified whole then skips the
+                        // levels' grouping).
+                        for (form, bias) in [(0, 0.5), (1, 0.5), (0, 0.0), (1, 0.0)] {
+                            let (sample8, sample8_rgba8) = forms[form];
                             let mut out = Texels8::default();
-                            sample8(&b, &fp, 0.5, &mut out);
+                            sample8(&b, &fp, bias, &mut out);
                             let mut px = Rgba8Pairs::default();
-                            sample8_rgba8(&b, &fp, 0.5, &mut px);
+                            sample8_rgba8(&b, &fp, bias, &mut px);
                             for k in 0..8 {
-                                let one = b.sample(&fp.footprint(k), 0.5);
+                                let one = b.sample(&fp.footprint(k), bias);
                                 let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                                 let at = format!(
-                                    "{w}x{h} {enc:?} (copy {copy}) {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} scale {scale} lane {k} form {form}"
+                                    "{w}x{h} {enc:?} (copy {copy}) {ws:?}/{wt:?} {min:?} x{aniso} spread {spread} scale {scale} lane {k} form {form} bias {bias}"
                                 );
                                 assert_eq!(lane, one, "{at}");
                                 // The RGBA8 sink: GL's unorm conversion of the same colour.
