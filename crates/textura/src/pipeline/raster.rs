@@ -355,7 +355,7 @@ pub(crate) fn rasterize(
         unsafe { rasterize_avx2(state, plan, t, band, block) };
         return;
     }
-    rasterize_band(state, plan, t, band, block)
+    rasterize_band::<PlainFront>(state, plan, t, band, block)
 }
 
 /// [`rasterize_band`] compiled for AVX2 and FMA.
@@ -371,7 +371,7 @@ unsafe fn rasterize_avx2(
     band: Band<'_>,
     block: &mut Block,
 ) {
-    rasterize_band(state, plan, t, band, block)
+    rasterize_band::<Avx2Front>(state, plan, t, band, block)
 }
 
 /// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
@@ -590,10 +590,118 @@ impl Walk {
     }
 }
 
+/// How a block's lanes get their barycentrics from the walk ([`Walk::lane_edges`], then
+/// [`bary8`]): as plain loops, or with AVX2 intrinsics inside [`rasterize_avx2`], the same
+/// operations in the same order (so the same bits). Written out because LLVM, left to
+/// vectorise the plain loops inside the whole rasteriser, built the lanes' edge values one
+/// scalar add at a time and reassembled them with blends and shuffles (a tenth of an
+/// untextured block's instructions).
+trait Front {
+    /// The barycentrics of the block with corner edge values `corner` and covered lanes
+    /// `bits`.
+    fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary;
+}
+
+/// [`Front`] by the plain loops.
+struct PlainFront;
+
+impl Front for PlainFront {
+    #[inline(always)]
+    fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
+        bary8(t, &walk.lane_edges(corner, bits))
+    }
+}
+
+/// [`Front`] by AVX2 intrinsics: only instantiated in [`rasterize_avx2`], so only run where
+/// the CPU has AVX2.
+#[cfg(target_arch = "x86_64")]
+struct Avx2Front;
+
+#[cfg(target_arch = "x86_64")]
+impl Front for Avx2Front {
+    #[inline(always)]
+    fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
+        use std::arch::x86_64::*;
+        // Which lanes' offsets the eight lanes take, as in `Walk::lane_edges`: their own, or
+        // the covered quad's four twice.
+        let pick = match (bits & 0x0f, bits & 0xf0) {
+            (0, _) => 2,
+            (_, 0) => 1,
+            _ => 0,
+        };
+        // SAFETY: `Avx2Front` is only used inside `rasterize_avx2`, which runs only where the
+        // CPU has AVX2 and FMA; the loads read whole arrays of eight.
+        unsafe {
+            let inv_area = _mm256_set1_pd(t.inv_area);
+            let mut l = [_mm256_setzero_ps(); 3];
+            for (k, lk) in l.iter_mut().enumerate() {
+                // The lane's edge value `e` (exact in f64), then `(e * inv_area) as f32`.
+                let (lo, hi) = if walk.small {
+                    let o = _mm256_loadu_si256(walk.off32[k].as_ptr().cast());
+                    let o = match pick {
+                        0 => o,
+                        1 => _mm256_permute2x128_si256::<0x00>(o, o),
+                        _ => _mm256_permute2x128_si256::<0x11>(o, o),
+                    };
+                    let e = _mm256_add_epi32(o, _mm256_set1_epi32(corner[k] as i32));
+                    (
+                        _mm256_cvtepi32_pd(_mm256_castsi256_si128(e)),
+                        _mm256_cvtepi32_pd(_mm256_extracti128_si256::<1>(e)),
+                    )
+                } else {
+                    let f = walk.off_f[k].as_ptr();
+                    let (a, b) = (_mm256_loadu_pd(f), _mm256_loadu_pd(f.add(4)));
+                    let (a, b) = match pick {
+                        0 => (a, b),
+                        1 => (a, a),
+                        _ => (b, b),
+                    };
+                    let c = _mm256_set1_pd(corner[k] as f64);
+                    (_mm256_add_pd(c, a), _mm256_add_pd(c, b))
+                };
+                *lk = _mm256_set_m128(
+                    _mm256_cvtpd_ps(_mm256_mul_pd(hi, inv_area)),
+                    _mm256_cvtpd_ps(_mm256_mul_pd(lo, inv_area)),
+                );
+            }
+            let sum = |w: &[f32; 3]| {
+                let p = _mm256_add_ps(
+                    _mm256_mul_ps(l[0], _mm256_set1_ps(w[0])),
+                    _mm256_mul_ps(l[1], _mm256_set1_ps(w[1])),
+                );
+                _mm256_add_ps(p, _mm256_mul_ps(l[2], _mm256_set1_ps(w[2])))
+            };
+            let r = _mm256_div_ps(_mm256_set1_ps(1.0), sum(&t.inv_w));
+            // f32::clamp(0, 1): NaN stays NaN, as `max(0, x)` then `min(1, x)` with x second.
+            let z = _mm256_min_ps(
+                _mm256_set1_ps(1.0),
+                _mm256_max_ps(_mm256_setzero_ps(), sum(&t.z)),
+            );
+            let mut b = Bary {
+                l: [[0.0; LANES]; 3],
+                r: [0.0; LANES],
+                z: [0.0; LANES],
+            };
+            for k in 0..3 {
+                _mm256_storeu_ps(b.l[k].as_mut_ptr(), l[k]);
+            }
+            _mm256_storeu_ps(b.r.as_mut_ptr(), r);
+            _mm256_storeu_ps(b.z.as_mut_ptr(), z);
+            b
+        }
+    }
+}
+
 /// Visits the quads of `t` inside the band two at a time (eight lanes), row of quads by row
 /// of quads, and shades each block that has a covered pixel.
 #[inline(always)]
-fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>, blk: &mut Block) {
+fn rasterize_band<F: Front>(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    t: &Setup,
+    band: Band<'_>,
+    blk: &mut Block,
+) {
     let Some(rect) = Walk::rect(state, t, band.y0, band.y1) else {
         return;
     };
@@ -624,7 +732,7 @@ fn rasterize_band(state: &DrawState<'_>, plan: &Plan, t: &Setup, band: Band<'_>,
                 if bits == 0 {
                     continue;
                 }
-                let bary = bary8(t, &walk.lane_edges(&corner, bits));
+                let bary = F::bary(&walk, t, &corner, bits);
                 blk.z = bary.z;
                 let k0 = (qy - y0) as usize * w + qx as usize;
                 for i in 0..LANES {
@@ -867,7 +975,13 @@ mod tests {
                 let (x, y) = (cx + rnd(size) - size / 2.0, cy + rnd(size) - size / 2.0);
                 (snap(x), snap(y))
             });
-            let Some(t) = setup(p, w, h) else { continue };
+            let Some(mut t) = setup(p, w, h) else {
+                continue;
+            };
+            // Depths and perspective factors for the barycentrics' r and z.
+            t.inv_w = std::array::from_fn(|_| 0.05 + rnd(3.0));
+            // (Depths of -0.0 make -0.0 sums inside the triangle, where clamp keeps the sign.)
+            t.z = std::array::from_fn(|_| if n % 5 == 0 { -0.0 } else { rnd(1.4) - 0.2 });
             let tl = [t.top_left(0), t.top_left(1), t.top_left(2)];
             // A band of 64 rows through the middle of the triangle, as the binning gives.
             let y0 = ((t.bounds[1] + t.bounds[3]) / 2) & !63;
@@ -883,6 +997,24 @@ mod tests {
                     let corner = edges_at(&t, qx, qy);
                     let bits = walk.coverage(&corner, qx, qy);
                     let e = walk.lane_edges(&corner, bits);
+                    // The AVX2 front gives the plain loops' barycentrics bit for bit, with
+                    // either quad empty too.
+                    #[cfg(target_arch = "x86_64")]
+                    for b in [bits, bits & 0x0f, bits & 0xf0] {
+                        if b == 0 || !crate::cpu::simd() {
+                            continue;
+                        }
+                        let (x, y) = (
+                            PlainFront::bary(&walk, &t, &corner, b),
+                            Avx2Front::bary(&walk, &t, &corner, b),
+                        );
+                        let bits_of = |v: &Bary| {
+                            let mut a = v.l.concat();
+                            a.extend(v.r.iter().chain(&v.z));
+                            a.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
+                        };
+                        assert_eq!(bits_of(&x), bits_of(&y), "{p:?} block ({qx}, {qy}) {b:#x}");
+                    }
                     for i in 0..LANES {
                         let (px, py) = (qx + LANE_DX[i], qy + LANE_DY[i]);
                         let inside = px >= xa && px <= xb && py >= ya && py <= yb;
