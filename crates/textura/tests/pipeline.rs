@@ -563,6 +563,63 @@ fn the_texel_as_colour_agrees_with_the_texture_environment_for_every_format() {
 }
 
 #[test]
+fn a_draw_after_another_reads_nothing_the_other_set_up() {
+    // A framebuffer keeps its list of set-up triangles from draw to draw, and a draw sets up
+    // only the attribute slots it reads: the slots past them hold the earlier draw's
+    // values. After a draw that fills many slots (lit, separate specular colour, two-sided
+    // back colours), draws that read fewer (flat shading, which takes the provoking
+    // vertex's colours; textured; affine) must write what they write on a list of their
+    // own (a clone starts with none).
+    let img = Procedural::Random { seed: 3 }.generate(32, 32).unwrap();
+    let tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+    let lit = |st: &mut DrawState<'_>| {
+        st.lighting = Some(pipeline::lighting::Lighting {
+            lights: vec![pipeline::lighting::Light::white()],
+            separate_specular: true,
+            two_side: true,
+            ..Default::default()
+        });
+        st.material.specular = Vec4::ONE;
+        st.material.shininess = 4.0;
+        st.back_material = Some(st.material);
+    };
+    let afters: [(&str, Box<dyn Fn(&mut DrawState<'_>)>); 3] = [
+        (
+            "flat, unlit",
+            Box::new(|st| {
+                st.shading = pipeline::state::Shading::Flat;
+                st.color = Some(Vec4::new(0.3, 0.6, 0.9, 1.0));
+                st.depth_test = Some(CompareFunc::LEqual);
+            }),
+        ),
+        (
+            "modulate, tinted",
+            Box::new(|st| {
+                st.color = Some(Vec4::new(0.9, 0.5, 0.7, 1.0));
+                st.depth_test = Some(CompareFunc::LEqual);
+            }),
+        ),
+        (
+            "affine",
+            Box::new(|st| {
+                st.perspective_correct = false;
+                st.depth_test = Some(CompareFunc::LEqual);
+            }),
+        ),
+    ];
+    for (name, after) in &afters {
+        let mut kept = Framebuffer::new(120, 90).unwrap();
+        floor_scene_with(&mut kept, &tex, EnvMode::Modulate, Wrap::Repeat, lit);
+        let mut fresh = kept.clone();
+        floor_scene_with(&mut kept, &tex, EnvMode::Modulate, Wrap::Repeat, after);
+        floor_scene_with(&mut fresh, &tex, EnvMode::Modulate, Wrap::Repeat, after);
+        let covered = kept.read_pixels().iter().filter(|p| p[3] != 0).count();
+        assert!(covered > 120 * 40, "{name}: {covered} pixels");
+        assert!(kept.read_pixels() == fresh.read_pixels(), "{name}");
+    }
+}
+
+#[test]
 fn polygons_fan_and_the_scissor_clips() {
     // A regular octagon covering the window centre, drawn with a scissor box.
     let (w, h) = (32u32, 32u32);

@@ -534,9 +534,18 @@ pub(crate) fn shade_block(
             }
             (lanes_of(&pc), lanes_of(&sc))
         }
+        // (The provoking vertex's secondary colour where the draw set it up: its other slots
+        // are not the draw's, see `Setup::set_up`; unread, it is zero, as the vertex stage
+        // leaves it without SEPARATE_SPECULAR_COLOR.)
         (None, Some(f)) => (
             lanes_of(&[vec4_at(f, PRIMARY); LANES]),
-            lanes_of(&[vec4_at(f, SECONDARY); LANES]),
+            lanes_of(
+                &[if plan.used >> SECONDARY & 1 == 1 {
+                    vec4_at(f, SECONDARY)
+                } else {
+                    Vec4::ZERO
+                }; LANES],
+            ),
         ),
         (None, None) => (slots_of(b, PRIMARY), slots_of(b, SECONDARY)),
     };

@@ -3,6 +3,7 @@
 use glam::Vec4;
 use rayon::prelude::*;
 
+use super::raster::Setup;
 use crate::error::{Error, Result};
 use crate::texture::{io, BaseFormat, Encoding, Image, Texture};
 
@@ -22,6 +23,36 @@ pub struct Framebuffer {
     /// The float colours of an RGBA32F colour buffer (empty for RGBA8).
     pub(crate) hdr: Vec<[f32; 4]>,
     pub(crate) depth: Vec<f32>,
+    /// The triangle list that draws into this framebuffer set up into, kept from draw to
+    /// draw ([`SetupList`]).
+    pub(crate) setups: SetupList,
+}
+
+/// The list of set-up triangles a draw fills ([`super::draw`]), kept by its framebuffer so
+/// that the next draw writes only what it sets up: a [`Setup`] is a kilobyte, of which a
+/// draw writes its corners and the attribute slots it reads (a few cache lines), and a list
+/// made afresh per draw had to be written whole first (zeroed: a tenth of a lit sphere's
+/// frame, in memory traffic). The slots a draw does not set up keep an earlier draw's
+/// values and are never read. A clone starts empty; at most [`SetupList::KEEP`]
+/// triangles are kept after a draw.
+#[derive(Default)]
+pub(crate) struct SetupList(pub(crate) Vec<Setup>);
+
+impl SetupList {
+    /// Triangles kept between draws (16 MiB).
+    pub(crate) const KEEP: usize = 1 << 14;
+}
+
+impl Clone for SetupList {
+    fn clone(&self) -> Self {
+        SetupList::default()
+    }
+}
+
+impl std::fmt::Debug for SetupList {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "SetupList({} triangles)", self.0.len())
+    }
 }
 
 /// Converts a colour in [0,1] to RGBA8 (GL's unorm conversion: round to nearest); the one
@@ -63,6 +94,7 @@ impl Framebuffer {
             color: vec![[0; 4]; n],
             hdr: Vec::new(),
             depth: vec![1.0; n],
+            setups: SetupList::default(),
         })
     }
 

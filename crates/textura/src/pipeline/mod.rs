@@ -43,10 +43,10 @@ pub use texgen::TexGen;
 pub use transform::Viewport;
 
 use rayon::prelude::*;
-use std::mem::MaybeUninit;
 
 use crate::error::{Error, Result, Warning};
 use fragment::{Plan, Primary};
+use framebuffer::SetupList;
 use interpolate::Block;
 use raster::{Band, Setup};
 
@@ -73,11 +73,19 @@ pub fn draw(fb: &mut Framebuffer, mesh: &Mesh, state: &DrawState<'_>) -> Result<
     // chunks in order, so the image is the one an unchunked draw makes.
     let plan = Plan::new(state, fb.is_hdr(), Primary::of(state, &processed));
     let mut clear = state.clear;
+    let mut list = std::mem::take(&mut fb.setups.0);
     for chunk in mesh.triangles.chunks(TRIANGLE_CHUNK) {
-        let tris = setup_stage(chunk, state, &plan, &processed, (fb.width(), fb.height()));
+        let size = (fb.width(), fb.height());
+        let tris = setup_stage(chunk, state, &plan, &processed, size, list);
         report.triangles += tris.len();
         raster_stage(fb, state, &plan, clear.take(), &tris);
+        list = tris.all;
     }
+    if list.len() > SetupList::KEEP {
+        list.truncate(SetupList::KEEP);
+        list.shrink_to_fit();
+    }
+    fb.setups.0 = list;
     if let Some(c) = clear {
         // No triangle: the clear on its own.
         fb.clear_color(c.color);
@@ -179,27 +187,28 @@ impl SetUp {
 /// runs, kept in order, are the same whatever the thread count). A tessellated mesh's
 /// set-up was a tenth of its frame, run on one thread while the others waited.
 ///
-/// The runs write into one list allocated here, a slot per triangle: one allocation on the
-/// drawing thread, as when the set-up was serial (lists allocated per run on the pool's
-/// threads went back to the system and came back page-faulted every frame).
+/// The runs write into one list, `all` (the framebuffer's [`SetupList`]), a slot per
+/// triangle, grown here on the drawing thread where it is too short (lists allocated per
+/// run on the pool's threads went back to the system and came back page-faulted every
+/// frame).
 fn setup_stage(
     triangles: &[[u32; 3]],
     state: &DrawState<'_>,
     plan: &Plan,
     processed: &[vertex::Processed],
     size: (u32, u32),
+    mut all: Vec<Setup>,
 ) -> SetUp {
     let draw = SetupDraw::new(state, plan, size);
     let n = triangles.len();
-    let mut all: Vec<Setup> = Vec::with_capacity(n);
-    let runs = all.spare_capacity_mut()[..n]
+    if all.len() < n {
+        all.resize(n, Setup::ZERO);
+    }
+    let runs = all[..n]
         .par_chunks_mut(SETUP_TASK)
         .zip(triangles.par_chunks(SETUP_TASK))
         .map(|(slots, run)| setup_run(run, state, &draw, processed, slots))
         .collect();
-    // SAFETY: `setup_run` initialises every slot of its run (its contract), and the runs
-    // cover the first `n` slots of the capacity.
-    unsafe { all.set_len(n) };
     SetUp { all, runs }
 }
 
@@ -250,14 +259,14 @@ impl SetupDraw {
 }
 
 /// [`setup_stage`] of one run of triangles, in order: the first `used` of `slots` (the
-/// returned count), then the returned extra triangles. Every slot is initialised on return
-/// (the unused ones to [`Setup::ZERO`]).
+/// returned count), then the returned extra triangles. The slots past `used` keep what they
+/// held.
 fn setup_run(
     triangles: &[[u32; 3]],
     state: &DrawState<'_>,
     draw: &SetupDraw,
     processed: &[vertex::Processed],
-    slots: &mut [MaybeUninit<Setup>],
+    slots: &mut [Setup],
 ) -> (usize, Vec<Setup>) {
     let SetupDraw {
         back_colors,
@@ -274,7 +283,7 @@ fn setup_run(
     let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
         let in_slots = used < n_slots;
         let s = if in_slots {
-            slots[used].write(Setup::ZERO)
+            &mut slots[used]
         } else {
             extra.push(Setup::ZERO);
             let Some(s) = extra.last_mut() else {
@@ -298,7 +307,7 @@ fn setup_run(
             s.use_back_colors();
         }
         if !state.perspective_correct {
-            s.make_affine();
+            s.make_affine(n_attrs);
         }
         used += usize::from(in_slots);
     };
@@ -327,9 +336,6 @@ fn setup_run(
         for k in 1..poly.len().saturating_sub(1) {
             push([&poly[0], &poly[k], &poly[k + 1]], &provoking);
         }
-    }
-    for s in &mut slots[used..] {
-        s.write(Setup::ZERO);
     }
     (used, extra)
 }

@@ -96,12 +96,14 @@ impl Setup {
         s.set_up(v, provoking, vp, size, slots).then_some(s)
     }
 
-    /// [`Setup::new`] into `self`, which must be [`Setup::ZERO`] (a draw sets its triangles
-    /// up in place in their list: a setup is a kilobyte, and copying it twice per triangle
-    /// was a fifth of a small-triangle mesh's frame); `false` if the triangle is degenerate
-    /// or not finite. Only attribute slots `0..slots` are set up (divided by w, tested for
-    /// being constant); the others stay zero and are never read by the draw (a lit mesh's
-    /// small triangles spent a quarter of their frame on all 64 of them).
+    /// [`Setup::new`] into `self` (a draw sets its triangles up in place in their list: a
+    /// setup is a kilobyte, and copying it twice per triangle was a fifth of a
+    /// small-triangle mesh's frame); `false` if the triangle is degenerate or not finite.
+    /// Every field is written but the attribute slots past `slots`: only `0..slots` are set
+    /// up (divided by w, tested for being constant); the others keep what they held (zero,
+    /// or an earlier draw's values: see [`super::framebuffer::SetupList`]) and are never
+    /// read by the draw (a lit mesh's small triangles spent a quarter of their frame on
+    /// all 64 of them).
     pub(crate) fn set_up(
         &mut self,
         v: [&Processed; 3],
@@ -214,11 +216,12 @@ impl Setup {
         }
     }
 
-    /// Interpolates this triangle's attributes affinely in window space (FASTEST): the
-    /// attributes are taken back from their division by w, and the weights no longer divide.
-    pub(crate) fn make_affine(&mut self) {
+    /// Interpolates this triangle's attribute slots `0..slots` affinely in window space
+    /// (FASTEST): the attributes are taken back from their division by w, and the weights no
+    /// longer divide.
+    pub(crate) fn make_affine(&mut self, slots: usize) {
         for (a, iw) in self.attrs.iter_mut().zip(self.inv_w) {
-            a.iter_mut().for_each(|x| *x /= iw);
+            a[..slots.min(NV)].iter_mut().for_each(|x| *x /= iw);
         }
         self.inv_w = [1.0; 3];
     }
