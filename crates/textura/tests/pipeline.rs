@@ -583,7 +583,8 @@ fn a_draw_after_another_reads_nothing_the_other_set_up() {
         st.material.shininess = 4.0;
         st.back_material = Some(st.material);
     };
-    let afters: [(&str, Box<dyn Fn(&mut DrawState<'_>)>); 3] = [
+    type After = Box<dyn Fn(&mut DrawState<'_>)>;
+    let afters: [(&str, After); 3] = [
         (
             "flat, unlit",
             Box::new(|st| {

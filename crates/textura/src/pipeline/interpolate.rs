@@ -10,7 +10,9 @@ use glam::Vec3;
 
 /// A block of eight lanes, interpolated and ready to shade.
 pub(crate) struct Block {
-    /// Each lane's pixel index within the band (meaningful for covered lanes only).
+    /// Each lane's pixel index within the band, `k[0]` plus the lane's offset
+    /// ([`super::raster::LANE_DX`], [`super::raster::LANE_DY`]), covered or not (lanes past
+    /// the band's end point beyond it).
     pub k: [usize; LANES],
     /// Window depth.
     pub z: [f32; LANES],

@@ -4,10 +4,9 @@
 
 use glam::Vec4;
 
-use super::framebuffer::from_rgba8;
 use super::interpolate::Block;
 use super::raster::LANES;
-use super::state::{CompareFunc, DrawState};
+use super::state::{BlendFactor, CompareFunc, DrawState};
 use super::texenv::{Rgba, F8};
 use crate::sampler::{Rgba8Pairs, PAIR_ORDER};
 
@@ -15,11 +14,7 @@ use crate::sampler::{Rgba8Pairs, PAIR_ORDER};
 /// `i`; lanes past the band's end read its last pixel and are never covered).
 #[inline(always)]
 pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
-    let last = depth.len() - 1;
-    let mut d = [0f32; LANES];
-    for i in 0..LANES {
-        d[i] = depth[b.k[i].min(last)];
-    }
+    let d = lanes_of(depth, b);
     // One loop per function (`CompareFunc::passes`' comparisons), so that each is one
     // vector compare and a mask.
     macro_rules! mask {
@@ -40,6 +35,21 @@ pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
         CompareFunc::NotEqual => mask!(!=),
         CompareFunc::GEqual => mask!(>=),
         CompareFunc::Always => 0xff,
+    }
+}
+
+/// A block's eight lanes of a band's plane `p` (its depths or pixels), in lane order; lanes
+/// past the band's end read its last element. Two rows of four where the block is inside the
+/// band (lane `i` is at `k[0]` plus its offset).
+#[inline(always)]
+pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
+    let (k0, k1) = (b.k[0], b.k[2]);
+    if k1 + 4 <= p.len() {
+        let (t, u) = (&p[k0..k0 + 4], &p[k1..k1 + 4]);
+        [t[0], t[1], u[0], u[1], t[2], t[3], u[2], u[3]]
+    } else {
+        let last = p.len() - 1;
+        std::array::from_fn(|i| p[b.k[i].min(last)])
     }
 }
 
@@ -87,17 +97,37 @@ pub(crate) fn write_block(
             (0..4).for_each(|c| ch[c][i] = s[c]);
         }
     } else if let Some((sf, df)) = state.blend {
-        let mut m = bits;
-        while m != 0 {
-            let i = m.trailing_zeros() as usize;
-            m &= m - 1;
-            let s = Vec4::new(ch[0][i], ch[1][i], ch[2][i], ch[3][i]);
-            let d = from_rgba8(color[b.k[i]]);
-            let o = (s * sf.of(s, d) + d * df.of(s, d)).clamp(Vec4::ZERO, Vec4::ONE);
-            (0..4).for_each(|k| ch[k][i] = o[k]);
+        // Eight lanes at once, covered or not (only the covered are stored).
+        let px = lanes_of(color, b);
+        // `framebuffer::from_rgba8`, a channel at a time.
+        let mut d = [[0f32; LANES]; 4];
+        for (c, dc) in d.iter_mut().enumerate() {
+            for i in 0..LANES {
+                dc[i] = f32::from(px[i][c]) / 255.0;
+            }
         }
+        blend_lanes(sf, df, &mut ch, &d);
     }
     store_block(state, b, bits, &Rgba8Pairs::from_lanes(&ch), color, depth);
+}
+
+/// Blending into a unorm buffer (17.3.6, FUNC_ADD) of eight lanes: source `s` becomes
+/// `s * sf + d * df`, clamped to [0, 1]. The operations of [`BlendFactor::of`] lane by lane,
+/// a channel at a time (one vector operation each): blending a lane at a time in `Vec4`s was
+/// a fifth of a blended scene's frame.
+#[inline(always)]
+fn blend_lanes(sf: BlendFactor, df: BlendFactor, s: &mut [[f32; LANES]; 4], d: &[[f32; LANES]; 4]) {
+    let mut out = [[0f32; LANES]; 4];
+    for (c, o) in out.iter_mut().enumerate() {
+        let (fs, fd) = (sf.lanes(c, s, d), df.lanes(c, s, d));
+        for i in 0..LANES {
+            let x = s[c][i] * fs[i] + d[c][i] * fd[i];
+            // `Vec4::clamp`'s max then min (MAXPS, MINPS: NaN becomes 0).
+            let x = if x > 0.0 { x } else { 0.0 };
+            o[i] = if x < 1.0 { x } else { 1.0 };
+        }
+    }
+    *s = out;
 }
 
 /// Writes the pixels `px` and depths of a block's lanes `bits` (colour and depth writes of
@@ -141,6 +171,50 @@ mod tests {
     use super::*;
     use crate::names::Named;
     use crate::pipeline::raster::{LANE_DX, LANE_DY};
+
+    #[test]
+    fn eight_lane_blending_is_each_lanes_vec4_formula() {
+        // Every pair of factors, sources in and out of [0, 1] (a texenv can leave them there
+        // only with float textures, but the blend must not care), NaN included, and
+        // destinations of every unorm value: lane i is GL's formula on lane i's colours,
+        // clamped, bit for bit (signed zeros too).
+        let mut next = crate::sampler::xorshift(0x5eed_b1e4);
+        let srcs = [0.0, 1.0, 0.5, -0.25, 1.5, f32::NAN, -0.0];
+        for &sf in BlendFactor::ALL {
+            for &df in BlendFactor::ALL {
+                for _ in 0..40 {
+                    let mut s = [[0f32; LANES]; 4];
+                    let mut d = [[0f32; LANES]; 4];
+                    for c in 0..4 {
+                        for i in 0..LANES {
+                            s[c][i] = if next().is_multiple_of(4) {
+                                srcs[next() as usize % srcs.len()]
+                            } else {
+                                (next() % 1000) as f32 / 999.0
+                            };
+                            d[c][i] = (next() % 256) as f32 / 255.0;
+                        }
+                    }
+                    let want: [Vec4; LANES] = std::array::from_fn(|i| {
+                        let si = Vec4::new(s[0][i], s[1][i], s[2][i], s[3][i]);
+                        let di = Vec4::new(d[0][i], d[1][i], d[2][i], d[3][i]);
+                        (si * sf.of(si, di) + di * df.of(si, di)).clamp(Vec4::ZERO, Vec4::ONE)
+                    });
+                    blend_lanes(sf, df, &mut s, &d);
+                    for i in 0..LANES {
+                        for c in 0..4 {
+                            assert!(
+                                s[c][i].to_bits() == want[i][c].to_bits(),
+                                "{sf:?} {df:?} lane {i} channel {c}: {} != {}",
+                                s[c][i],
+                                want[i][c]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     #[test]
     fn depth_masks_are_each_lanes_comparison() {

@@ -16,7 +16,7 @@
 use super::fragment::{self, Direct, Plan};
 use super::interpolate::{bary8, interpolate8, slot8, Bary, Block};
 use super::output;
-use super::state::{DrawState, Shading};
+use super::state::{CompareFunc, DrawState, Shading};
 use super::transform::Viewport;
 use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECONDARY, TEX};
 
@@ -604,6 +604,12 @@ trait Front {
     /// `bits`.
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary;
 
+    /// The lanes of block `b` whose depth passes `f` ([`output::depth_mask`]).
+    #[inline(always)]
+    fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
+        output::depth_mask(f, b, depth)
+    }
+
     /// Each lane's pixel index in the band, `k0 + k_off[i]`, into `k`.
     #[inline(always)]
     fn indices(k0: usize, k_off: &[usize; LANES], k: &mut [usize; LANES]) {
@@ -703,6 +709,40 @@ impl Front for Avx2Front {
     }
 
     #[inline(always)]
+    fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
+        use std::arch::x86_64::*;
+        let (k0, k1) = (b.k[0], b.k[2]);
+        if k1 + 4 > depth.len() {
+            return output::depth_mask(f, b, depth);
+        }
+        // SAFETY: as in `bary`; the two rows of four are inside `depth` (k0 < k1).
+        unsafe {
+            let (t, u) = (
+                _mm_castps_pd(_mm_loadu_ps(depth.as_ptr().add(k0))),
+                _mm_castps_pd(_mm_loadu_ps(depth.as_ptr().add(k1))),
+            );
+            // Lane order: the top row's first pair, the bottom's, then the second pairs.
+            let d = _mm256_set_m128(
+                _mm_castpd_ps(_mm_unpackhi_pd(t, u)),
+                _mm_castpd_ps(_mm_unpacklo_pd(t, u)),
+            );
+            let z = _mm256_loadu_ps(b.z.as_ptr());
+            // Rust's comparisons: ordered and quiet, but `!=`, which NaN passes.
+            let m = match f {
+                CompareFunc::Never => return 0,
+                CompareFunc::Always => return 0xff,
+                CompareFunc::Less => _mm256_cmp_ps::<_CMP_LT_OQ>(z, d),
+                CompareFunc::Equal => _mm256_cmp_ps::<_CMP_EQ_OQ>(z, d),
+                CompareFunc::LEqual => _mm256_cmp_ps::<_CMP_LE_OQ>(z, d),
+                CompareFunc::Greater => _mm256_cmp_ps::<_CMP_GT_OQ>(z, d),
+                CompareFunc::NotEqual => _mm256_cmp_ps::<_CMP_NEQ_UQ>(z, d),
+                CompareFunc::GEqual => _mm256_cmp_ps::<_CMP_GE_OQ>(z, d),
+            };
+            _mm256_movemask_ps(m) as u8
+        }
+    }
+
+    #[inline(always)]
     fn indices(k0: usize, k_off: &[usize; LANES], k: &mut [usize; LANES]) {
         use std::arch::x86_64::*;
         // Two adds of four 64-bit lanes (LLVM made eight scalar adds and stores of it).
@@ -765,7 +805,7 @@ fn rasterize_band<F: Front>(
                 let bary = F::bary(&walk, t, &corner, bits);
                 blk.z = bary.z;
                 F::indices((qy - y0) as usize * w + qx as usize, &k_off, &mut blk.k);
-                shade(state, plan, t, &bary, bits, blk, color, hdr, depth);
+                shade::<F>(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }
         qy += 2;
@@ -777,7 +817,7 @@ fn rasterize_band<F: Front>(
 /// (the direct REPLACE path, or interpolation of the plan's slots and the general shader).
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-fn shade(
+fn shade<F: Front>(
     state: &DrawState<'_>,
     plan: &Plan,
     t: &Setup,
@@ -791,7 +831,7 @@ fn shade(
     let early_depth = state.alpha_test.is_none();
     if early_depth {
         if let Some(f) = state.depth_test {
-            bits &= output::depth_mask(f, blk, depth);
+            bits &= F::depth_mask(f, blk, depth);
             if bits == 0 {
                 return;
             }
@@ -846,6 +886,42 @@ mod tests {
             (w, h),
             NV,
         )
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx2_depth_mask_is_the_plain_loops() {
+        // Every function on depths that tie, differ, are NaN or signed zeros, for blocks
+        // inside a band and at its end (the AVX2 front's two rows of four, or the plain loops).
+        use crate::names::Named;
+        if !crate::cpu::simd() {
+            return;
+        }
+        let (w, rows) = (12usize, 4usize);
+        let vals = [0.0, -0.0, 0.25, 0.5, 1.0, f32::NAN, f32::INFINITY];
+        let mut next = crate::sampler::xorshift(0x0de9_7400);
+        for &f in CompareFunc::ALL {
+            for _ in 0..300 {
+                let depth: Vec<f32> = (0..w * rows)
+                    .map(|_| vals[next() as usize % vals.len()])
+                    .collect();
+                for (qx, qy) in [(0, 0), (4, 1), (8, 2), (10, 2), (6, 3)] {
+                    let mut b = Block::default();
+                    let k0 = qy * w + qx;
+                    PlainFront::indices(
+                        k0,
+                        &std::array::from_fn(|i| LANE_DY[i] as usize * w + LANE_DX[i] as usize),
+                        &mut b.k,
+                    );
+                    b.z = std::array::from_fn(|_| vals[next() as usize % vals.len()]);
+                    assert_eq!(
+                        Avx2Front::depth_mask(f, &b, &depth),
+                        output::depth_mask(f, &b, &depth),
+                        "{f:?} at ({qx}, {qy})"
+                    );
+                }
+            }
+        }
     }
 
     #[test]

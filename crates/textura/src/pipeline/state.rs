@@ -185,6 +185,26 @@ impl BlendFactor {
             BlendFactor::OneMinusDstAlpha => Vec4::splat(1.0 - d.w),
         }
     }
+
+    /// Channel `c` of the factor for eight lanes of source `s` and destination `d` (channels
+    /// r, g, b, a, each eight lanes): lane `i` is `self.of(s_i, d_i)[c]`, the same operations.
+    #[inline(always)]
+    #[must_use]
+    pub(crate) fn lanes(self, c: usize, s: &[[f32; 8]; 4], d: &[[f32; 8]; 4]) -> [f32; 8] {
+        let one_minus = |x: &[f32; 8]| x.map(|v| 1.0 - v);
+        match self {
+            BlendFactor::Zero => [0.0; 8],
+            BlendFactor::One => [1.0; 8],
+            BlendFactor::SrcColor => s[c],
+            BlendFactor::OneMinusSrcColor => one_minus(&s[c]),
+            BlendFactor::DstColor => d[c],
+            BlendFactor::OneMinusDstColor => one_minus(&d[c]),
+            BlendFactor::SrcAlpha => s[3],
+            BlendFactor::OneMinusSrcAlpha => one_minus(&s[3]),
+            BlendFactor::DstAlpha => d[3],
+            BlendFactor::OneMinusDstAlpha => one_minus(&d[3]),
+        }
+    }
 }
 
 crate::names::named!(BlendFactor, "blend factor", {
