@@ -147,11 +147,22 @@ fn check(mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
 /// Stage 1, in parallel (each vertex is independent).
 fn vertex_stage(mesh: &Mesh, state: &DrawState<'_>) -> Vec<vertex::Processed> {
     let pd = vertex::PerDraw::new(state);
+    if mesh.vertices.len() <= SERIAL_VERTICES {
+        return mesh
+            .vertices
+            .iter()
+            .map(|v| vertex::process(state, &pd, v))
+            .collect();
+    }
     mesh.vertices
         .par_iter()
         .map(|v| vertex::process(state, &pd, v))
         .collect()
 }
+
+/// Meshes of at most this many vertices are transformed and lit on the drawing thread: a
+/// quad's four vertices sent to the pool cost more in waking its threads than they take.
+const SERIAL_VERTICES: usize = 256;
 
 /// Triangles one set-up task takes ([`setup_stage`]).
 const SETUP_TASK: usize = 256;
@@ -418,11 +429,15 @@ fn raster_stage(
             raster::rasterize(state, plan, t, band, block);
         }
     };
+    // One task per band (`with_max_len(1)`): rayon's adaptive splitting otherwise hands a
+    // thread runs of bands, and a draw covering a few bands (a quad of a packed mipmap, a
+    // sphere in the middle of the frame) could leave one thread with all of them.
     if fb.hdr.is_empty() {
         fb.color
             .par_chunks_mut(rows)
             .zip(fb.depth.par_chunks_mut(rows))
             .enumerate()
+            .with_max_len(1)
             .for_each_init(Block::default, |block, (b, (color, depth))| {
                 run(block, b, color, &mut [], depth)
             });
@@ -432,6 +447,7 @@ fn raster_stage(
             .zip(fb.hdr.par_chunks_mut(rows))
             .zip(fb.depth.par_chunks_mut(rows))
             .enumerate()
+            .with_max_len(1)
             .for_each_init(Block::default, |block, (b, ((color, hdr), depth))| {
                 run(block, b, color, hdr, depth)
             });
