@@ -756,10 +756,15 @@ fn grouped<K: Kernels, O: Sink8, const CUBE: bool>(
     t: &[f32; LANES],
     out: &mut O,
 ) -> bool {
-    // `todo` holds the lanes not yet written, `group` the lanes the next lookup writes, all
-    // eight at first if they share their face.
+    // The common case first, all eight lanes on one face and its levels, straight into
+    // `out` (without the groups' spare sink, whose setting up was a tenth of a trilinear
+    // lookup's own instructions).
     let one_face = faces.iter().all(|&f| f == faces[0]);
-    let (mut cur, mut todo, mut group) = (*lam, 0xffu8, if one_face { 0xffu8 } else { 0 });
+    if one_face && at_lambdas::<K, O, CUBE>(b, faces[0], lam, s, t, out) {
+        return true;
+    }
+    // `todo` holds the lanes not yet written, `group` the lanes the next lookup writes.
+    let (mut cur, mut todo, mut group) = (*lam, 0xffu8, 0u8);
     let mut spare: Option<O> = None;
     for _ in 0..=MAX_GROUPS {
         let whole = todo == 0xff;
