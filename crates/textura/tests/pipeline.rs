@@ -621,6 +621,58 @@ fn a_draw_after_another_reads_nothing_the_other_set_up() {
 }
 
 #[test]
+fn constant_and_varying_colours_of_triangles_sharing_a_band() {
+    // The rasteriser writes a triangle's constant slots once for all its blocks and
+    // interpolates only the varying ones, in one block buffer per band: triangles of one
+    // band, with a colour constant, varying, then constant again, must each come out as
+    // drawn alone.
+    let (w, h) = (48u32, 16u32);
+    let tri = |x0: f32, colors: [Vec4; 3]| {
+        let mut v = [
+            vtx(x0, 1.0, 0.0, 0.0, 0.0),
+            vtx(x0 + 14.0, 2.0, 0.0, 0.0, 0.0),
+            vtx(x0 + 3.0, 15.0, 0.0, 0.0, 0.0),
+        ];
+        for (v, c) in v.iter_mut().zip(colors) {
+            v.color = c;
+        }
+        Mesh::polygon(&v)
+    };
+    let red = Vec4::new(0.8, 0.1, 0.2, 1.0);
+    let ramp = [
+        Vec4::new(1.0, 0.0, 0.0, 1.0),
+        Vec4::new(0.0, 1.0, 0.0, 0.5),
+        Vec4::new(0.0, 0.0, 1.0, 0.25),
+    ];
+    let blue = Vec4::new(0.1, 0.3, 0.9, 0.75);
+    let parts = [tri(0.0, [red; 3]), tri(16.0, ramp), tri(32.0, [blue; 3])];
+    let st = pixel_state(w, h);
+    let mut all = Mesh::default();
+    parts.iter().for_each(|p| all.append(p));
+    let mut fb = Framebuffer::new(w, h).unwrap();
+    pipeline::draw(&mut fb, &all, &st).unwrap();
+    let mut alone = Framebuffer::new(w, h).unwrap();
+    for p in &parts {
+        let mut one = Framebuffer::new(w, h).unwrap();
+        pipeline::draw(&mut one, p, &st).unwrap();
+        pipeline::draw(&mut alone, p, &st).unwrap();
+        let n = one.read_pixels().iter().filter(|px| px[3] != 0).count();
+        assert!(n > 60, "{n} pixels");
+    }
+    assert!(fb.read_pixels() == alone.read_pixels());
+    // And the values themselves: the constant triangles' pixels are their colour, the ramp's
+    // vary.
+    assert_eq!(fb.pixel(4, 4), [204, 26, 51, 255]);
+    assert_eq!(fb.pixel(36, 4), [26, 77, 230, 191]);
+    let ramp_px: std::collections::HashSet<_> = (17..30)
+        .flat_map(|x| (2..14).map(move |y| (x, y)))
+        .map(|(x, y)| fb.pixel(x, y))
+        .filter(|px| px[3] != 0)
+        .collect();
+    assert!(ramp_px.len() > 30, "{} colours", ramp_px.len());
+}
+
+#[test]
 fn polygons_fan_and_the_scissor_clips() {
     // A regular octagon covering the window centre, drawn with a scissor box.
     let (w, h) = (32u32, 32u32);

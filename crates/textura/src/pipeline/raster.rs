@@ -786,6 +786,16 @@ fn rasterize_band<F: Front>(
     } = band;
     let k_off: [usize; LANES] =
         std::array::from_fn(|i| LANE_DY[i] as usize * w + LANE_DX[i] as usize);
+    if plan.direct.is_none() {
+        // The slots constant over the triangle (a colour, q = 1, r = 0) are written once for
+        // all its blocks; each block interpolates only the others (`shade`).
+        let mut m = plan.used & t.constant;
+        while m != 0 {
+            let c = m.trailing_zeros() as usize;
+            m &= m - 1;
+            blk.a[c] = [t.flat[c]; LANES];
+        }
+    }
     let ((xa, xb), (ya, yb)) = (walk.x, walk.y);
     let mut qy = ya & !1;
     while qy <= yb {
@@ -852,7 +862,7 @@ fn shade<F: Front>(
         fragment::shade_direct(state, direct, st, blk, bits, color, depth);
         return;
     }
-    interpolate8(t, bary, plan.used, &mut blk.a);
+    interpolate8(t, bary, plan.used & !t.constant, &mut blk.a);
     let flat = (state.shading == Shading::Flat).then_some(&t.flat);
     fragment::shade_block(
         state,
