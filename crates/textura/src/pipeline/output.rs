@@ -167,7 +167,7 @@ pub(crate) fn store_block(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::names::Named;
     use crate::pipeline::raster::{LANE_DX, LANE_DY};
@@ -216,20 +216,20 @@ mod tests {
         }
     }
 
-    #[test]
-    fn depth_masks_are_each_lanes_comparison() {
-        // Every function, depths that tie, differ, are NaN or signed zeros, blocks inside the
-        // band and at its end (lanes past it read its last depth): bit i is
-        // `passes(z_i, d_i)`.
-        let (w, rows) = (10usize, 4usize);
-        let vals = [0.0, -0.0, 0.25, 0.5, 1.0, f32::NAN];
+    /// Depth tests of every function on depths that tie, differ, are NaN, infinite or signed
+    /// zeros, for blocks inside a band and at its end (lanes past it read its last depth):
+    /// `check(f, block, depths, want)` with `want` bit i `passes(z_i, d_i)`.
+    pub(crate) fn depth_cases(mut check: impl FnMut(CompareFunc, &Block, &[f32], u8)) {
+        let (w, rows) = (12usize, 4usize);
+        let vals = [0.0, -0.0, 0.25, 0.5, 1.0, f32::NAN, f32::INFINITY];
         let mut next = crate::sampler::xorshift(0xdead_beef);
         for &f in CompareFunc::ALL {
             for _ in 0..300 {
                 let depth: Vec<f32> = (0..w * rows)
                     .map(|_| vals[next() as usize % vals.len()])
                     .collect();
-                for (qx, qy) in [(0, 0), (4, 1), (6, 2), (8, 2)] {
+                // Two rows of four inside the band, and blocks past its end or its last row.
+                for (qx, qy) in [(0, 0), (4, 1), (8, 2), (10, 2), (6, 3)] {
                     let mut b = Block::default();
                     for i in 0..LANES {
                         let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
@@ -240,9 +240,14 @@ mod tests {
                     let want = (0..LANES).fold(0u8, |m, i| {
                         m | u8::from(f.passes(b.z[i], depth[b.k[i].min(last)])) << i
                     });
-                    assert_eq!(depth_mask(f, &b, &depth), want, "{f:?} at ({qx}, {qy})");
+                    check(f, &b, &depth, want);
                 }
             }
         }
+    }
+
+    #[test]
+    fn depth_masks_are_each_lanes_comparison() {
+        depth_cases(|f, b, depth, want| assert_eq!(depth_mask(f, b, depth), want, "{f:?}"));
     }
 }

@@ -900,37 +900,12 @@ mod tests {
 
     #[cfg(target_arch = "x86_64")]
     #[test]
-    fn the_avx2_depth_mask_is_the_plain_loops() {
-        // Every function on depths that tie, differ, are NaN or signed zeros, for blocks
-        // inside a band and at its end (the AVX2 front's two rows of four, or the plain loops).
-        use crate::names::Named;
-        if !crate::cpu::simd() {
-            return;
-        }
-        let (w, rows) = (12usize, 4usize);
-        let vals = [0.0, -0.0, 0.25, 0.5, 1.0, f32::NAN, f32::INFINITY];
-        let mut next = crate::sampler::xorshift(0x0de9_7400);
-        for &f in CompareFunc::ALL {
-            for _ in 0..300 {
-                let depth: Vec<f32> = (0..w * rows)
-                    .map(|_| vals[next() as usize % vals.len()])
-                    .collect();
-                for (qx, qy) in [(0, 0), (4, 1), (8, 2), (10, 2), (6, 3)] {
-                    let mut b = Block::default();
-                    let k0 = qy * w + qx;
-                    PlainFront::indices(
-                        k0,
-                        &std::array::from_fn(|i| LANE_DY[i] as usize * w + LANE_DX[i] as usize),
-                        &mut b.k,
-                    );
-                    b.z = std::array::from_fn(|_| vals[next() as usize % vals.len()]);
-                    assert_eq!(
-                        Avx2Front::depth_mask(f, &b, &depth),
-                        output::depth_mask(f, &b, &depth),
-                        "{f:?} at ({qx}, {qy})"
-                    );
-                }
-            }
+    fn the_avx2_depth_mask_is_each_lanes_comparison() {
+        // The AVX2 front's two rows of four inside a band, its plain loops at the band's end.
+        if crate::cpu::simd() {
+            output::tests::depth_cases(|f, b, depth, want| {
+                assert_eq!(Avx2Front::depth_mask(f, b, depth), want, "{f:?}");
+            });
         }
     }
 

@@ -1311,15 +1311,49 @@ mod tests {
                     // probes in every lane; -2 magnifies every lane; -3 mixes lanes 0-3,
                     // anisotropic, with lanes 4-7, round (one probe: the isotropic lookup) at
                     // slightly different levels of detail.
-                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0, -3.0] {
+                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0, -3.0, -4.0] {
+                        // -4: coordinates NaN and infinite in some lanes.
+                        let odd = spread == -4.0;
                         let aniso_fp = spread == -1.0;
                         let mixed = spread == -3.0;
                         let round = |k: usize| mixed && k >= 4;
                         let scale = if spread == -2.0 { 0.01 } else { 1.0 };
                         let spread = spread.max(0.0);
+                        let odd_s = [
+                            f32::NAN,
+                            0.3,
+                            f32::INFINITY,
+                            0.7,
+                            f32::NEG_INFINITY,
+                            -0.0,
+                            1.0,
+                            1e30,
+                        ];
+                        let odd_t = [
+                            0.2,
+                            f32::NAN,
+                            0.5,
+                            f32::NEG_INFINITY,
+                            0.0,
+                            f32::INFINITY,
+                            -1e30,
+                            0.9,
+                        ];
                         let fp = Lanes8 {
-                            s: std::array::from_fn(|k| 0.1 + 0.37 * k as f32 - 0.5),
-                            t: std::array::from_fn(|k| 0.9 - 0.21 * k as f32),
+                            s: std::array::from_fn(|k| {
+                                if odd {
+                                    odd_s[k]
+                                } else {
+                                    0.1 + 0.37 * k as f32 - 0.5
+                                }
+                            }),
+                            t: std::array::from_fn(|k| {
+                                if odd {
+                                    odd_t[k]
+                                } else {
+                                    0.9 - 0.21 * k as f32
+                                }
+                            }),
                             ds_dx: std::array::from_fn(|k| {
                                 if round(k) {
                                     0.03 + 0.001 * k as f32
