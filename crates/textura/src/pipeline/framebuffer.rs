@@ -3,7 +3,7 @@
 use glam::Vec4;
 use rayon::prelude::*;
 
-use super::raster::Setup;
+use super::raster::{Setup, LANES};
 use crate::error::{Error, Result};
 use crate::texture::{io, BaseFormat, Encoding, Image, Texture};
 
@@ -76,6 +76,19 @@ pub(crate) fn clear_value_depth(d: f32) -> f32 {
 #[must_use]
 pub fn from_rgba8(c: [u8; 4]) -> Vec4 {
     Vec4::new(c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32) / 255.0
+}
+
+/// [`from_rgba8`] of eight pixels (a block's lanes), channel by channel: the same division,
+/// one vector operation per channel.
+#[inline(always)]
+pub(crate) fn from_rgba8_lanes(px: &[[u8; 4]; LANES]) -> [[f32; LANES]; 4] {
+    let mut d = [[0f32; LANES]; 4];
+    for (c, dc) in d.iter_mut().enumerate() {
+        for i in 0..LANES {
+            dc[i] = f32::from(px[i][c]) / 255.0;
+        }
+    }
+    d
 }
 
 impl Framebuffer {

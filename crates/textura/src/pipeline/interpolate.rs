@@ -76,25 +76,32 @@ pub(crate) fn bary8(t: &Setup, e: &[[f64; LANES]; 3]) -> Bary {
     Bary { l, r, z }
 }
 
-/// Perspective-correct attribute slots `used` (bit `c` for slot `c`) of a block (eq. 14.9),
-/// lane by lane ([`slot8`] each).
+/// Perspective-correct attribute slots `varying` (bit `c` for slot `c`, none of them
+/// constant over the triangle: the rasteriser writes those once per triangle) of a block
+/// (eq. 14.9), lane by lane.
 #[inline(always)]
-pub(crate) fn interpolate8(t: &Setup, b: &Bary, used: u64, out: &mut [[f32; LANES]; NV]) {
-    let mut m = used;
+pub(crate) fn interpolate8(t: &Setup, b: &Bary, varying: u64, out: &mut [[f32; LANES]; NV]) {
+    let mut m = varying;
     while m != 0 {
         let c = m.trailing_zeros() as usize;
         m &= m - 1;
-        out[c] = slot8(t, b, c);
+        out[c] = varying8(t, b, c);
     }
 }
 
-/// Slot `c` of a block, perspective-correct (eq. 14.9): one vector operation chain. A slot
-/// constant over the triangle is its value.
+/// Slot `c` of a block, perspective-correct (eq. 14.9). A slot constant over the triangle is
+/// its value.
 #[inline(always)]
 pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
     if t.constant >> c & 1 == 1 {
         return [t.flat[c]; LANES];
     }
+    varying8(t, b, c)
+}
+
+/// Slot `c` of a block interpolated: one vector operation chain.
+#[inline(always)]
+fn varying8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
     let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
     let mut v = [0f32; LANES];
     for i in 0..LANES {

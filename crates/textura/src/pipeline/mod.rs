@@ -147,17 +147,12 @@ fn check(mesh: &Mesh, state: &DrawState<'_>) -> Result<DrawReport> {
 /// Stage 1, in parallel (each vertex is independent).
 fn vertex_stage(mesh: &Mesh, state: &DrawState<'_>) -> Vec<vertex::Processed> {
     let pd = vertex::PerDraw::new(state);
+    let process = |v| vertex::process(state, &pd, v);
     if mesh.vertices.len() <= SERIAL_VERTICES {
-        return mesh
-            .vertices
-            .iter()
-            .map(|v| vertex::process(state, &pd, v))
-            .collect();
+        mesh.vertices.iter().map(process).collect()
+    } else {
+        mesh.vertices.par_iter().map(process).collect()
     }
-    mesh.vertices
-        .par_iter()
-        .map(|v| vertex::process(state, &pd, v))
-        .collect()
 }
 
 /// Meshes of at most this many vertices are transformed and lit on the drawing thread: a

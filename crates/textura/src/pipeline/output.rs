@@ -2,8 +2,7 @@
 //! alpha test, depth test, blending with the destination, then the colour writes (GL's unorm
 //! conversion) and the depth writes.
 
-use glam::Vec4;
-
+use super::framebuffer::from_rgba8_lanes;
 use super::interpolate::Block;
 use super::raster::LANES;
 use super::state::{BlendFactor, CompareFunc, DrawState};
@@ -80,51 +79,58 @@ pub(crate) fn write_block(
         }
     }
     let mut ch = [c.r.0, c.g.0, c.b.0, c.a.0];
+    if let Some((sf, df)) = state.blend {
+        // Eight lanes at once, covered or not (only the covered are stored). A float colour
+        // buffer blends in f32, unclamped (17.3.6 with CLAMP_FRAGMENT_COLOR FIXED_ONLY).
+        let d = if hdr.is_empty() {
+            from_rgba8_lanes(&lanes_of(color, b))
+        } else {
+            let px = lanes_of(hdr, b);
+            std::array::from_fn(|c| std::array::from_fn(|i| px[i][c]))
+        };
+        blend_lanes(sf, df, &mut ch, &d, hdr.is_empty());
+    }
     if !hdr.is_empty() {
-        // A float colour buffer: blending and the writes in f32, unclamped (17.3.6 with
-        // CLAMP_FRAGMENT_COLOR FIXED_ONLY); the RGBA8 plane keeps the clamped conversion.
+        // The float plane takes the colours as they are; the RGBA8 plane keeps the clamped
+        // conversion.
         let mut m = bits;
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            let k = b.k[i];
-            let mut s = Vec4::new(ch[0][i], ch[1][i], ch[2][i], ch[3][i]);
-            if let Some((sf, df)) = state.blend {
-                let d = Vec4::from_array(hdr[k]);
-                s = s * sf.of(s, d) + d * df.of(s, d);
-            }
-            hdr[k] = s.to_array();
-            (0..4).for_each(|c| ch[c][i] = s[c]);
+            hdr[b.k[i]] = [ch[0][i], ch[1][i], ch[2][i], ch[3][i]];
         }
-    } else if let Some((sf, df)) = state.blend {
-        // Eight lanes at once, covered or not (only the covered are stored).
-        let px = lanes_of(color, b);
-        // `framebuffer::from_rgba8`, a channel at a time.
-        let mut d = [[0f32; LANES]; 4];
-        for (c, dc) in d.iter_mut().enumerate() {
-            for i in 0..LANES {
-                dc[i] = f32::from(px[i][c]) / 255.0;
-            }
-        }
-        blend_lanes(sf, df, &mut ch, &d);
     }
     store_block(state, b, bits, &Rgba8Pairs::from_lanes(&ch), color, depth);
 }
 
-/// Blending into a unorm buffer (17.3.6, FUNC_ADD) of eight lanes: source `s` becomes
-/// `s * sf + d * df`, clamped to [0, 1]. The operations of [`BlendFactor::of`] lane by lane,
-/// a channel at a time (one vector operation each): blending a lane at a time in `Vec4`s was
-/// a fifth of a blended scene's frame.
+/// Blending (17.3.6, FUNC_ADD) of eight lanes: source `s` becomes `s * sf + d * df`, clamped
+/// to [0, 1] for a unorm buffer (`clamp`). The operations of [`BlendFactor::of`] lane by
+/// lane, a channel at a time (one vector operation each): blending a lane at a time in
+/// `Vec4`s was a fifth of a blended scene's frame.
 #[inline(always)]
-fn blend_lanes(sf: BlendFactor, df: BlendFactor, s: &mut [[f32; LANES]; 4], d: &[[f32; LANES]; 4]) {
+fn blend_lanes(
+    sf: BlendFactor,
+    df: BlendFactor,
+    s: &mut [[f32; LANES]; 4],
+    d: &[[f32; LANES]; 4],
+    clamp: bool,
+) {
     let mut out = [[0f32; LANES]; 4];
     for (c, o) in out.iter_mut().enumerate() {
         let (fs, fd) = (sf.lanes(c, s, d), df.lanes(c, s, d));
         for i in 0..LANES {
             let x = s[c][i] * fs[i] + d[c][i] * fd[i];
-            // `Vec4::clamp`'s max then min (MAXPS, MINPS: NaN becomes 0).
-            let x = if x > 0.0 { x } else { 0.0 };
-            o[i] = if x < 1.0 { x } else { 1.0 };
+            o[i] = if clamp {
+                // `Vec4::clamp`'s max then min (MAXPS, MINPS: NaN becomes 0).
+                let x = if x > 0.0 { x } else { 0.0 };
+                if x < 1.0 {
+                    x
+                } else {
+                    1.0
+                }
+            } else {
+                x
+            };
         }
     }
     *s = out;
@@ -171,6 +177,7 @@ pub(crate) mod tests {
     use super::*;
     use crate::names::Named;
     use crate::pipeline::raster::{LANE_DX, LANE_DY};
+    use glam::Vec4;
 
     #[test]
     fn eight_lane_blending_is_each_lanes_vec4_formula() {
@@ -195,20 +202,29 @@ pub(crate) mod tests {
                             d[c][i] = (next() % 256) as f32 / 255.0;
                         }
                     }
-                    let want: [Vec4; LANES] = std::array::from_fn(|i| {
+                    let formula: [Vec4; LANES] = std::array::from_fn(|i| {
                         let si = Vec4::new(s[0][i], s[1][i], s[2][i], s[3][i]);
                         let di = Vec4::new(d[0][i], d[1][i], d[2][i], d[3][i]);
-                        (si * sf.of(si, di) + di * df.of(si, di)).clamp(Vec4::ZERO, Vec4::ONE)
+                        si * sf.of(si, di) + di * df.of(si, di)
                     });
-                    blend_lanes(sf, df, &mut s, &d);
-                    for i in 0..LANES {
-                        for c in 0..4 {
-                            assert!(
-                                s[c][i].to_bits() == want[i][c].to_bits(),
-                                "{sf:?} {df:?} lane {i} channel {c}: {} != {}",
-                                s[c][i],
-                                want[i][c]
-                            );
+                    // A unorm buffer's (clamped) and a float buffer's.
+                    for clamp in [true, false] {
+                        let mut got = s;
+                        blend_lanes(sf, df, &mut got, &d, clamp);
+                        for i in 0..LANES {
+                            let want = if clamp {
+                                formula[i].clamp(Vec4::ZERO, Vec4::ONE)
+                            } else {
+                                formula[i]
+                            };
+                            for c in 0..4 {
+                                assert!(
+                                    got[c][i].to_bits() == want[c].to_bits(),
+                                    "{sf:?} {df:?} clamp {clamp} lane {i} channel {c}: {} != {}",
+                                    got[c][i],
+                                    want[c]
+                                );
+                            }
                         }
                     }
                 }

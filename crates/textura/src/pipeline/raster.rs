@@ -711,21 +711,10 @@ impl Front for Avx2Front {
     #[inline(always)]
     fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
         use std::arch::x86_64::*;
-        let (k0, k1) = (b.k[0], b.k[2]);
-        if k1 + 4 > depth.len() {
-            return output::depth_mask(f, b, depth);
-        }
-        // SAFETY: as in `bary`; the two rows of four are inside `depth` (k0 < k1).
+        let d = output::lanes_of(depth, b);
+        // SAFETY: as in `bary`; the loads read whole arrays of eight.
         unsafe {
-            let (t, u) = (
-                _mm_castps_pd(_mm_loadu_ps(depth.as_ptr().add(k0))),
-                _mm_castps_pd(_mm_loadu_ps(depth.as_ptr().add(k1))),
-            );
-            // Lane order: the top row's first pair, the bottom's, then the second pairs.
-            let d = _mm256_set_m128(
-                _mm_castpd_ps(_mm_unpackhi_pd(t, u)),
-                _mm_castpd_ps(_mm_unpacklo_pd(t, u)),
-            );
+            let d = _mm256_loadu_ps(d.as_ptr());
             let z = _mm256_loadu_ps(b.z.as_ptr());
             // Rust's comparisons: ordered and quiet, but `!=`, which NaN passes.
             let m = match f {
@@ -975,8 +964,15 @@ mod tests {
                 t.edge(k, x * SUBPIXEL + SUBPIXEL / 2, y * SUBPIXEL + SUBPIXEL / 2) as f64
             })
         });
+        let bary = bary8(&t, &e);
         let mut out = [[0.0; LANES]; NV];
-        interpolate8(&t, &bary8(&t, &e), 0b111, &mut out);
+        for (c, o) in out.iter_mut().enumerate().take(3) {
+            *o = slot8(&t, &bary, c);
+        }
+        // The general path interpolates only the varying slots: the same numbers.
+        let mut varying = [[0.0; LANES]; NV];
+        interpolate8(&t, &bary, 0b111 & !t.constant, &mut varying);
+        assert_eq!(varying[1], out[1]);
         assert_eq!(out[0], [0.3; LANES]);
         assert_eq!(out[2], [1.0; LANES]);
         for i in 0..LANES {
