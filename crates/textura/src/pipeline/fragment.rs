@@ -339,16 +339,12 @@ pub(crate) fn planar(s: [f32; LANES], t: [f32; LANES], q: [f32; LANES]) -> Lanes
 #[inline(always)]
 pub(crate) fn cube(s: &[f32; LANES], t: &[f32; LANES], r: &[f32; LANES], bits: u8) -> Cube8 {
     let d = [derivs8(s), derivs8(t), derivs8(r)];
-    let mut c = Cube8 {
+    Cube8 {
+        r: [*s, *t, *r],
+        dr_dx: [d[0].0, d[1].0, d[2].0],
+        dr_dy: [d[0].1, d[1].1, d[2].1],
         bits,
-        ..Cube8::default()
-    };
-    for i in 0..LANES {
-        c.r[i] = Vec3::new(s[i], t[i], r[i]);
-        c.dr_dx[i] = Vec3::new(d[0].0[i], d[1].0[i], d[2].0[i]);
-        c.dr_dy[i] = Vec3::new(d[0].1[i], d[1].1[i], d[2].1[i]);
     }
-    c
 }
 
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block with [`Plan::direct`]

@@ -218,9 +218,12 @@ pub(crate) fn env_sample8(
                 ..Cube8::default()
             };
             for i in 0..LANES {
-                c.r[i] = d[i].value();
-                c.dr_dx[i] = Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx);
-                c.dr_dy[i] = Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy);
+                c.set_lane(
+                    i,
+                    d[i].value(),
+                    Vec3::new(d[i].x.dx, d[i].y.dx, d[i].z.dx),
+                    Vec3::new(d[i].x.dy, d[i].y.dy, d[i].z.dy),
+                );
             }
             sample(texture, &c, lod_bias, texels);
             return;

@@ -28,6 +28,8 @@
 
 use glam::{Vec2, Vec4};
 
+#[cfg(target_arch = "x86_64")]
+use super::bound::cube_footprints8_avx2;
 use super::bound::{cube_footprints8, BoundTexture, INCOMPLETE_COLOR};
 use super::filter::{self, Filtered, NoTrace};
 use super::lanes::{lane, Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
@@ -194,6 +196,11 @@ trait Kernels: Sized {
     ) -> bool {
         false
     }
+    /// Each lane's cube face and its footprint on it ([`cube_footprints8`]).
+    #[inline(always)]
+    fn cube_footprints(c: &Cube8) -> ([usize; LANES], Lanes8) {
+        cube_footprints8(c)
+    }
     /// Seamless LINEAR on face `face` of level `levels.0` (blended with level `d2` by
     /// `frac` where `levels.1` is `Some((d2, frac))`) into `out`; returns the lanes (bit `k`
     /// for lane `k`) whose results are not the seamless filter's (their texels cross a face
@@ -235,6 +242,11 @@ struct Avx2<W>(std::marker::PhantomData<W>);
 
 #[cfg(target_arch = "x86_64")]
 impl<W: Wrap8> Kernels for Avx2<W> {
+    #[inline(always)]
+    fn cube_footprints(c: &Cube8) -> ([usize; LANES], Lanes8) {
+        // SAFETY: as in `level`.
+        unsafe { cube_footprints8_avx2(c) }
+    }
     #[inline(always)]
     fn level(
         b: &BoundTexture<'_>,
@@ -1071,7 +1083,7 @@ fn cube_eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: 
         return;
     }
     // Lanes not asked for stand in with the first lane asked for.
-    let (faces, fp) = cube_footprints8(c);
+    let (faces, fp) = K::cube_footprints(c);
     // The faces of a complete cube map are squares of one size, so the level of detail is
     // the same whichever face it is computed on.
     if b.lanes_ok(true) {
@@ -1084,7 +1096,8 @@ fn cube_eight<K: Kernels, O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: 
     while m != 0 {
         let k = m.trailing_zeros() as usize;
         m &= m - 1;
-        out.set_lane(k, b.sample_cube(c.r[k], c.dr_dx[k], c.dr_dy[k], unit_bias));
+        let (r, dr_dx, dr_dy) = c.lane(k);
+        out.set_lane(k, b.sample_cube(r, dr_dx, dr_dy, unit_bias));
     }
 }
 
@@ -1216,14 +1229,23 @@ mod tests {
                     };
                     for k in 0..LANES {
                         let o = Vec3::new((k % 4) as f32, (k / 4) as f32, 0.0) * spread;
-                        c.r[k] = centre + o;
-                        c.dr_dx[k] = Vec3::new(scale, 0.1 * scale * rnd(), 0.0);
-                        c.dr_dy[k] = Vec3::new(0.0, scale, 0.2 * scale * rnd());
+                        let dx = Vec3::new(scale, 0.1 * scale * rnd(), 0.0);
+                        let dy = Vec3::new(0.0, scale, 0.2 * scale * rnd());
+                        c.set_lane(k, centre + o, dx, dy);
+                    }
+                    // Asked lanes with no direction: `select`'s +x stand-in.
+                    if round % 7 == 6 {
+                        let (_, dx, dy) = c.lane(1);
+                        c.set_lane(1, Vec3::new(f32::NAN, 1.0, 0.0), dx, dy);
+                        let (_, dx, dy) = c.lane(2);
+                        c.set_lane(2, Vec3::ZERO, dx, dy);
                     }
                     // A lane not asked for may hold anything.
                     if c.bits != 0xff {
-                        c.r[0] = Vec3::ZERO;
-                        c.dr_dx[3] = Vec3::splat(f32::NAN);
+                        let (_, dx, dy) = c.lane(0);
+                        c.set_lane(0, Vec3::ZERO, dx, dy);
+                        let (r, _, dy) = c.lane(3);
+                        c.set_lane(3, r, Vec3::splat(f32::NAN), dy);
                     }
                     for (form, (sample, sample_rgba8)) in forms.iter().enumerate() {
                         let mut out = Texels8::default();
@@ -1231,7 +1253,8 @@ mod tests {
                         let mut px = Rgba8Pairs::default();
                         sample_rgba8(&b, &c, 0.25, &mut px);
                         for k in (0..LANES).filter(|&k| c.bits >> k & 1 == 1) {
-                            let one = b.sample_cube(c.r[k], c.dr_dx[k], c.dr_dy[k], 0.25);
+                            let (r, dr_dx, dr_dy) = c.lane(k);
+                            let one = b.sample_cube(r, dr_dx, dr_dy, 0.25);
                             let lane = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
                             let at = format!(
                                 "{enc:?} (bordered {bordered}) {min:?} {mag:?} seamless {seamless} x{aniso} round {round} lane {k} form {form}"

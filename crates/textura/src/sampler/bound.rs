@@ -448,79 +448,192 @@ pub(super) fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footp
     )
 }
 
-/// [`cube_footprint`] of eight lanes at once (lanes outside `c.bits` take the first asked
-/// lane's direction), as plain loops without branches that the compiler vectorises: each
-/// lane's face of table 8.27 becomes a choice of component and sign. The same operations
-/// lane by lane as [`cube_footprint`], so the same bits (the cube tests compare them).
+/// [`cube_footprint`] of eight lanes (lanes outside `c.bits` take the first asked lane's
+/// direction), lane by lane: the plain kernels' form, and the reference for
+/// [`cube_footprints8_avx2`].
 #[inline(always)]
 pub(super) fn cube_footprints8(c: &Cube8) -> ([usize; LANES], Lanes8) {
-    /// `(s_c, t_c, m_a)` of `v` on the face with major axis x (`xm`), y (`ym`) or z, of
-    /// sign `pos`: table 8.27 ([`crate::texture::CubeFace::project`]).
-    #[inline(always)]
-    fn project(xm: bool, ym: bool, pos: bool, (x, y, z): (f32, f32, f32)) -> (f32, f32, f32) {
-        let sc = match (xm, ym, pos) {
-            (true, _, true) => -z,
-            (true, _, false) => z,
-            (false, true, _) | (false, false, true) => x,
-            (false, false, false) => -x,
-        };
-        let tc = match (xm, ym, pos) {
-            (false, true, true) => z,
-            (false, true, false) => -z,
-            _ => -y,
-        };
-        let ma = if xm {
-            x
-        } else if ym {
-            y
-        } else {
-            z
-        };
-        (sc, tc, ma)
-    }
     let first = c.bits.trailing_zeros() as usize % LANES;
     let mut faces = [0usize; LANES];
     let mut fp = Lanes8::default();
-    for k in 0..LANES {
+    for (k, face) in faces.iter_mut().enumerate() {
         let q = if c.bits >> k & 1 == 1 { k } else { first };
-        // `select`'s stand-in for a zero or non-finite direction.
-        let r = c.r[q];
-        let r = if r.is_finite() && r != Vec3::ZERO {
-            r
-        } else {
-            Vec3::X
-        };
-        let a = r.abs();
-        let xm = a.x >= a.y && a.x >= a.z;
-        let ym = !xm && a.y >= a.z;
-        let pos = if xm {
-            r.x >= 0.0
-        } else if ym {
-            r.y >= 0.0
-        } else {
-            r.z >= 0.0
-        };
-        faces[k] = if xm {
-            0
-        } else if ym {
-            2
-        } else {
-            4
-        } + usize::from(!pos);
-        let (sc, tc, ma) = project(xm, ym, pos, (r.x, r.y, r.z));
-        let inv = 1.0 / ma.abs();
-        fp.s[k] = 0.5 * (sc * inv + 1.0);
-        fp.t[k] = 0.5 * (tc * inv + 1.0);
-        let am = ma.abs();
-        let (dx, dy) = (c.dr_dx[q], c.dr_dy[q]);
-        let (dsc, dtc, dma) = project(xm, ym, pos, (dx.x, dx.y, dx.z));
-        let dam = dma * ma.signum();
-        fp.ds_dx[k] = 0.5 * (dsc * am - sc * dam) / (am * am);
-        fp.dt_dx[k] = 0.5 * (dtc * am - tc * dam) / (am * am);
-        let (dsc, dtc, dma) = project(xm, ym, pos, (dy.x, dy.y, dy.z));
-        let dam = dma * ma.signum();
-        fp.ds_dy[k] = 0.5 * (dsc * am - sc * dam) / (am * am);
-        fp.dt_dy[k] = 0.5 * (dtc * am - tc * dam) / (am * am);
+        let (r, dr_dx, dr_dy) = c.lane(q);
+        let (f, p) = cube_footprint(r, dr_dx, dr_dy);
+        *face = f;
+        (fp.s[k], fp.t[k]) = (p.st.x, p.st.y);
+        (fp.ds_dx[k], fp.dt_dx[k]) = (p.d_dx.x, p.d_dx.y);
+        (fp.ds_dy[k], fp.dt_dy[k]) = (p.d_dy.x, p.d_dy.y);
     }
     (faces, fp)
+}
+
+/// [`cube_footprints8`] by AVX2 intrinsics, the same operations in the same order lane by
+/// lane as [`cube_footprint`] (so the same bits; the cube tests compare them): each lane's
+/// face of table 8.27 becomes masks of its major axis and sign, each choice of component a
+/// blend by them, and the stand-ins (lanes not asked for, directions zero or not finite)
+/// blends too. (LLVM, left to vectorise the plain loops, gathered each lane's vectors one
+/// at a time: a fifth of a cube-mapped block's lookup.)
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) unsafe fn cube_footprints8_avx2(c: &Cube8) -> ([usize; LANES], Lanes8) {
+    use std::arch::x86_64::*;
+    // Helpers as `inline(always)` functions, not closures: a closure is compiled without
+    // the AVX2 of the function it is in, and its intrinsics become calls.
+    #[inline(always)]
+    unsafe fn neg(v: __m256) -> __m256 {
+        unsafe { _mm256_xor_ps(v, _mm256_set1_ps(-0.0)) }
+    }
+    #[inline(always)]
+    unsafe fn abs(v: __m256) -> __m256 {
+        unsafe { _mm256_andnot_ps(_mm256_set1_ps(-0.0), v) }
+    }
+    #[inline(always)]
+    unsafe fn finite(v: __m256) -> __m256 {
+        unsafe { _mm256_cmp_ps::<_CMP_LT_OQ>(abs(v), _mm256_set1_ps(f32::INFINITY)) }
+    }
+    #[inline(always)]
+    unsafe fn ge(a: __m256, b: __m256) -> __m256 {
+        unsafe { _mm256_cmp_ps::<_CMP_GE_OQ>(a, b) }
+    }
+    /// The lanes of `a`, lane `first`'s where `on` is clear.
+    #[inline(always)]
+    unsafe fn load(a: &[f32; LANES], first: usize, on: __m256) -> __m256 {
+        unsafe { _mm256_blendv_ps(_mm256_set1_ps(a[first]), _mm256_loadu_ps(a.as_ptr()), on) }
+    }
+    /// Table 8.27's `(s_c, t_c, m_a)` of `(x, y, z)` on each lane's face (`xm`, `ym`: x or
+    /// y major; `pos`: the major component's sign): s_c is -z, z on +x, -x; x on +y, -y,
+    /// +z; -x on -z. t_c is z, -z on +y, -y; -y elsewhere. m_a is the major component.
+    #[inline(always)]
+    unsafe fn project(
+        [x, y, z]: [__m256; 3],
+        [xm, ym, pos]: [__m256; 3],
+    ) -> (__m256, __m256, __m256) {
+        unsafe {
+            let sc = _mm256_blendv_ps(
+                _mm256_blendv_ps(neg(x), x, _mm256_or_ps(ym, pos)),
+                _mm256_blendv_ps(z, neg(z), pos),
+                xm,
+            );
+            let tc = _mm256_blendv_ps(neg(y), _mm256_blendv_ps(neg(z), z, pos), ym);
+            let ma = _mm256_blendv_ps(_mm256_blendv_ps(z, y, ym), x, xm);
+            (sc, tc, ma)
+        }
+    }
+    /// `0.5 * (dc * am - c * dam) / am2`: a face coordinate's derivative.
+    #[inline(always)]
+    unsafe fn derivative(c: __m256, dc: __m256, am: __m256, dam: __m256, am2: __m256) -> __m256 {
+        unsafe {
+            let n = _mm256_sub_ps(_mm256_mul_ps(dc, am), _mm256_mul_ps(c, dam));
+            _mm256_div_ps(_mm256_mul_ps(_mm256_set1_ps(0.5), n), am2)
+        }
+    }
+    // SAFETY: loads and stores of whole arrays of eight, register arithmetic; AVX2 by the
+    // caller's guarantee.
+    unsafe {
+        // Lanes not asked for take the first asked lane's values.
+        let first = c.bits.trailing_zeros() as usize % LANES;
+        let lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
+        let on = _mm256_castsi256_ps(_mm256_cmpeq_epi32(
+            _mm256_and_si256(_mm256_set1_epi32(i32::from(c.bits)), lane_bit),
+            lane_bit,
+        ));
+        let (x, y, z) = (
+            load(&c.r[0], first, on),
+            load(&c.r[1], first, on),
+            load(&c.r[2], first, on),
+        );
+        // `select`'s stand-in for a zero or non-finite direction: +x.
+        let zero = _mm256_setzero_ps();
+        let is_zero = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_EQ_OQ>(x, zero),
+            _mm256_and_ps(
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(y, zero),
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(z, zero),
+            ),
+        );
+        let ok = _mm256_andnot_ps(
+            is_zero,
+            _mm256_and_ps(finite(x), _mm256_and_ps(finite(y), finite(z))),
+        );
+        let one = _mm256_set1_ps(1.0);
+        let (x, y, z) = (
+            _mm256_blendv_ps(one, x, ok),
+            _mm256_and_ps(y, ok),
+            _mm256_and_ps(z, ok),
+        );
+        // The major axis (ties to x, then y) and its sign, as `CubeFace::major`.
+        let (ax, ay, az) = (abs(x), abs(y), abs(z));
+        let xm = _mm256_and_ps(ge(ax, ay), ge(ax, az));
+        let ym = _mm256_andnot_ps(xm, ge(ay, az));
+        let zm = _mm256_andnot_ps(
+            _mm256_or_ps(xm, ym),
+            _mm256_castsi256_ps(_mm256_set1_epi32(-1)),
+        );
+        let pos = _mm256_or_ps(
+            _mm256_and_ps(xm, ge(x, zero)),
+            _mm256_or_ps(
+                _mm256_and_ps(ym, ge(y, zero)),
+                _mm256_and_ps(zm, ge(z, zero)),
+            ),
+        );
+        // The face's index: 2 for y, 4 for z, plus 1 if negative.
+        let (ymi, zmi, posi) = (
+            _mm256_castps_si256(ym),
+            _mm256_castps_si256(zm),
+            _mm256_castps_si256(pos),
+        );
+        let face = _mm256_or_si256(
+            _mm256_or_si256(
+                _mm256_and_si256(ymi, _mm256_set1_epi32(2)),
+                _mm256_and_si256(zmi, _mm256_set1_epi32(4)),
+            ),
+            _mm256_andnot_si256(posi, _mm256_set1_epi32(1)),
+        );
+        let masks = [xm, ym, pos];
+        let (sc, tc, ma) = project([x, y, z], masks);
+        let am = abs(ma);
+        let inv = _mm256_div_ps(one, am);
+        let half = _mm256_set1_ps(0.5);
+        let mut fp = Lanes8::default();
+        _mm256_storeu_ps(
+            fp.s.as_mut_ptr(),
+            _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(sc, inv), one)),
+        );
+        _mm256_storeu_ps(
+            fp.t.as_mut_ptr(),
+            _mm256_mul_ps(half, _mm256_add_ps(_mm256_mul_ps(tc, inv), one)),
+        );
+        // `signum` of a non-zero number: 1 with its sign.
+        let sign = _mm256_or_ps(_mm256_and_ps(ma, _mm256_set1_ps(-0.0)), one);
+        let am2 = _mm256_mul_ps(am, am);
+        let dx = [
+            load(&c.dr_dx[0], first, on),
+            load(&c.dr_dx[1], first, on),
+            load(&c.dr_dx[2], first, on),
+        ];
+        let (dsc, dtc, dma) = project(dx, masks);
+        let dam = _mm256_mul_ps(dma, sign);
+        _mm256_storeu_ps(fp.ds_dx.as_mut_ptr(), derivative(sc, dsc, am, dam, am2));
+        _mm256_storeu_ps(fp.dt_dx.as_mut_ptr(), derivative(tc, dtc, am, dam, am2));
+        let dy = [
+            load(&c.dr_dy[0], first, on),
+            load(&c.dr_dy[1], first, on),
+            load(&c.dr_dy[2], first, on),
+        ];
+        let (dsc, dtc, dma) = project(dy, masks);
+        let dam = _mm256_mul_ps(dma, sign);
+        _mm256_storeu_ps(fp.ds_dy.as_mut_ptr(), derivative(sc, dsc, am, dam, am2));
+        _mm256_storeu_ps(fp.dt_dy.as_mut_ptr(), derivative(tc, dtc, am, dam, am2));
+        let mut f = [0i32; LANES];
+        _mm256_storeu_si256(f.as_mut_ptr().cast(), face);
+        let mut faces = [0usize; LANES];
+        for k in 0..LANES {
+            faces[k] = f[k] as usize;
+        }
+        (faces, fp)
+    }
 }

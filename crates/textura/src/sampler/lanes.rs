@@ -55,12 +55,40 @@ impl Lanes8 {
 /// Eight cube-map lookups: each lane's direction and its window-space derivatives (what
 /// [`super::BoundTexture::sample_cube`] takes), and which lanes are wanted (bit `k` for lane
 /// `k`; the others are not looked up, so they may hold anything).
+///
+/// Component by component (`r[0]` the eight lanes' x): the face selection and projection
+/// then run on whole registers of eight (a `Vec3` per lane had them gathered one lane at a
+/// time, a fifth of a cube-mapped block's lookup).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct Cube8 {
-    pub(crate) r: [Vec3; LANES],
-    pub(crate) dr_dx: [Vec3; LANES],
-    pub(crate) dr_dy: [Vec3; LANES],
+    /// The directions' x, y and z.
+    pub(crate) r: [[f32; LANES]; 3],
+    /// Their derivatives along window x.
+    pub(crate) dr_dx: [[f32; LANES]; 3],
+    /// Their derivatives along window y.
+    pub(crate) dr_dy: [[f32; LANES]; 3],
     pub(crate) bits: u8,
+}
+
+impl Cube8 {
+    /// Lane `k`'s direction and its derivatives along x and y.
+    #[inline(always)]
+    pub(crate) fn lane(&self, k: usize) -> (Vec3, Vec3, Vec3) {
+        let v = |a: &[[f32; LANES]; 3]| Vec3::new(a[0][k], a[1][k], a[2][k]);
+        (v(&self.r), v(&self.dr_dx), v(&self.dr_dy))
+    }
+
+    /// Sets lane `k`'s direction and its derivatives along x and y.
+    #[inline(always)]
+    pub(crate) fn set_lane(&mut self, k: usize, r: Vec3, dr_dx: Vec3, dr_dy: Vec3) {
+        for (a, v) in [
+            (&mut self.r, r),
+            (&mut self.dr_dx, dr_dx),
+            (&mut self.dr_dy, dr_dy),
+        ] {
+            (a[0][k], a[1][k], a[2][k]) = (v.x, v.y, v.z);
+        }
+    }
 }
 
 /// Eight RGBA results channel by channel: `[r, g, b, a]`, each of the eight lanes.
