@@ -34,7 +34,7 @@ use super::bound::{cube_footprints8, BoundTexture, INCOMPLETE_COLOR};
 use super::filter::{self, Filtered, NoTrace};
 use super::lanes::{lane, Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
-use super::{Footprint, MagFilter, Wrap};
+use super::{Footprint, MagFilter, MinFilter, Wrap};
 use crate::texture::image::to_unorm8x4;
 use crate::texture::{Encoding, Image, Target};
 
@@ -828,6 +828,54 @@ fn level_key(b: &BoundTexture<'_>, lambda: f32) -> (u32, u32, MagFilter) {
     )
 }
 
+/// Whether every lane's level of detail in `lam` reads the single level `key` (a [`reads`] of
+/// `Magnify` or `One`): `level_key(b, l) == key` for the eight, as one branch-free loop per
+/// kind of min filter over what [`lod::select`] computes (the same `base + lambda` and
+/// rounding), which vectorises. (Eight calls of `select`, whose rounding a closure had left
+/// as library calls, were half of a `*_MIPMAP_NEAREST` block's lookup.)
+#[inline(always)]
+fn lanes_read(b: &BoundTexture<'_>, lam: &[f32; LANES], key: (u32, u32, MagFilter)) -> bool {
+    let st = b.state();
+    let (base, q) = (b.base_level(), b.last_level());
+    // What a magnified lane reads matches or not whatever its lambda; a minified lane reads
+    // one level with the min filter's texel filter, or two.
+    let mag = reads(b, Levels::Magnify) == key;
+    let one = key.1 == u32::MAX && key.2 == st.min_filter.texel_filter();
+    let mut same = true;
+    match st.min_filter {
+        MinFilter::Nearest | MinFilter::Linear => {
+            let one = one && key.0 == base;
+            for &l in lam {
+                same &= if l <= 0.0 { mag } else { one };
+            }
+        }
+        MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+            let (qf, d) = (q as f32, key.0 as f32);
+            for &l in lam {
+                let bl = base as f32 + l;
+                let dl = if bl <= qf + 0.5 {
+                    (bl + 0.5).ceil() - 1.0
+                } else {
+                    qf
+                };
+                same &= if l <= 0.0 { mag } else { one & (dl == d) };
+            }
+        }
+        MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
+            // One level only at or beyond the last.
+            let (qf, one) = (q as f32, one && key.0 == q);
+            for &l in lam {
+                same &= if l <= 0.0 {
+                    mag
+                } else {
+                    one & (base as f32 + l >= qf)
+                };
+            }
+        }
+    }
+    same
+}
+
 /// What a lookup at `levels` reads, as [`at_lambdas`] and [`grouped`] tell lanes apart: one
 /// level (second field `u32::MAX`) and the filter inside it, magnification and a single
 /// minified level alike (a non-mipmapped LINEAR minifies with what LINEAR magnifies with), or
@@ -967,10 +1015,7 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
             // level both): lanes on either side of lambda = 0 then filter alike.
             let key = reads(b, first);
             let (d, f) = (key.0, key.2);
-            let same = (first == Levels::Magnify
-                && lam.iter().fold(true, |ok, &l| ok & (l <= 0.0)))
-                || lam.iter().all(|&l| level_key(b, l) == key);
-            if !same {
+            if !lanes_read(b, lam, key) {
                 return false;
             }
             if CUBE && b.seamless() && f == MagFilter::Linear {
@@ -1273,6 +1318,71 @@ mod tests {
             );
         }
         super::filter::NO_BORDERED_FACES.set(false);
+    }
+
+    #[test]
+    fn lanes_read_is_every_lanes_level_key() {
+        // The branch-free test of "all eight lanes read this single level" against
+        // `level_key` (`select`'s levels) lane by lane: every min and mag filter, base levels
+        // 0 and 2 (last levels 6 and 4), lambdas on and beside each rounding edge
+        // (`base + lambda + 1/2` an integer, `base + lambda` the last level), zero, signed
+        // zeros, NaN and infinities, mixed in blocks.
+        let img = Procedural::Random { seed: 5 }.generate(64, 64).unwrap();
+        let mut tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let mut edges = vec![0.0f32, -0.0, 1e-7, -1e-7, f32::NAN, f32::INFINITY];
+        edges.push(f32::NEG_INFINITY);
+        for i in 0..16 {
+            let x = 0.5 * i as f32 - 2.0;
+            edges.extend([x, x.next_up(), x.next_down()]);
+        }
+        let mut next = crate::sampler::xorshift(0x1a4b_da55);
+        let mut checked = [0usize; 2];
+        for base in [0u32, 2] {
+            tex.set_level_range(base, 1000);
+            for min in [
+                MinFilter::Nearest,
+                MinFilter::Linear,
+                MinFilter::NearestMipmapNearest,
+                MinFilter::LinearMipmapNearest,
+                MinFilter::NearestMipmapLinear,
+                MinFilter::LinearMipmapLinear,
+            ] {
+                for mag in [MagFilter::Nearest, MagFilter::Linear] {
+                    let state = SamplerState {
+                        min_filter: min,
+                        mag_filter: mag,
+                        ..SamplerState::default()
+                    };
+                    let b = state.bind(&tex).unwrap();
+                    for round in 0..3000 {
+                        // Blocks of one value, of two neighbouring values, and of any.
+                        let pick = |r: u32| edges[r as usize % edges.len()];
+                        let (a, c) = (pick(next()), pick(next()));
+                        let lam: [f32; LANES] = std::array::from_fn(|k| match round % 3 {
+                            0 => a,
+                            1 if next() % 2 == 0 => a,
+                            1 => c,
+                            _ => pick(next()),
+                        });
+                        for lead in [0, 3] {
+                            let key = level_key(&b, lam[lead]);
+                            if key.1 != u32::MAX {
+                                continue;
+                            }
+                            let want = lam.iter().all(|&l| level_key(&b, l) == key);
+                            assert_eq!(
+                                lanes_read(&b, &lam, key),
+                                want,
+                                "base {base} {min:?} {mag:?} lambdas {lam:?} key {key:?}"
+                            );
+                            checked[usize::from(want)] += 1;
+                        }
+                    }
+                }
+            }
+        }
+        // Both answers were asked for, many times.
+        assert!(checked.iter().all(|&n| n > 2000), "{checked:?}");
     }
 
     #[test]

@@ -110,7 +110,7 @@ pub enum Levels {
 /// NEAREST and LINEAR read `base`; `*_MIPMAP_NEAREST` take `ceil(base + lambda + 1/2) - 1`
 /// (the preferred rounding of eq. 8.15) or `q` beyond it; `*_MIPMAP_LINEAR` blend
 /// `floor(base + lambda)` and the next level by `frac(lambda)`, or take `q` alone beyond it.
-#[inline]
+#[inline(always)]
 #[must_use]
 pub fn select(lambda: f32, min: MinFilter, base: u32, q: u32) -> Levels {
     if lambda <= 0.0 {
