@@ -210,11 +210,6 @@ impl Plan {
             used,
         }
     }
-
-    /// One past the last slot of [`Plan::used`]: what the triangles' setup divides by w.
-    pub(crate) fn slots(&self) -> usize {
-        64 - self.used.leading_zeros() as usize
-    }
 }
 
 /// What every fragment of a draw is known to have as its primary colour `Cf` (the colour

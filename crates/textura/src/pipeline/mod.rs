@@ -223,9 +223,10 @@ struct SetupDraw {
     /// Two-sided per-vertex lighting: back faces take the back colours (Phong lights each
     /// fragment with the facing it has, in `fragment::shade_block`).
     back_colors: bool,
-    /// The attribute slots the draw reads: the shader's, unit 0's coordinates for the direct
-    /// path, and the back colours that replace the front ones.
-    n_attrs: usize,
+    /// The attribute slots the draw reads (bit `c` for slot `c`): the shader's, unit 0's
+    /// coordinates for the direct path, the back colours that replace the front ones and
+    /// the periodic coordinates whose seams are resolved.
+    attrs: u64,
     /// Per-vertex mappings with a periodic coordinate (atan2's seam): the slots to resolve.
     seams: Vec<usize>,
     /// The framebuffer's size.
@@ -237,12 +238,13 @@ impl SetupDraw {
     fn new(state: &DrawState<'_>, plan: &Plan, size: (u32, u32)) -> SetupDraw {
         let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
             && matches!(state.shading, Shading::Flat | Shading::Gouraud);
-        let mut n_attrs = plan.slots();
+        let range = |a: usize, n: usize| ((1u64 << n) - 1) << a;
+        let mut attrs = plan.used;
         if plan.direct.is_some() {
-            n_attrs = n_attrs.max(vertex::TEX + 4);
+            attrs |= range(vertex::TEX, 4);
         }
         if back_colors {
-            n_attrs = n_attrs.max(vertex::BACK_SECONDARY + 4);
+            attrs |= range(vertex::BACK_PRIMARY, 8);
         }
         let seams = state
             .units
@@ -254,10 +256,13 @@ impl SetupDraw {
                     .filter(|m| m.per == crate::mapping::Per::Vertex)?;
                 Some(vertex::TEX + 4 * u + um.periodic()?)
             })
-            .collect();
+            .collect::<Vec<_>>();
+        for &c in &seams {
+            attrs |= 1 << c;
+        }
         SetupDraw {
             back_colors,
-            n_attrs,
+            attrs,
             seams,
             size,
         }
@@ -276,7 +281,7 @@ fn setup_run(
 ) -> (usize, Vec<Setup>) {
     let SetupDraw {
         back_colors,
-        n_attrs,
+        attrs,
         ref seams,
         size,
     } = *draw;
@@ -297,7 +302,7 @@ fn setup_run(
             };
             s
         };
-        let kept = s.set_up(tri, provoking, &state.viewport, size, n_attrs)
+        let kept = s.set_up(tri, provoking, &state.viewport, size, attrs)
             && match state.cull {
                 Cull::None => true,
                 Cull::Back => s.front,
@@ -313,7 +318,7 @@ fn setup_run(
             s.use_back_colors();
         }
         if !state.perspective_correct {
-            s.make_affine(n_attrs);
+            s.make_affine(attrs);
         }
         used += usize::from(in_slots);
     };

@@ -53,6 +53,17 @@ pub struct Setup {
     pub(crate) attrs: [[f32; NV]; 3],
 }
 
+/// The groups of eight attribute slots (bit `g` for slots `8g..8g + 8`) that hold one of
+/// `slots` (bit `c` for slot `c`): what a triangle's setup divides by w.
+#[inline(always)]
+fn slot_groups(slots: u64) -> u8 {
+    let mut g = 0u8;
+    for i in 0..NV / 8 {
+        g |= u8::from(slots >> (8 * i) & 0xff != 0) << i;
+    }
+    g
+}
+
 /// `x.round() as i64` (half away from zero, saturating) without the library call `round`
 /// is on x86-64's baseline: truncate, then step by one where the fraction is a half or more
 /// (`x - trunc(x)` is exact). At `|x| >= 2^52` every f64 is an integer already.
@@ -82,8 +93,9 @@ impl Setup {
         inv_area: 0.0,
     };
 
-    /// Sets up the window-space triangle of three clipped vertices; None if degenerate
-    /// (zero area after snapping) or not finite. See [`Setup::set_up`].
+    /// Sets up the window-space triangle of three clipped vertices, its attribute slots
+    /// `0..slots`; None if degenerate (zero area after snapping) or not finite. See
+    /// [`Setup::set_up`].
     #[must_use]
     pub fn new(
         v: [&Processed; 3],
@@ -93,26 +105,32 @@ impl Setup {
         slots: usize,
     ) -> Option<Setup> {
         let mut s = Setup::ZERO;
+        let slots = if slots >= NV {
+            u64::MAX
+        } else {
+            (1u64 << slots) - 1
+        };
         s.set_up(v, provoking, vp, size, slots).then_some(s)
     }
 
     /// [`Setup::new`] into `self` (a draw sets its triangles up in place in their list: a
     /// setup is a kilobyte, and copying it twice per triangle was a fifth of a
     /// small-triangle mesh's frame); `false` if the triangle is degenerate or not finite.
-    /// Every field is written but the attribute slots past `slots`: only `0..slots` are set
-    /// up (divided by w, tested for being constant); the others keep what they held (zero,
-    /// or an earlier draw's values: see [`super::framebuffer::SetupList`]) and are never
-    /// read by the draw (a lit mesh's small triangles spent a quarter of their frame on
-    /// all 64 of them).
+    /// Every field is written but the attribute slots: only the groups of eight slots that
+    /// hold one of `slots` (bit `c` for slot `c`) are set up (divided by w, tested for being
+    /// constant); the others keep what they held (zero, or an earlier draw's values: see
+    /// [`super::framebuffer::SetupList`]) and are never read by the draw (a lit mesh's small
+    /// triangles spent a quarter of their frame on all 64 of them, and a third of the
+    /// set-up on the 32 texture coordinates between the primary and secondary colours of
+    /// an untextured draw with a separate specular colour).
     pub(crate) fn set_up(
         &mut self,
         v: [&Processed; 3],
         provoking: &Processed,
         vp: &Viewport,
         (width, height): (u32, u32),
-        slots: usize,
+        slots: u64,
     ) -> bool {
-        let slots = slots.min(NV);
         let mut x = [0i64; 3];
         let mut y = [0i64; 3];
         let mut z = [0f32; 3];
@@ -135,9 +153,13 @@ impl Setup {
         }
         let front = area > 0;
         // Compared bit for bit, on the attributes before the division by w: eight slots at
-        // a time (a compare and a mask), the slots past `slots` masked off.
+        // a time (a compare and a mask), only the groups set up.
+        let groups = slot_groups(slots);
         let mut constant = 0u64;
-        for g in 0..slots.div_ceil(8) {
+        let mut todo = groups;
+        while todo != 0 {
+            let g = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
             let mut m = 0u8;
             for i in 0..8 {
                 let c = 8 * g + i;
@@ -145,9 +167,6 @@ impl Setup {
                 m |= u8::from((a == v[1].attrs[c].to_bits()) & (a == v[2].attrs[c].to_bits())) << i;
             }
             constant |= u64::from(m) << (8 * g);
-        }
-        if slots < NV {
-            constant &= (1u64 << slots) - 1;
         }
         // Counter-clockwise, so that inside is E >= 0 for all edges: a back face's vertices
         // 1 and 2 trade places.
@@ -174,13 +193,22 @@ impl Setup {
         if minx > maxx || miny > maxy {
             return false;
         }
-        for (k, &src) in order.iter().enumerate() {
-            let iw = inv_w[k];
-            for (a, b) in self.attrs[k][..slots].iter_mut().zip(&v[src].attrs) {
-                *a = b * iw;
+        let mut todo = groups;
+        while todo != 0 {
+            let g = todo.trailing_zeros() as usize;
+            todo &= todo - 1;
+            let r = 8 * g..8 * g + 8;
+            for (k, &src) in order.iter().enumerate() {
+                let iw = inv_w[k];
+                for (a, b) in self.attrs[k][r.clone()]
+                    .iter_mut()
+                    .zip(&v[src].attrs[r.clone()])
+                {
+                    *a = b * iw;
+                }
             }
+            self.flat[r.clone()].copy_from_slice(&provoking.attrs[r]);
         }
-        self.flat[..slots].copy_from_slice(&provoking.attrs[..slots]);
         (self.x, self.y, self.z, self.inv_w) = (x, y, z, inv_w);
         self.constant = constant;
         self.front = front;
@@ -216,12 +244,15 @@ impl Setup {
         }
     }
 
-    /// Interpolates this triangle's attribute slots `0..slots` affinely in window space
-    /// (FASTEST): the attributes are taken back from their division by w, and the weights no
-    /// longer divide.
-    pub(crate) fn make_affine(&mut self, slots: usize) {
+    /// Interpolates this triangle's attribute slots (those [`Setup::set_up`] set up for
+    /// `slots`) affinely in window space (FASTEST): the attributes are taken back from their
+    /// division by w, and the weights no longer divide.
+    pub(crate) fn make_affine(&mut self, slots: u64) {
+        let groups = slot_groups(slots);
         for (a, iw) in self.attrs.iter_mut().zip(self.inv_w) {
-            a[..slots.min(NV)].iter_mut().for_each(|x| *x /= iw);
+            for g in (0..NV / 8).filter(|g| groups >> g & 1 == 1) {
+                a[8 * g..8 * g + 8].iter_mut().for_each(|x| *x /= iw);
+            }
         }
         self.inv_w = [1.0; 3];
     }
@@ -925,6 +956,61 @@ mod tests {
         }
         for x in xs {
             assert_eq!(round_i64(x), x.round() as i64, "{x}");
+        }
+    }
+
+    #[test]
+    fn set_up_writes_only_the_groups_of_eight_holding_a_slot_asked_for() {
+        // Slots 2 and 37 asked for: groups 0..8 and 32..40 are divided by w (and the
+        // provoking vertex's copied, constancy tested); every other slot keeps what the
+        // setup held, and carries no constant bit. Slot 5 and 33 are constant, slot 12 is
+        // too but outside the groups.
+        let (w, h) = (64u32, 64u32);
+        let win = [(4.0f32, 4.0f32), (60.0, 8.0), (20.0, 58.0)];
+        let ws = [1.0f32, 2.0, 4.0];
+        let v: [Processed; 3] = std::array::from_fn(|k| {
+            let (x, y) = win[k];
+            let ndc = Vec4::new(x / w as f32 * 2.0 - 1.0, y / h as f32 * 2.0 - 1.0, 0.0, 1.0);
+            let attrs = std::array::from_fn(|c| match c {
+                5 | 12 | 33 => 0.25,
+                _ => (c * 3 + k) as f32 * 0.125,
+            });
+            Processed {
+                clip: ndc * ws[k],
+                attrs,
+            }
+        });
+        let mut t = Setup::ZERO;
+        t.attrs = [[-7.0; NV]; 3];
+        t.flat = [-7.0; NV];
+        let asked = 1u64 << 2 | 1 << 37;
+        let vp = Viewport::full(w, h);
+        assert!(t.set_up([&v[0], &v[1], &v[2]], &v[2], &vp, (w, h), asked));
+        let set_up = |c: usize| c < 8 || (32..40).contains(&c);
+        for c in 0..NV {
+            for k in 0..3 {
+                let want = if set_up(c) {
+                    v[k].attrs[c] * (1.0 / ws[k])
+                } else {
+                    -7.0
+                };
+                assert_eq!(t.attrs[k][c], want, "slot {c} vertex {k}");
+            }
+            let flat = if set_up(c) { v[2].attrs[c] } else { -7.0 };
+            assert_eq!(t.flat[c], flat, "slot {c}");
+        }
+        assert_eq!(t.constant, 1 << 5 | 1 << 33);
+        // Taken back to affine: the same groups multiplied by w again, the others untouched.
+        t.make_affine(asked);
+        for c in 0..NV {
+            for k in 0..3 {
+                let want = if set_up(c) {
+                    v[k].attrs[c] * (1.0 / ws[k]) / (1.0 / ws[k])
+                } else {
+                    -7.0
+                };
+                assert_eq!(t.attrs[k][c], want, "affine slot {c} vertex {k}");
+            }
         }
     }
 
