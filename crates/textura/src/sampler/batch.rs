@@ -1358,9 +1358,9 @@ mod tests {
                         // Blocks of one value, of two neighbouring values, and of any.
                         let pick = |r: u32| edges[r as usize % edges.len()];
                         let (a, c) = (pick(next()), pick(next()));
-                        let lam: [f32; LANES] = std::array::from_fn(|k| match round % 3 {
+                        let lam: [f32; LANES] = std::array::from_fn(|_| match round % 3 {
                             0 => a,
-                            1 if next() % 2 == 0 => a,
+                            1 if next().is_multiple_of(2) => a,
                             1 => c,
                             _ => pick(next()),
                         });
