@@ -610,24 +610,20 @@ pub(super) unsafe fn cube_footprints8_avx2(c: &Cube8) -> ([usize; LANES], Lanes8
         // `signum` of a non-zero number: 1 with its sign.
         let sign = _mm256_or_ps(_mm256_and_ps(ma, _mm256_set1_ps(-0.0)), one);
         let am2 = _mm256_mul_ps(am, am);
-        let dx = [
-            load(&c.dr_dx[0], first, on),
-            load(&c.dr_dx[1], first, on),
-            load(&c.dr_dx[2], first, on),
-        ];
-        let (dsc, dtc, dma) = project(dx, masks);
-        let dam = _mm256_mul_ps(dma, sign);
-        _mm256_storeu_ps(fp.ds_dx.as_mut_ptr(), derivative(sc, dsc, am, dam, am2));
-        _mm256_storeu_ps(fp.dt_dx.as_mut_ptr(), derivative(tc, dtc, am, dam, am2));
-        let dy = [
-            load(&c.dr_dy[0], first, on),
-            load(&c.dr_dy[1], first, on),
-            load(&c.dr_dy[2], first, on),
-        ];
-        let (dsc, dtc, dma) = project(dy, masks);
-        let dam = _mm256_mul_ps(dma, sign);
-        _mm256_storeu_ps(fp.ds_dy.as_mut_ptr(), derivative(sc, dsc, am, dam, am2));
-        _mm256_storeu_ps(fp.dt_dy.as_mut_ptr(), derivative(tc, dtc, am, dam, am2));
+        for (dr, ds, dt) in [
+            (&c.dr_dx, &mut fp.ds_dx, &mut fp.dt_dx),
+            (&c.dr_dy, &mut fp.ds_dy, &mut fp.dt_dy),
+        ] {
+            let d = [
+                load(&dr[0], first, on),
+                load(&dr[1], first, on),
+                load(&dr[2], first, on),
+            ];
+            let (dsc, dtc, dma) = project(d, masks);
+            let dam = _mm256_mul_ps(dma, sign);
+            _mm256_storeu_ps(ds.as_mut_ptr(), derivative(sc, dsc, am, dam, am2));
+            _mm256_storeu_ps(dt.as_mut_ptr(), derivative(tc, dtc, am, dam, am2));
+        }
         let mut f = [0i32; LANES];
         _mm256_storeu_si256(f.as_mut_ptr().cast(), face);
         let mut faces = [0usize; LANES];
