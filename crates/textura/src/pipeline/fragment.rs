@@ -20,12 +20,12 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 use super::interpolate::{derivs8, Block};
 use super::mapped::{self, EnvSample, SpaceXf};
 use super::output::{store_block, write_block};
-use super::raster::LANES;
+use super::raster::{Setup, LANES};
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
 use super::texenv::{Chan, Combine, EnvMode, EnvRun, Inputs, Rgba, F8};
 use super::vertex::{
-    vec4_at, Processed, BACK_PRIMARY, BUMP_ST, EYE, NORMAL, NV, PRIMARY, SECONDARY, TANGENT, TEX,
+    vec4_at, Processed, BACK_PRIMARY, BUMP_ST, EYE, NORMAL, PRIMARY, SECONDARY, TANGENT, TEX,
 };
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
@@ -380,7 +380,7 @@ pub(crate) fn shade_direct(
 pub(crate) fn shade_block(
     state: &DrawState<'_>,
     plan: &Plan,
-    flat: Option<&[f32; NV]>,
+    flat: Option<&Setup>,
     front: bool,
     b: &mut Block,
     bits: u8,
@@ -529,10 +529,10 @@ pub(crate) fn shade_block(
         // are not the draw's, see `Setup::set_up`; unread, it is zero, as the vertex stage
         // leaves it without SEPARATE_SPECULAR_COLOR.)
         (None, Some(f)) => (
-            lanes_of(&[vec4_at(f, PRIMARY); LANES]),
+            lanes_of(&[f.flat4(PRIMARY); LANES]),
             lanes_of(
                 &[if plan.used >> SECONDARY & 1 == 1 {
-                    vec4_at(f, SECONDARY)
+                    f.flat4(SECONDARY)
                 } else {
                     Vec4::ZERO
                 }; LANES],

@@ -94,7 +94,7 @@ pub(crate) fn interpolate8(t: &Setup, b: &Bary, varying: u64, out: &mut [[f32; L
 #[inline(always)]
 pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
     if t.constant >> c & 1 == 1 {
-        return [t.flat[c]; LANES];
+        return [t.flat(c); LANES];
     }
     varying8(t, b, c)
 }
@@ -102,7 +102,7 @@ pub(crate) fn slot8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
 /// Slot `c` of a block interpolated: one vector operation chain.
 #[inline(always)]
 fn varying8(t: &Setup, b: &Bary, c: usize) -> [f32; LANES] {
-    let (a0, a1, a2) = (t.attrs[0][c], t.attrs[1][c], t.attrs[2][c]);
+    let (a0, a1, a2) = (t.attr(0, c), t.attr(1, c), t.attr(2, c));
     let mut v = [0f32; LANES];
     for i in 0..LANES {
         v[i] = (b.l[0][i] * a0 + b.l[1][i] * a1 + b.l[2][i] * a2) * b.r[i];

@@ -23,13 +23,24 @@ use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECOND
 /// Sub-pixel resolution: 8 bits.
 pub const SUBPIXEL: i64 = 256;
 
+/// Eight attribute slots `8g..8g + 8` of a triangle ([`Setup::groups`]): at its three
+/// vertices divided by w, then at the provoking vertex as they are (flat shading). Two cache
+/// lines, so a draw's setups and reads touch only the lines of the groups it uses.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+pub(crate) struct SlotGroup {
+    pub(crate) v: [[f32; 8]; 3],
+    pub(crate) flat: [f32; 8],
+}
+
 /// A triangle ready to rasterise: counter-clockwise, snapped, attributes divided by w.
 ///
 /// `repr(C)`, fields in the order the rasteriser first reads them: what every triangle needs
-/// (corners, bounds, area, constant slots) in its first two cache lines, then the provoking
-/// vertex's slots and the three vertices' (of which a draw reads its first few). Left to
-/// Rust's layout, the bounds sat after the kilobyte of attributes: one more cache miss per
-/// triangle.
+/// (corners, bounds, area, constant slots) in its first two cache lines, then the attribute
+/// slots by groups of eight, each group's three vertices and provoking vertex together (a
+/// draw reads a few groups). Left to Rust's layout, the bounds sat after the kilobyte of
+/// attributes: one more cache miss per triangle; with the slots vertex by vertex, a
+/// small-triangle draw's setup wrote and read 6-10 cache lines, by groups 4-6.
 #[derive(Clone, Debug)]
 #[repr(C)]
 pub struct Setup {
@@ -47,11 +58,13 @@ pub struct Setup {
     pub(crate) inv_w: [f32; 3],
     /// Whether the triangle is front-facing (counter-clockwise as submitted).
     pub front: bool,
-    /// The provoking vertex's attributes (flat shading).
-    pub(crate) flat: [f32; NV],
-    /// Attributes divided by clip w (for perspective-correct interpolation).
-    pub(crate) attrs: [[f32; NV]; 3],
+    /// The attribute slots by groups of eight: divided by clip w at the three vertices (for
+    /// perspective-correct interpolation), as they are at the provoking vertex (flat
+    /// shading).
+    pub(crate) groups: [SlotGroup; NV / 8],
 }
+
+const _: () = assert!(std::mem::size_of::<Setup>() == 128 + NV / 8 * 128);
 
 /// The groups of eight attribute slots (bit `g` for slots `8g..8g + 8`) that hold one of
 /// `slots` (bit `c` for slot `c`): what a triangle's setup divides by w.
@@ -85,8 +98,10 @@ impl Setup {
         y: [0; 3],
         z: [0.0; 3],
         inv_w: [0.0; 3],
-        attrs: [[0.0; NV]; 3],
-        flat: [0.0; NV],
+        groups: [SlotGroup {
+            v: [[0.0; 8]; 3],
+            flat: [0.0; 8],
+        }; NV / 8],
         constant: 0,
         front: false,
         bounds: [0; 4],
@@ -198,16 +213,14 @@ impl Setup {
             let g = todo.trailing_zeros() as usize;
             todo &= todo - 1;
             let r = 8 * g..8 * g + 8;
+            let group = &mut self.groups[g];
             for (k, &src) in order.iter().enumerate() {
                 let iw = inv_w[k];
-                for (a, b) in self.attrs[k][r.clone()]
-                    .iter_mut()
-                    .zip(&v[src].attrs[r.clone()])
-                {
+                for (a, b) in group.v[k].iter_mut().zip(&v[src].attrs[r.clone()]) {
                     *a = b * iw;
                 }
             }
-            self.flat[r.clone()].copy_from_slice(&provoking.attrs[r]);
+            group.flat.copy_from_slice(&provoking.attrs[r]);
         }
         (self.x, self.y, self.z, self.inv_w) = (x, y, z, inv_w);
         self.constant = constant;
@@ -225,17 +238,16 @@ impl Setup {
         #[cfg(target_arch = "x86_64")]
         {
             use std::arch::x86_64::{_mm_prefetch, _MM_HINT_T0};
-            let lo = used.trailing_zeros().min(NV as u32 - 1) as usize;
-            let hi = (63 - used.leading_zeros().min(63)) as usize;
-            let lines: [*const i8; 8] = [
+            let lo = used.trailing_zeros().min(NV as u32 - 1) as usize / 8;
+            let hi = (63 - used.leading_zeros().min(63)) as usize / 8;
+            let (a, b) = (&self.groups[lo], &self.groups[hi]);
+            let lines: [*const i8; 6] = [
                 (self as *const Setup).cast(),
                 (&self.constant as *const u64).cast(),
-                (&self.attrs[0][lo] as *const f32).cast(),
-                (&self.attrs[1][lo] as *const f32).cast(),
-                (&self.attrs[2][lo] as *const f32).cast(),
-                (&self.attrs[0][hi] as *const f32).cast(),
-                (&self.attrs[1][hi] as *const f32).cast(),
-                (&self.attrs[2][hi] as *const f32).cast(),
+                (&a.v[0] as *const [f32; 8]).cast(),
+                (&a.v[2] as *const [f32; 8]).cast(),
+                (&b.v[0] as *const [f32; 8]).cast(),
+                (&b.v[2] as *const [f32; 8]).cast(),
             ];
             for p in lines {
                 // SAFETY: prefetching is a hint and never faults; SSE is x86-64's baseline.
@@ -249,9 +261,9 @@ impl Setup {
     /// division by w, and the weights no longer divide.
     pub(crate) fn make_affine(&mut self, slots: u64) {
         let groups = slot_groups(slots);
-        for (a, iw) in self.attrs.iter_mut().zip(self.inv_w) {
-            for g in (0..NV / 8).filter(|g| groups >> g & 1 == 1) {
-                a[8 * g..8 * g + 8].iter_mut().for_each(|x| *x /= iw);
+        for g in (0..NV / 8).filter(|g| groups >> g & 1 == 1) {
+            for (a, iw) in self.groups[g].v.iter_mut().zip(self.inv_w) {
+                a.iter_mut().for_each(|x| *x /= iw);
             }
         }
         self.inv_w = [1.0; 3];
@@ -262,12 +274,36 @@ impl Setup {
     /// [`SECONDARY`] at every vertex, the provoking one included.
     pub(crate) fn use_back_colors(&mut self) {
         for (to, from) in [(PRIMARY, BACK_PRIMARY), (SECONDARY, BACK_SECONDARY)] {
-            for a in self.attrs.iter_mut().chain(std::iter::once(&mut self.flat)) {
-                a.copy_within(from..from + 4, to);
+            // Four slots from a multiple of four: inside one group.
+            for i in 0..4 {
+                let (f, t) = ((from + i) / 8, (to + i) / 8);
+                let (fi, ti) = ((from + i) % 8, (to + i) % 8);
+                for k in 0..3 {
+                    self.groups[t].v[k][ti] = self.groups[f].v[k][fi];
+                }
+                self.groups[t].flat[ti] = self.groups[f].flat[fi];
             }
             let bits = (self.constant >> from) & 0xf;
             self.constant = (self.constant & !(0xf << to)) | (bits << to);
         }
+    }
+
+    /// Slot `c` at vertex `k`, divided by w.
+    #[inline(always)]
+    pub(crate) fn attr(&self, k: usize, c: usize) -> f32 {
+        self.groups[c / 8].v[k][c % 8]
+    }
+
+    /// Slot `c` at the provoking vertex (flat shading).
+    #[inline(always)]
+    pub(crate) fn flat(&self, c: usize) -> f32 {
+        self.groups[c / 8].flat[c % 8]
+    }
+
+    /// Slots `c..c + 4` at the provoking vertex, `c` a multiple of four (a colour).
+    #[inline(always)]
+    pub(crate) fn flat4(&self, c: usize) -> glam::Vec4 {
+        super::vertex::vec4_at(&self.groups[c / 8].flat, c % 8)
     }
 
     /// Edge function `k` (opposite vertex `k`) at sub-pixel point `(px, py)`: twice the signed
@@ -813,7 +849,7 @@ fn rasterize_band<F: Front>(
         while m != 0 {
             let c = m.trailing_zeros() as usize;
             m &= m - 1;
-            blk.a[c] = [t.flat[c]; LANES];
+            blk.a[c] = [t.flat(c); LANES];
         }
     }
     let ((xa, xb), (ya, yb)) = (walk.x, walk.y);
@@ -883,7 +919,7 @@ fn shade<F: Front>(
         return;
     }
     interpolate8(t, bary, plan.used & !t.constant, &mut blk.a);
-    let flat = (state.shading == Shading::Flat).then_some(&t.flat);
+    let flat = (state.shading == Shading::Flat).then_some(t);
     fragment::shade_block(
         state,
         plan,
@@ -981,8 +1017,10 @@ mod tests {
             }
         });
         let mut t = Setup::ZERO;
-        t.attrs = [[-7.0; NV]; 3];
-        t.flat = [-7.0; NV];
+        t.groups = [SlotGroup {
+            v: [[-7.0; 8]; 3],
+            flat: [-7.0; 8],
+        }; NV / 8];
         let asked = 1u64 << 2 | 1 << 37;
         let vp = Viewport::full(w, h);
         assert!(t.set_up([&v[0], &v[1], &v[2]], &v[2], &vp, (w, h), asked));
@@ -994,10 +1032,10 @@ mod tests {
                 } else {
                     -7.0
                 };
-                assert_eq!(t.attrs[k][c], want, "slot {c} vertex {k}");
+                assert_eq!(t.attr(k, c), want, "slot {c} vertex {k}");
             }
             let flat = if set_up(c) { v[2].attrs[c] } else { -7.0 };
-            assert_eq!(t.flat[c], flat, "slot {c}");
+            assert_eq!(t.flat(c), flat, "slot {c}");
         }
         assert_eq!(t.constant, 1 << 5 | 1 << 33);
         // Taken back to affine: the same groups multiplied by w again, the others untouched.
@@ -1009,7 +1047,7 @@ mod tests {
                 } else {
                     -7.0
                 };
-                assert_eq!(t.attrs[k][c], want, "affine slot {c} vertex {k}");
+                assert_eq!(t.attr(k, c), want, "affine slot {c} vertex {k}");
             }
         }
     }
@@ -1064,7 +1102,7 @@ mod tests {
         for i in 0..LANES {
             // Eq. 14.9 in f64, with the setup's (possibly reordered) vertices.
             let l: [f64; 3] = std::array::from_fn(|k| e[k][i] * t.inv_area);
-            let num: f64 = (0..3).map(|k| l[k] * t.attrs[k][1] as f64).sum();
+            let num: f64 = (0..3).map(|k| l[k] * t.attr(k, 1) as f64).sum();
             let den: f64 = (0..3).map(|k| l[k] * t.inv_w[k] as f64).sum();
             assert!((out[1][i] as f64 - num / den).abs() < 1e-6, "lane {i}");
         }
