@@ -25,7 +25,8 @@ use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
 use super::texenv::{Chan, Combine, EnvMode, EnvRun, Inputs, Rgba, F8};
 use super::vertex::{
-    vec4_at, Processed, BACK_PRIMARY, BUMP_ST, EYE, NORMAL, PRIMARY, SECONDARY, TANGENT, TEX,
+    slot_range, vec4_at, Processed, BACK_PRIMARY, BUMP_ST, EYE, NORMAL, PRIMARY, SECONDARY,
+    TANGENT, TEX,
 };
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
@@ -174,13 +175,12 @@ impl Plan {
         // coordinates, and what lighting, per-fragment lookups and a bump or normal map need.
         // The others (the coordinates of units past the draw's, the secondary colour without
         // a separate specular colour, the back colours) keep the zero of a new Block.
-        let range = |a: usize, b: usize| (u64::MAX >> (64 - b)) & !((1u64 << a) - 1);
-        let mut used = range(PRIMARY, PRIMARY + 4);
+        let mut used = slot_range(PRIMARY, PRIMARY + 4);
         if units > 0 {
-            used |= range(TEX, TEX + 4 * units);
+            used |= slot_range(TEX, TEX + 4 * units);
         }
         if state.lighting.as_ref().is_some_and(|l| l.separate_specular) {
-            used |= range(SECONDARY, SECONDARY + 4);
+            used |= slot_range(SECONDARY, SECONDARY + 4);
         }
         let per_fragment_env = environments[..units]
             .iter()
@@ -189,10 +189,10 @@ impl Plan {
             .iter()
             .any(|l| matches!(l, Lookup::MappedFragment(_)));
         if phong || per_fragment_env || mapped_fragment {
-            used |= range(EYE, NORMAL + 3);
+            used |= slot_range(EYE, NORMAL + 3);
         }
         if surface.is_some() {
-            used |= range(EYE, NORMAL + 3) | range(TANGENT, BUMP_ST + 2);
+            used |= slot_range(EYE, NORMAL + 3) | slot_range(TANGENT, BUMP_ST + 2);
         }
         Plan {
             lookups,

@@ -238,13 +238,12 @@ impl SetupDraw {
     fn new(state: &DrawState<'_>, plan: &Plan, size: (u32, u32)) -> SetupDraw {
         let back_colors = state.lighting.as_ref().is_some_and(|l| l.two_side)
             && matches!(state.shading, Shading::Flat | Shading::Gouraud);
-        let range = |a: usize, n: usize| ((1u64 << n) - 1) << a;
         let mut attrs = plan.used;
         if plan.direct.is_some() {
-            attrs |= range(vertex::TEX, 4);
+            attrs |= vertex::slot_range(vertex::TEX, vertex::TEX + 4);
         }
         if back_colors {
-            attrs |= range(vertex::BACK_PRIMARY, 8);
+            attrs |= vertex::slot_range(vertex::BACK_PRIMARY, vertex::BACK_SECONDARY + 4);
         }
         let seams = state
             .units

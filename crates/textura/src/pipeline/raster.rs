@@ -66,15 +66,32 @@ pub struct Setup {
 
 const _: () = assert!(std::mem::size_of::<Setup>() == 128 + NV / 8 * 128);
 
-/// The groups of eight attribute slots (bit `g` for slots `8g..8g + 8`) that hold one of
-/// `slots` (bit `c` for slot `c`): what a triangle's setup divides by w.
+/// The groups of eight attribute slots (`g` for slots `8g..8g + 8`) that hold one of `slots`
+/// (bit `c` for slot `c`), in order: what a triangle's setup divides by w.
 #[inline(always)]
-fn slot_groups(slots: u64) -> u8 {
-    let mut g = 0u8;
-    for i in 0..NV / 8 {
-        g |= u8::from(slots >> (8 * i) & 0xff != 0) << i;
+fn slot_groups(slots: u64) -> SlotGroups {
+    let mut todo = 0u8;
+    for g in 0..NV / 8 {
+        todo |= u8::from(slots >> (8 * g) & 0xff != 0) << g;
     }
-    g
+    SlotGroups(todo)
+}
+
+/// [`slot_groups`]: the groups left, bit `g` for group `g`.
+#[derive(Clone, Copy)]
+struct SlotGroups(u8);
+
+impl Iterator for SlotGroups {
+    type Item = usize;
+    #[inline(always)]
+    fn next(&mut self) -> Option<usize> {
+        if self.0 == 0 {
+            return None;
+        }
+        let g = self.0.trailing_zeros() as usize;
+        self.0 &= self.0 - 1;
+        Some(g)
+    }
 }
 
 /// `x.round() as i64` (half away from zero, saturating) without the library call `round`
@@ -171,10 +188,7 @@ impl Setup {
         // a time (a compare and a mask), only the groups set up.
         let groups = slot_groups(slots);
         let mut constant = 0u64;
-        let mut todo = groups;
-        while todo != 0 {
-            let g = todo.trailing_zeros() as usize;
-            todo &= todo - 1;
+        for g in groups {
             let mut m = 0u8;
             for i in 0..8 {
                 let c = 8 * g + i;
@@ -208,10 +222,7 @@ impl Setup {
         if minx > maxx || miny > maxy {
             return false;
         }
-        let mut todo = groups;
-        while todo != 0 {
-            let g = todo.trailing_zeros() as usize;
-            todo &= todo - 1;
+        for g in groups {
             let r = 8 * g..8 * g + 8;
             let group = &mut self.groups[g];
             for (k, &src) in order.iter().enumerate() {
@@ -260,8 +271,7 @@ impl Setup {
     /// `slots`) affinely in window space (FASTEST): the attributes are taken back from their
     /// division by w, and the weights no longer divide.
     pub(crate) fn make_affine(&mut self, slots: u64) {
-        let groups = slot_groups(slots);
-        for g in (0..NV / 8).filter(|g| groups >> g & 1 == 1) {
+        for g in slot_groups(slots) {
             for (a, iw) in self.groups[g].v.iter_mut().zip(self.inv_w) {
                 a.iter_mut().for_each(|x| *x /= iw);
             }

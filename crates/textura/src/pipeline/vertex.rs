@@ -44,6 +44,15 @@ pub const BUMP_ST: usize = HANDEDNESS + 1;
 
 const _: () = assert!(BUMP_ST + 2 <= NV && NV.is_multiple_of(8));
 
+/// The slots `a..b` as a mask (bit `c` for slot `c`), `a <= b <= NV`.
+#[must_use]
+pub(crate) const fn slot_range(a: usize, b: usize) -> u64 {
+    if a >= b {
+        return 0;
+    }
+    (u64::MAX >> (64 - b)) & !((1u64 << a) - 1)
+}
+
 /// A clip-space vertex with its attributes.
 pub type Processed = ClipVertex<NV>;
 

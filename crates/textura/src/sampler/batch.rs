@@ -850,14 +850,9 @@ fn lanes_read(b: &BoundTexture<'_>, lam: &[f32; LANES], key: (u32, u32, MagFilte
             }
         }
         MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
-            let (qf, d) = (q as f32, key.0 as f32);
+            let d = key.0 as f32;
             for &l in lam {
-                let bl = base as f32 + l;
-                let dl = if bl <= qf + 0.5 {
-                    (bl + 0.5).ceil() - 1.0
-                } else {
-                    qf
-                };
+                let dl = lod::nearest_mip_level(base as f32 + l, q);
                 same &= if l <= 0.0 { mag } else { one & (dl == d) };
             }
         }

@@ -454,18 +454,15 @@ pub(super) fn cube_footprint(r: Vec3, dr_dx: Vec3, dr_dy: Vec3) -> (usize, Footp
 #[inline(always)]
 pub(super) fn cube_footprints8(c: &Cube8) -> ([usize; LANES], Lanes8) {
     let first = c.bits.trailing_zeros() as usize % LANES;
-    let mut faces = [0usize; LANES];
-    let mut fp = Lanes8::default();
-    for (k, face) in faces.iter_mut().enumerate() {
+    let lanes: [(usize, Footprint); LANES] = std::array::from_fn(|k| {
         let q = if c.bits >> k & 1 == 1 { k } else { first };
         let (r, dr_dx, dr_dy) = c.lane(q);
-        let (f, p) = cube_footprint(r, dr_dx, dr_dy);
-        *face = f;
-        (fp.s[k], fp.t[k]) = (p.st.x, p.st.y);
-        (fp.ds_dx[k], fp.dt_dx[k]) = (p.d_dx.x, p.d_dx.y);
-        (fp.ds_dy[k], fp.dt_dy[k]) = (p.d_dy.x, p.d_dy.y);
-    }
-    (faces, fp)
+        cube_footprint(r, dr_dx, dr_dy)
+    });
+    (
+        lanes.map(|(face, _)| face),
+        Lanes8::from_footprints(&lanes.map(|(_, fp)| fp)),
+    )
 }
 
 /// [`cube_footprints8`] by AVX2 intrinsics, the same operations in the same order lane by

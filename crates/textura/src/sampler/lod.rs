@@ -104,6 +104,20 @@ pub enum Levels {
     Two(u32, u32, f32),
 }
 
+/// The level `*_MIPMAP_NEAREST` reads at `bl = base + lambda` (lambda > 0) with last level
+/// `q`: `ceil(bl + 1/2) - 1` (the preferred rounding of eq. 8.15), or `q` beyond `q + 1/2`
+/// (and for a NaN `bl`). As a float, a whole number, so that eight lanes compare it without
+/// a conversion ([`select`] converts it).
+#[inline(always)]
+#[must_use]
+pub fn nearest_mip_level(bl: f32, q: u32) -> f32 {
+    if bl <= q as f32 + 0.5 {
+        (bl + 0.5).ceil() - 1.0
+    } else {
+        q as f32
+    }
+}
+
 /// Section 8.14.3: the level(s) for `lambda` with filter `min`, base level `base` and last
 /// level `q`. `lambda <= 0` means magnification (section 8.15).
 ///
@@ -120,11 +134,7 @@ pub fn select(lambda: f32, min: MinFilter, base: u32, q: u32) -> Levels {
     match min {
         MinFilter::Nearest | MinFilter::Linear => Levels::One(base),
         MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
-            if bl <= q as f32 + 0.5 {
-                Levels::One(((bl + 0.5).ceil() - 1.0) as u32)
-            } else {
-                Levels::One(q)
-            }
+            Levels::One(nearest_mip_level(bl, q) as u32)
         }
         MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {
             if bl >= q as f32 {
