@@ -159,11 +159,8 @@ impl Sink8 for Rgba8Pairs {
     #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     unsafe fn store_float(&mut self, c: float8::Float8) {
-        let mut t: Texels8 = [[0.0; LANES]; 4];
         // SAFETY: the caller guarantees AVX2 and FMA.
-        unsafe { float8::store_lanes(c, &mut t) };
-        // GL's unorm conversion of eight colours at once, the numbers of `set_lane`'s.
-        *self = Rgba8Pairs::from_lanes(&t);
+        unsafe { float8::store_rgba8_pairs(c, &mut self.0) }
     }
 }
 

@@ -220,9 +220,68 @@ impl<'a> Level<'a> {
         unsafe {
             let (i, ib) = self.s.wrap(i);
             let (j, jb) = self.t.wrap(j);
-            let row = simd::row_offset(j, _mm256_set1_epi32(self.w as i32));
-            let c = self.texels(_mm256_add_epi32(row, i));
-            self.with_border(c, _mm256_or_si256(ib, jb))
+            let out = _mm256_or_si256(ib, jb);
+            match self.border_lanes([out; 4]) {
+                Border::All => self.border8(),
+                reads => {
+                    let row = simd::row_offset(j, _mm256_set1_epi32(self.w as i32));
+                    let c = self.texels(_mm256_add_epi32(row, i));
+                    if reads == Border::Some {
+                        self.with_border(c, out)
+                    } else {
+                        c
+                    }
+                }
+            }
+        }
+    }
+
+    /// Which of the texels marked by `outs` (all ones where a lane's texel is the border
+    /// colour) are the border colour: none (a level without a border mode, or a block inside
+    /// the image), all, or some.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn border_lanes(&self, outs: [__m256i; 4]) -> Border {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            if !(self.s.border || self.t.border) {
+                return Border::None;
+            }
+            let any = _mm256_or_si256(
+                _mm256_or_si256(outs[0], outs[1]),
+                _mm256_or_si256(outs[2], outs[3]),
+            );
+            let all = _mm256_and_si256(
+                _mm256_and_si256(outs[0], outs[1]),
+                _mm256_and_si256(outs[2], outs[3]),
+            );
+            if _mm256_testz_si256(any, any) != 0 {
+                Border::None
+            } else if _mm256_movemask_epi8(all) == -1 {
+                Border::All
+            } else {
+                Border::Some
+            }
+        }
+    }
+
+    /// The border colour in every lane.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn border8(&self) -> Float8 {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            let [r, g, b, a] = self.border.to_array();
+            [
+                _mm256_set1_ps(r),
+                _mm256_set1_ps(g),
+                _mm256_set1_ps(b),
+                _mm256_set1_ps(a),
+            ]
         }
     }
 
@@ -337,32 +396,46 @@ impl<'a> Level<'a> {
             let (ib, b_out) = self.s.wrap(_mm256_add_epi32(i0, one));
             let (ja, ja_out) = self.t.wrap(j0);
             let (jb, jb_out) = self.t.wrap(_mm256_add_epi32(j0, one));
-            let w = _mm256_set1_epi32(self.w as i32);
-            let (ra, rb) = (simd::row_offset(ja, w), simd::row_offset(jb, w));
-            // With ib = ia + 1 in every lane, `j * w + ia` is at most `w * h - 2`.
-            let ((t00, t10), (t01, t11)) = if simd::adjacent(ia, ib) {
-                (
-                    self.texel_pairs(_mm256_add_epi32(ra, ia)),
-                    self.texel_pairs(_mm256_add_epi32(rb, ia)),
-                )
-            } else {
-                (
-                    (
-                        self.texels(_mm256_add_epi32(ra, ia)),
-                        self.texels(_mm256_add_epi32(ra, ib)),
-                    ),
-                    (
-                        self.texels(_mm256_add_epi32(rb, ia)),
-                        self.texels(_mm256_add_epi32(rb, ib)),
-                    ),
-                )
+            let outs = [
+                _mm256_or_si256(a_out, ja_out),
+                _mm256_or_si256(b_out, ja_out),
+                _mm256_or_si256(a_out, jb_out),
+                _mm256_or_si256(b_out, jb_out),
+            ];
+            let [t00, t10, t01, t11] = match self.border_lanes(outs) {
+                // Every texel of every lane the border colour (a block beside the image):
+                // what the blends below would leave, without the gathers.
+                Border::All => [self.border8(); 4],
+                reads => {
+                    let w = _mm256_set1_epi32(self.w as i32);
+                    let (ra, rb) = (simd::row_offset(ja, w), simd::row_offset(jb, w));
+                    // With ib = ia + 1 in every lane, `j * w + ia` is at most `w * h - 2`.
+                    let ((t00, t10), (t01, t11)) = if simd::adjacent(ia, ib) {
+                        (
+                            self.texel_pairs(_mm256_add_epi32(ra, ia)),
+                            self.texel_pairs(_mm256_add_epi32(rb, ia)),
+                        )
+                    } else {
+                        (
+                            (
+                                self.texels(_mm256_add_epi32(ra, ia)),
+                                self.texels(_mm256_add_epi32(ra, ib)),
+                            ),
+                            (
+                                self.texels(_mm256_add_epi32(rb, ia)),
+                                self.texels(_mm256_add_epi32(rb, ib)),
+                            ),
+                        )
+                    };
+                    let mut t = [t00, t10, t01, t11];
+                    if reads == Border::Some {
+                        for (c, out) in t.iter_mut().zip(outs) {
+                            *c = self.with_border(*c, out);
+                        }
+                    }
+                    t
+                }
             };
-            let (t00, t10, t01, t11) = (
-                self.with_border(t00, _mm256_or_si256(a_out, ja_out)),
-                self.with_border(t10, _mm256_or_si256(b_out, ja_out)),
-                self.with_border(t01, _mm256_or_si256(a_out, jb_out)),
-                self.with_border(t11, _mm256_or_si256(b_out, jb_out)),
-            );
             let mut c = t00;
             for k in 0..4 {
                 let top = lerp(t00[k], t10[k], a);
@@ -372,6 +445,14 @@ impl<'a> Level<'a> {
             c
         }
     }
+}
+
+/// Which texels of a lookup are the border colour ([`Level::border_lanes`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Border {
+    None,
+    Some,
+    All,
 }
 
 /// Eight raw RGBA8 texels (one per 32-bit lane) as unorm colours.
@@ -510,6 +591,49 @@ pub(crate) unsafe fn blend_levels(lo: Float8, hi: Float8, f: __m256) -> Float8 {
     }
 }
 
+/// GL's unorm conversion of eight results, stored in `lanes::PAIR_ORDER` (0, 1, 4, 5, 2,
+/// 3, 6, 7): lane by lane the bytes of `to_unorm8x4` (the same operations, `max` with 0
+/// before `min` with 1 so that NaN gives 0, then `* 255 + 0.5` truncated), eight lanes at a
+/// time instead of four, without going through memory.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn store_rgba8_pairs(c: Float8, out: &mut [[u8; 4]; LANES]) {
+    // SAFETY: AVX2 by the caller's guarantee; one 32-byte store into the 32 bytes of `out`.
+    unsafe {
+        // Values in [0, 255]: the signed packs keep them, the unsigned one makes them bytes.
+        let rg = _mm256_packs_epi32(unorm8(c[0]), unorm8(c[1])); // r0..3 g0..3 | r4..7 g4..7
+        let ba = _mm256_packs_epi32(unorm8(c[2]), unorm8(c[3]));
+        let planes = _mm256_packus_epi16(rg, ba); // r0..3 g0..3 b0..3 a0..3 | lanes 4..7
+        #[rustfmt::skip]
+        let interleave = _mm256_setr_epi8(
+            0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15,
+            0, 4, 8, 12, 1, 5, 9, 13, 2, 6, 10, 14, 3, 7, 11, 15,
+        );
+        let px = _mm256_shuffle_epi8(planes, interleave); // lanes 0 1 2 3 | 4 5 6 7
+                                                          // The 64-bit pairs 01 23 45 67 reordered to 01 45 23 67.
+        let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(px);
+        _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, p);
+    }
+}
+
+/// `clamp(v, 0, 1) * 255 + 0.5` truncated, as `to_unorm8x4` forms each channel.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn unorm8(v: __m256) -> __m256i {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let v = _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
+        _mm256_cvttps_epi32(_mm256_add_ps(
+            _mm256_mul_ps(v, _mm256_set1_ps(255.0)),
+            _mm256_set1_ps(0.5),
+        ))
+    }
+}
+
 /// Stores eight results channel by channel.
 ///
 /// # Safety
@@ -521,5 +645,76 @@ pub(crate) unsafe fn store_lanes(c: Float8, out: &mut Texels8) {
         for (o, ch) in out.iter_mut().zip(c) {
             _mm256_storeu_ps(o.as_mut_ptr(), ch);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sampler::lanes::PAIR_ORDER;
+    use crate::texture::image::to_unorm8x4;
+
+    /// `store_rgba8_pairs` gives each lane `to_unorm8x4`'s bytes in `PAIR_ORDER`: values on
+    /// and beside every rounding edge, outside `[0, 1]`, signed zeros, NaN and infinities.
+    #[test]
+    fn store_rgba8_pairs_is_to_unorm8x4_per_lane() {
+        if !crate::cpu::simd() {
+            return;
+        }
+        let mut values = vec![
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            2.0,
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::MIN_POSITIVE,
+            1.0 + f32::EPSILON,
+            1.0 - f32::EPSILON / 2.0,
+        ];
+        for k in 0..=255 {
+            let edge = (k as f32 + 0.5) / 255.0;
+            values.extend([
+                edge,
+                f32::from_bits(edge.to_bits() - 1),
+                f32::from_bits(edge.to_bits() + 1),
+            ]);
+            values.push(k as f32 / 255.0);
+        }
+        let mut checked = 0;
+        for n in 0..values.len().div_ceil(LANES) {
+            let mut lanes = [[0f32; LANES]; 4];
+            for k in 0..LANES {
+                for (c, ch) in lanes.iter_mut().enumerate() {
+                    // Each channel a different value of the list, so channels are told apart.
+                    ch[k] = values[(n * LANES + k + 97 * c) % values.len()];
+                }
+            }
+            let mut out = [[0u8; 4]; LANES];
+            // SAFETY: `cpu::simd` found AVX2 and FMA.
+            unsafe {
+                let c = [0, 1, 2, 3].map(|ch| _mm256_loadu_ps(lanes[ch].as_ptr()));
+                store_rgba8_pairs(c, &mut out);
+            }
+            for k in 0..LANES {
+                let want = to_unorm8x4(Vec4::new(
+                    lanes[0][k],
+                    lanes[1][k],
+                    lanes[2][k],
+                    lanes[3][k],
+                ));
+                assert_eq!(
+                    out[PAIR_ORDER[k]],
+                    want,
+                    "lane {k} of {:?}",
+                    lanes.map(|c| c[k])
+                );
+                checked += 1;
+            }
+        }
+        assert!(checked > 1000);
     }
 }
