@@ -69,19 +69,11 @@ impl Axis {
     unsafe fn split(&self, x: __m256, off: f32) -> (__m256i, __m256) {
         // SAFETY: register arithmetic only; the caller guarantees AVX2.
         unsafe {
-            if !self.clamp_coord {
-                return simd::texel_split(x, self.size, off);
+            if self.clamp_coord {
+                simd::texel_split_clamped(x, self.size, off)
+            } else {
+                simd::texel_split(x, self.size, off)
             }
-            let u = simd::texel_space(x, self.size);
-            let (z, n, o) = (
-                _mm256_setzero_pd(),
-                _mm256_set1_pd(self.size as f64),
-                _mm256_set1_pd(off as f64),
-            );
-            simd::split((
-                _mm256_sub_pd(_mm256_max_pd(_mm256_min_pd(u.0, n), z), o),
-                _mm256_sub_pd(_mm256_max_pd(_mm256_min_pd(u.1, n), z), o),
-            ))
         }
     }
 

@@ -121,15 +121,7 @@ pub(super) unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __
             let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), u);
             let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps((1u32 << 21) as f32));
             if _mm256_movemask_ps(small) == 0xff {
-                let n = _mm256_floor_ps(u);
-                if off == 0.0 {
-                    return (_mm256_cvttps_epi32(n), _mm256_sub_ps(u, n));
-                }
-                let c = _mm256_add_ps(n, _mm256_set1_ps(off));
-                let below = _mm256_cmp_ps::<_CMP_LT_OQ>(u, c); // all ones (-1) where floor is n - 1
-                let c = _mm256_sub_ps(c, _mm256_and_ps(below, _mm256_set1_ps(1.0)));
-                let i = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_castps_si256(below));
-                return (i, _mm256_sub_ps(u, c));
+                return split_small(u, off);
             }
         } else if let Some(split) = texel_split_npot(x, n, off) {
             return split;
@@ -137,6 +129,60 @@ pub(super) unsafe fn texel_split(x: __m256, size: u32, off: f32) -> (__m256i, __
         let u = texel_space(x, size);
         let o = _mm256_set1_pd(off as f64);
         split((_mm256_sub_pd(u.0, o), _mm256_sub_pd(u.1, o)))
+    }
+}
+
+/// [`texel_split`] of texel-space coordinates `u` that are exact and below 2^21 in
+/// magnitude in every lane (the power-of-two case's argument).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn split_small(u: __m256, off: f32) -> (__m256i, __m256) {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let n = _mm256_floor_ps(u);
+        if off == 0.0 {
+            return (_mm256_cvttps_epi32(n), _mm256_sub_ps(u, n));
+        }
+        let c = _mm256_add_ps(n, _mm256_set1_ps(off));
+        let below = _mm256_cmp_ps::<_CMP_LT_OQ>(u, c); // all ones (-1) where floor is n - 1
+        let c = _mm256_sub_ps(c, _mm256_and_ps(below, _mm256_set1_ps(1.0)));
+        let i = _mm256_add_epi32(_mm256_cvttps_epi32(n), _mm256_castps_si256(below));
+        (i, _mm256_sub_ps(u, c))
+    }
+}
+
+/// [`texel_split`] of the coordinates clamped to `[0, size]` first, as legacy CLAMP asks
+/// (eq. 8.14's u'; the scalar `texel_coords` clamps `texel_space`'s f64 value).
+///
+/// For a power-of-two `size`, `x * size` is exact in f32 where finite, and clamping it gives
+/// the f64 clamp's value in every lane: NaN becomes 0 (`max` returns its second operand,
+/// 0, as `texel_space` takes NaN as 0), infinities and products past 2^30 become 0 or `size`
+/// either way, and the clamped value is below 2^21, so [`split_small`] applies to every
+/// lane. Other sizes clamp in f64.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(super) unsafe fn texel_split_clamped(x: __m256, size: u32, off: f32) -> (__m256i, __m256) {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        if size.is_power_of_two() {
+            let n = _mm256_set1_ps(size as f32);
+            let u = _mm256_min_ps(_mm256_max_ps(_mm256_mul_ps(x, n), _mm256_setzero_ps()), n);
+            return split_small(u, off);
+        }
+        let u = texel_space(x, size);
+        let (z, n, o) = (
+            _mm256_setzero_pd(),
+            _mm256_set1_pd(size as f64),
+            _mm256_set1_pd(off as f64),
+        );
+        split((
+            _mm256_sub_pd(_mm256_max_pd(_mm256_min_pd(u.0, n), z), o),
+            _mm256_sub_pd(_mm256_max_pd(_mm256_min_pd(u.1, n), z), o),
+        ))
     }
 }
 
@@ -1097,9 +1143,21 @@ mod tests {
                 }
             }
             xs.extend((0..4000).map(|_| (next() % 1_000_000) as f32 / 1_000_000.0));
+            // Around and past the edges that legacy CLAMP's clamp to [0, size] meets.
+            let one = 1.0f32;
+            xs.extend([one.next_down(), one, one.next_up(), 1.5, 2.0, -1.0, -0.0]);
+            xs.extend([
+                f32::MAX,
+                f32::MIN,
+                f32::NEG_INFINITY,
+                -f32::NAN,
+                1e-45,
+                -1e-45,
+            ]);
             let mut fast = 0;
             for chunk in xs.chunks(8) {
                 let x: [f32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()]);
+                let clamped: (([i32; 8], [f32; 8]), ([i32; 8], [f32; 8]));
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
                 let (got, near) = unsafe {
                     let xv = _mm256_loadu_ps(x.as_ptr());
@@ -1109,10 +1167,18 @@ mod tests {
                     );
                     let (i, f) = texel_split(xv, size, 0.5);
                     let (j, _) = texel_split(xv, size, 0.0);
+                    let (ci, cf) = texel_split_clamped(xv, size, 0.5);
+                    let (cj, cg) = texel_split_clamped(xv, size, 0.0);
                     let (mut a, mut b, mut c) = ([0i32; 8], [0f32; 8], [0i32; 8]);
                     _mm256_storeu_si256(a.as_mut_ptr() as *mut __m256i, i);
                     _mm256_storeu_ps(b.as_mut_ptr(), f);
                     _mm256_storeu_si256(c.as_mut_ptr() as *mut __m256i, j);
+                    let (mut d, mut e, mut g, mut h) = ([0i32; 8], [0f32; 8], [0i32; 8], [0f32; 8]);
+                    _mm256_storeu_si256(d.as_mut_ptr() as *mut __m256i, ci);
+                    _mm256_storeu_ps(e.as_mut_ptr(), cf);
+                    _mm256_storeu_si256(g.as_mut_ptr() as *mut __m256i, cj);
+                    _mm256_storeu_ps(h.as_mut_ptr(), cg);
+                    clamped = ((d, e), (g, h));
                     ((a, b), c)
                 };
                 for k in 0..8 {
@@ -1125,6 +1191,23 @@ mod tests {
                         x[k]
                     );
                     assert_eq!(near[k], floor_i32(u), "x = {}", x[k]);
+                    // Legacy CLAMP: texel_coords' clamp of u, then the same splits.
+                    let u = u.clamp(0.0, size as f64);
+                    let (i0, a) = linear_split(u);
+                    let ((ci, cf), (cj, cg)) = clamped;
+                    let near = (floor_i32(u), (u - u.floor()) as f32);
+                    assert_eq!(
+                        (ci[k], cf[k].to_bits()),
+                        (i0, a.to_bits()),
+                        "clamped x = {}",
+                        x[k]
+                    );
+                    assert_eq!(
+                        (cj[k], cg[k].to_bits()),
+                        (near.0, near.1.to_bits()),
+                        "x = {}",
+                        x[k]
+                    );
                 }
             }
             // Many blocks of a size that is not a power of two take the f32 split (the
