@@ -1436,9 +1436,12 @@ mod tests {
                     // probes in every lane; -2 magnifies every lane; -3 mixes lanes 0-3,
                     // anisotropic, with lanes 4-7, round (one probe: the isotropic lookup) at
                     // slightly different levels of detail.
-                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0, -3.0, -4.0] {
+                    // -5 and -6 put every lane of the block beside the image: past both
+                    // edges (the border colour only, or one clamped texel), past one.
+                    for spread in [0.0f32, 0.3, 4.0, -1.0, -2.0, -3.0, -4.0, -5.0, -6.0] {
                         // -4: coordinates NaN and infinite in some lanes.
                         let odd = spread == -4.0;
+                        let beside = (spread == -5.0 || spread == -6.0).then_some(spread == -5.0);
                         let aniso_fp = spread == -1.0;
                         let mixed = spread == -3.0;
                         let round = |k: usize| mixed && k >= 4;
@@ -1468,6 +1471,8 @@ mod tests {
                             s: std::array::from_fn(|k| {
                                 if odd {
                                     odd_s[k]
+                                } else if beside.is_some() {
+                                    -0.6 - 0.01 * k as f32
                                 } else {
                                     0.1 + 0.37 * k as f32 - 0.5
                                 }
@@ -1475,6 +1480,12 @@ mod tests {
                             t: std::array::from_fn(|k| {
                                 if odd {
                                     odd_t[k]
+                                } else if let Some(both) = beside {
+                                    if both {
+                                        1.7 + 0.02 * k as f32
+                                    } else {
+                                        0.3 + 0.02 * k as f32
+                                    }
                                 } else {
                                     0.9 - 0.21 * k as f32
                                 }

@@ -322,6 +322,26 @@ impl<'a> Level<'a> {
         }
     }
 
+    /// The texels at `row + ia` and `row + ib`, decoded: one gather where `ia` and `ib` are
+    /// the same in every lane. (A function, not a closure: a closure would not have the
+    /// caller's target features.)
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA, and every lane of `row + ia` and `row + ib` must be
+    /// in `[0, w * h)`.
+    #[inline(always)]
+    unsafe fn row_texels(&self, row: __m256i, ia: __m256i, ib: __m256i) -> (Float8, Float8) {
+        // SAFETY: AVX2 and the indices by the caller's guarantee.
+        unsafe {
+            let a = self.texels(_mm256_add_epi32(row, ia));
+            if simd::same(ia, ib) {
+                (a, a)
+            } else {
+                (a, self.texels(_mm256_add_epi32(row, ib)))
+            }
+        }
+    }
+
     /// The texels at `idx` and at `idx + 1`, decoded: [`Level::texels`] twice, read as
     /// one load per lane of the two neighbours (`simd::gather_pairs`; a 32-byte load of two
     /// float texels, transposed).
@@ -408,16 +428,15 @@ impl<'a> Level<'a> {
                             self.texel_pairs(_mm256_add_epi32(rb, ia)),
                         )
                     } else {
-                        (
-                            (
-                                self.texels(_mm256_add_epi32(ra, ia)),
-                                self.texels(_mm256_add_epi32(ra, ib)),
-                            ),
-                            (
-                                self.texels(_mm256_add_epi32(rb, ia)),
-                                self.texels(_mm256_add_epi32(rb, ib)),
-                            ),
-                        )
+                        // Where both columns (rows) wrap to one index in every lane (a block
+                        // clamped to the image's edge), one gather serves both.
+                        let top = self.row_texels(ra, ia, ib);
+                        let bottom = if simd::same(ja, jb) {
+                            top
+                        } else {
+                            self.row_texels(rb, ia, ib)
+                        };
+                        (top, bottom)
                     };
                     let mut t = [t00, t10, t01, t11];
                     if reads == Border::Some {

@@ -476,10 +476,17 @@ pub(super) unsafe fn gather_pairs(texels: &[[u8; 4]], idx: __m256i) -> (__m256i,
 #[inline(always)]
 pub(super) unsafe fn adjacent(i0: __m256i, i1: __m256i) -> bool {
     // SAFETY: register arithmetic only; the caller guarantees AVX2.
-    unsafe {
-        let next = _mm256_add_epi32(i0, _mm256_set1_epi32(1));
-        _mm256_movemask_epi8(_mm256_cmpeq_epi32(next, i1)) == -1
-    }
+    unsafe { same(_mm256_add_epi32(i0, _mm256_set1_epi32(1)), i1) }
+}
+
+/// Whether `a` and `b` are equal in every lane.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(super) unsafe fn same(a: __m256i, b: __m256i) -> bool {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe { _mm256_movemask_epi8(_mm256_cmpeq_epi32(a, b)) == -1 }
 }
 
 /// Eight raw RGBA8 texels in fixed point: each byte `v` as the 16-bit `v << 7`.
