@@ -1162,9 +1162,11 @@ mod tests {
                 -1e-45,
             ]);
             let mut fast = 0;
+            // A split's floors and fractions.
+            type Split = ([i32; 8], [f32; 8]);
             for chunk in xs.chunks(8) {
                 let x: [f32; 8] = std::array::from_fn(|k| chunk[k % chunk.len()]);
-                let clamped: (([i32; 8], [f32; 8]), ([i32; 8], [f32; 8]));
+                let clamped: (Split, Split);
                 // SAFETY: the CPU has AVX2 and FMA (checked above).
                 let (got, near) = unsafe {
                     let xv = _mm256_loadu_ps(x.as_ptr());
