@@ -354,7 +354,18 @@ impl Wrap8 for AnyWrap {
         // SAFETY: register arithmetic only; the caller guarantees AVX2.
         unsafe {
             let r = if a.modulo != 0 {
-                modulo8(i, a.modulo)
+                // Indices already in [0, m) in every lane (a block inside the image, the
+                // usual case) are their own remainders.
+                let m = _mm256_set1_epi32(a.modulo);
+                let inside = _mm256_andnot_si256(
+                    _mm256_cmpgt_epi32(_mm256_setzero_si256(), i),
+                    _mm256_cmpgt_epi32(m, i),
+                );
+                if _mm256_movemask_epi8(inside) == -1 {
+                    i
+                } else {
+                    modulo8(i, a.modulo)
+                }
             } else {
                 _mm256_and_si256(i, _mm256_set1_epi32(a.mask))
             };
