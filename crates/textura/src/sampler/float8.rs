@@ -665,36 +665,15 @@ mod tests {
     use crate::sampler::lanes::PAIR_ORDER;
     use crate::texture::image::to_unorm8x4;
 
-    /// `store_rgba8_pairs` gives each lane `to_unorm8x4`'s bytes in `PAIR_ORDER`: values on
-    /// and beside every rounding edge, outside `[0, 1]`, signed zeros, NaN and infinities.
+    /// `store_rgba8_pairs` gives each lane `to_unorm8x4`'s bytes in `PAIR_ORDER`, for the
+    /// values that test a unorm8 conversion (on and beside every rounding edge, outside
+    /// `[0, 1]`, signed zeros, NaN and infinities).
     #[test]
     fn store_rgba8_pairs_is_to_unorm8x4_per_lane() {
         if !crate::cpu::simd() {
             return;
         }
-        let mut values = vec![
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            2.0,
-            f32::NAN,
-            -f32::NAN,
-            f32::INFINITY,
-            f32::NEG_INFINITY,
-            f32::MIN_POSITIVE,
-            1.0 + f32::EPSILON,
-            1.0 - f32::EPSILON / 2.0,
-        ];
-        for k in 0..=255 {
-            let edge = (k as f32 + 0.5) / 255.0;
-            values.extend([
-                edge,
-                f32::from_bits(edge.to_bits() - 1),
-                f32::from_bits(edge.to_bits() + 1),
-            ]);
-            values.push(k as f32 / 255.0);
-        }
+        let values = crate::texture::image::tests::unorm8_test_values();
         let mut checked = 0;
         for n in 0..values.len().div_ceil(LANES) {
             let mut lanes = [[0f32; LANES]; 4];

@@ -432,13 +432,13 @@ impl Image {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    #[test]
-    fn unorm8_lanes_equal_four_at_a_time() {
-        // Edge values, out of range, NaN and infinities, and a sweep of [0, 1] through the
-        // rounding points k/255 +- 1/510.
+    /// Values that test a conversion to unorm8: edge values, out of range, signed zeros,
+    /// NaN and infinities, a sweep of [0, 1], and each rounding point (k + 1/2)/255 with the
+    /// floats either side of it.
+    pub(crate) fn unorm8_test_values() -> Vec<f32> {
         let mut vals = vec![
             0.0,
             -0.0,
@@ -446,11 +446,24 @@ mod tests {
             -1.0,
             2.0,
             f32::NAN,
+            -f32::NAN,
             f32::INFINITY,
             -f32::INFINITY,
+            f32::MIN_POSITIVE,
+            1.0 + f32::EPSILON,
+            1.0 - f32::EPSILON / 2.0,
         ];
         vals.extend((0..=2040).map(|k| k as f32 / 2040.0));
-        vals.extend((0..255).map(|k| (k as f32 + 0.5) / 255.0));
+        for k in 0..255 {
+            let edge = (k as f32 + 0.5) / 255.0;
+            vals.extend([edge, edge.next_down(), edge.next_up()]);
+        }
+        vals
+    }
+
+    #[test]
+    fn unorm8_lanes_equal_four_at_a_time() {
+        let vals = unorm8_test_values();
         for chunk in vals.chunks(32) {
             let v = |k: usize| chunk.get(k % chunk.len()).copied().unwrap_or(0.0);
             let c: [[f32; 8]; 4] = std::array::from_fn(|ch| std::array::from_fn(|i| v(ch * 8 + i)));
