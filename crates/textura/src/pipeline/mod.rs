@@ -412,21 +412,15 @@ fn raster_stage(
             hdr.fill(c.color.to_array());
             depth.fill(framebuffer::clear_value_depth(c.depth));
         }
-        let mine = &binned[first[b]..first[b + 1]];
-        for (j, &t) in mine.iter().enumerate() {
-            if let Some(n) = mine.get(j + 1) {
-                n.prefetch(plan.used);
-            }
-            let band = Band {
-                y0,
-                y1,
-                w: wu,
-                color: &mut *color,
-                hdr: &mut *hdr,
-                depth: &mut *depth,
-            };
-            raster::rasterize(state, plan, t, band, block);
-        }
+        let band = Band {
+            y0,
+            y1,
+            w: wu,
+            color,
+            hdr,
+            depth,
+        };
+        raster::rasterize(state, plan, &binned[first[b]..first[b + 1]], band, block);
     };
     // One task per band (`with_max_len(1)`): rayon's adaptive splitting otherwise hands a
     // thread runs of bands, and a draw covering a few bands (a quad of a packed mipmap, a

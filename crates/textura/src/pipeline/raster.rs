@@ -419,26 +419,41 @@ pub(crate) struct Band<'a> {
     pub depth: &'a mut [f32],
 }
 
-/// Rasterises and shades one triangle over one band, compiled for AVX2 and FMA where the CPU
-/// has them (the same operations either way: Rust never fuses a multiply and an add on its
+impl Band<'_> {
+    /// The same rows, borrowed for one triangle.
+    #[inline(always)]
+    fn reborrow(&mut self) -> Band<'_> {
+        Band {
+            y0: self.y0,
+            y1: self.y1,
+            w: self.w,
+            color: &mut *self.color,
+            hdr: &mut *self.hdr,
+            depth: &mut *self.depth,
+        }
+    }
+}
+
+/// Rasterises and shades triangles `tris` over one band, in order, compiled for AVX2 and FMA
+/// where the CPU has them (the same operations either way: Rust never fuses a multiply and an add on its
 /// own, so the pixels are identical).
 pub(crate) fn rasterize(
     state: &DrawState<'_>,
     plan: &Plan,
-    t: &Setup,
+    tris: &[&Setup],
     band: Band<'_>,
     block: &mut Block,
 ) {
     #[cfg(target_arch = "x86_64")]
     if crate::cpu::simd() {
         // SAFETY: the CPU has the features the function is compiled for.
-        unsafe { rasterize_avx2(state, plan, t, band, block) };
+        unsafe { rasterize_avx2(state, plan, tris, band, block) };
         return;
     }
-    rasterize_band::<PlainFront>(state, plan, t, band, block)
+    rasterize_list::<PlainFront>(state, plan, tris, band, block)
 }
 
-/// [`rasterize_band`] compiled for AVX2 and FMA.
+/// [`rasterize_list`] compiled for AVX2 and FMA.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
@@ -447,11 +462,30 @@ pub(crate) fn rasterize(
 unsafe fn rasterize_avx2(
     state: &DrawState<'_>,
     plan: &Plan,
-    t: &Setup,
+    tris: &[&Setup],
     band: Band<'_>,
     block: &mut Block,
 ) {
-    rasterize_band::<Avx2Front>(state, plan, t, band, block)
+    rasterize_list::<Avx2Front>(state, plan, tris, band, block)
+}
+
+/// The triangles `tris` over one band, in order, in one call: a mesh's small triangles cover
+/// a block or two each, and a call per triangle (the entry's prologue, its spills, the
+/// draw's state read back) was a noticeable part of their cost.
+#[inline(always)]
+fn rasterize_list<F: Front>(
+    state: &DrawState<'_>,
+    plan: &Plan,
+    tris: &[&Setup],
+    mut band: Band<'_>,
+    block: &mut Block,
+) {
+    for (j, &t) in tris.iter().enumerate() {
+        if let Some(n) = tris.get(j + 1) {
+            n.prefetch(plan.used);
+        }
+        rasterize_band::<F>(state, plan, t, band.reborrow(), block);
+    }
 }
 
 /// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
