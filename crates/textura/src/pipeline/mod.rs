@@ -206,6 +206,13 @@ fn setup_stage(
     mut all: Vec<Setup>,
 ) -> SetUp {
     let draw = SetupDraw::new(state, plan, size);
+    // Each vertex's window position once (the triangles inside the view volume take them
+    // from here; clipped ones form their new vertices' own).
+    let windowed: Vec<Option<raster::Windowed>> = processed
+        .par_iter()
+        .with_min_len(SETUP_TASK)
+        .map(|v| raster::Windowed::of(v, &state.viewport))
+        .collect();
     let n = triangles.len();
     if all.len() < n {
         all.resize(n, Setup::ZERO);
@@ -213,7 +220,7 @@ fn setup_stage(
     let runs = all[..n]
         .par_chunks_mut(SETUP_TASK)
         .zip(triangles.par_chunks(SETUP_TASK))
-        .map(|(slots, run)| setup_run(run, state, &draw, processed, slots))
+        .map(|(slots, run)| setup_run(run, state, &draw, processed, &windowed, slots))
         .collect();
     SetUp { all, runs }
 }
@@ -276,6 +283,7 @@ fn setup_run(
     state: &DrawState<'_>,
     draw: &SetupDraw,
     processed: &[vertex::Processed],
+    windowed: &[Option<raster::Windowed>],
     slots: &mut [Setup],
 ) -> (usize, Vec<Setup>) {
     let SetupDraw {
@@ -290,7 +298,9 @@ fn setup_run(
     // Set up one triangle of clipped vertices: cull, back colours, affine. In place (see
     // `Setup::set_up`) in the next free slot, or at the end of `extra` once the slots are
     // full, which is kept only if it is neither degenerate nor culled.
-    let mut push = |tri: [&vertex::Processed; 3], provoking: &vertex::Processed| {
+    let mut push = |tri: [&vertex::Processed; 3],
+                    win: Option<[raster::Windowed; 3]>,
+                    provoking: &vertex::Processed| {
         let in_slots = used < n_slots;
         let s = if in_slots {
             &mut slots[used]
@@ -301,7 +311,11 @@ fn setup_run(
             };
             s
         };
-        let kept = s.set_up(tri, provoking, &state.viewport, size, attrs)
+        let set = match win {
+            Some(win) => s.set_up_windowed(tri, win, provoking, size, attrs),
+            None => s.set_up(tri, provoking, &state.viewport, size, attrs),
+        };
+        let kept = set
             && match state.cull {
                 Cull::None => true,
                 Cull::Back => s.front,
@@ -326,7 +340,14 @@ fn setup_run(
         // they are (clipping would hand back the same three).
         let r = t.map(|i| &processed[i as usize]);
         if seams.is_empty() && r.iter().all(|v| clip::inside(v.clip)) {
-            push(r, r[2]);
+            let w = t.map(|i| windowed[i as usize]);
+            let win = match w {
+                [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+                _ => None,
+            };
+            if win.is_some() {
+                push(r, win, r[2]);
+            }
             continue;
         }
         let v = t.map(|i| processed[i as usize]);
@@ -344,7 +365,7 @@ fn setup_run(
             provoking
         };
         for k in 1..poly.len().saturating_sub(1) {
-            push([&poly[0], &poly[k], &poly[k + 1]], &provoking);
+            push([&poly[0], &poly[k], &poly[k + 1]], None, &provoking);
         }
     }
     (used, extra)

@@ -108,6 +108,36 @@ fn round_i64(x: f64) -> i64 {
     t + (f >= 0.5) as i64 - (f <= -0.5) as i64
 }
 
+/// A vertex in window space as a triangle's setup takes it: x and y in subpixels (rounded
+/// to the nearest), depth clamped to [0, 1], and `1 / w_c`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(crate) struct Windowed {
+    x: i64,
+    y: i64,
+    z: f32,
+    inv_w: f32,
+}
+
+impl Windowed {
+    /// The window position of `v` through viewport `vp`, or `None` where its clip
+    /// coordinates are not finite or `w_c <= 0` (the setup drops such a triangle).
+    #[inline]
+    pub(crate) fn of(v: &Processed, vp: &Viewport) -> Option<Windowed> {
+        let c = v.clip;
+        if !(c.is_finite() && c.w > 0.0) {
+            return None;
+        }
+        let iw = 1.0 / c.w;
+        let win = vp.to_window(c.truncate() * iw);
+        Some(Windowed {
+            x: round_i64(win.x as f64 * SUBPIXEL as f64),
+            y: round_i64(win.y as f64 * SUBPIXEL as f64),
+            z: win.z.clamp(0.0, 1.0),
+            inv_w: iw,
+        })
+    }
+}
+
 impl Setup {
     /// A triangle with every field zero: what [`Setup::set_up`] fills in.
     pub(crate) const ZERO: Setup = Setup {
@@ -160,25 +190,35 @@ impl Setup {
         v: [&Processed; 3],
         provoking: &Processed,
         vp: &Viewport,
+        size: (u32, u32),
+        slots: u64,
+    ) -> bool {
+        let (Some(a), Some(b), Some(c)) = (
+            Windowed::of(v[0], vp),
+            Windowed::of(v[1], vp),
+            Windowed::of(v[2], vp),
+        ) else {
+            return false;
+        };
+        self.set_up_windowed(v, [a, b, c], provoking, size, slots)
+    }
+
+    /// [`Setup::set_up`] with the vertices' window positions `win` already formed
+    /// ([`Windowed::of`]; a mesh's vertices are shared by about six triangles each, so the
+    /// draw forms them once per vertex).
+    #[inline]
+    pub(crate) fn set_up_windowed(
+        &mut self,
+        v: [&Processed; 3],
+        win: [Windowed; 3],
+        provoking: &Processed,
         (width, height): (u32, u32),
         slots: u64,
     ) -> bool {
-        let mut x = [0i64; 3];
-        let mut y = [0i64; 3];
-        let mut z = [0f32; 3];
-        let mut inv_w = [0f32; 3];
-        for k in 0..3 {
-            let c = v[k].clip;
-            if !(c.is_finite() && c.w > 0.0) {
-                return false;
-            }
-            let iw = 1.0 / c.w;
-            let win = vp.to_window(c.truncate() * iw);
-            x[k] = round_i64(win.x as f64 * SUBPIXEL as f64);
-            y[k] = round_i64(win.y as f64 * SUBPIXEL as f64);
-            z[k] = win.z.clamp(0.0, 1.0);
-            inv_w[k] = iw;
-        }
+        let mut x = win.map(|w| w.x);
+        let mut y = win.map(|w| w.y);
+        let mut z = win.map(|w| w.z);
+        let mut inv_w = win.map(|w| w.inv_w);
         let mut area = (x[1] - x[0]) * (y[2] - y[0]) - (x[2] - x[0]) * (y[1] - y[0]);
         if area == 0 {
             return false;
