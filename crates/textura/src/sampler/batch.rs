@@ -1199,6 +1199,55 @@ mod tests {
     }
 
     #[test]
+    fn a_1d_texture_reads_what_its_row_clamped_in_t_reads() {
+        // A 1D texture has no t: its binding wraps t by REPEAT (so a power-of-two width
+        // takes the REPEAT kernels), which on one row must read exactly what GL's picture
+        // of it, the row as a 2D texture clamped to its edge in t, reads.
+        use crate::sampler::{MagFilter, Wrap};
+        for width in [64u32, 48] {
+            let row = Procedural::Random { seed: 5 }.generate(width, 1).unwrap();
+            let levels = crate::texture::mipmap::generate(row, Encoding::Unorm8);
+            let one_d = Texture::new_1d(levels.clone(), BaseFormat::Rgba, Encoding::Unorm8);
+            let two_d = Texture::new_2d(levels, BaseFormat::Rgba, Encoding::Unorm8);
+            let (one_d, two_d) = (one_d.unwrap(), two_d.unwrap());
+            for (min_filter, mag_filter) in [
+                (MinFilter::Nearest, MagFilter::Nearest),
+                (MinFilter::LinearMipmapLinear, MagFilter::Linear),
+                (MinFilter::NearestMipmapLinear, MagFilter::Linear),
+            ] {
+                for wrap_s in [Wrap::Repeat, Wrap::MirroredRepeat, Wrap::ClampToEdge] {
+                    let state = SamplerState {
+                        min_filter,
+                        mag_filter,
+                        wrap_s,
+                        wrap_t: Wrap::ClampToEdge,
+                        ..SamplerState::default()
+                    };
+                    let (b1, b2) = (state.bind(&one_d).unwrap(), state.bind(&two_d).unwrap());
+                    for ds in [0.002f32, 0.04, 0.3] {
+                        let fp = Lanes8 {
+                            s: std::array::from_fn(|k| 0.37 * k as f32 - 1.1),
+                            t: [0.5; 8],
+                            ds_dx: [ds; 8],
+                            dt_dx: [0.0; 8],
+                            ds_dy: [ds * 0.3; 8],
+                            dt_dy: [0.0; 8],
+                        };
+                        let (mut o1, mut o2) = (Texels8::default(), Texels8::default());
+                        b1.sample8::<Texels8>()(&b1, &fp, 0.0, &mut o1);
+                        b2.sample8::<Texels8>()(&b2, &fp, 0.0, &mut o2);
+                        assert_eq!(o1, o2, "width {width} {min_filter:?} {wrap_s:?} ds {ds}");
+                        for k in 0..8 {
+                            let one = b1.sample(&fp.footprint(k), 0.0);
+                            assert_eq!(one, b2.sample(&fp.footprint(k), 0.0));
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn eight_cube_lanes_equal_one_at_a_time() {
         // `sample_cube8` (what the rasteriser's blocks call) against `sample_cube` in each
         // lane asked for: blocks of neighbouring directions on one face (the eight-lane

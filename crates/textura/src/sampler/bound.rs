@@ -118,8 +118,10 @@ impl<'a> BoundTexture<'a> {
         let incomplete = texture.completeness(needs).err();
         let seamless = texture.target() == Target::CubeMap && state.cube_seamless;
         let wrap = match texture.target() {
-            // A 1D texture ignores t: one row, clamped, so no border or wrap enters.
-            Target::Texture1D => (state.wrap_s, Wrap::ClampToEdge),
+            // A 1D texture ignores t: one row, so no border or wrap enters. Any mode without
+            // a border maps every row index to 0 on a dimension of one texel; REPEAT (a mask
+            // of 0) lets a 1D texture of a power-of-two width take the REPEAT kernels.
+            Target::Texture1D => (state.wrap_s, Wrap::Repeat),
             // Seamless cube filtering ignores the wrap modes (8.13.1): NEAREST clamps to edge,
             // LINEAR reads across faces (filter::cube_linear).
             Target::CubeMap if seamless => (Wrap::ClampToEdge, Wrap::ClampToEdge),
