@@ -19,7 +19,7 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 
 use super::interpolate::{derivs8, Block};
 use super::mapped::{self, EnvSample, SpaceXf};
-use super::output::{store_block, write_block};
+use super::output::{store_block, write_block, Unorm8};
 use super::raster::{Setup, LANES};
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
@@ -377,7 +377,7 @@ pub(crate) fn shade_direct(
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block and writes them.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn shade_block(
+pub(crate) fn shade_block<U: Unorm8>(
     state: &DrawState<'_>,
     plan: &Plan,
     flat: Option<&Setup>,
@@ -567,5 +567,5 @@ pub(crate) fn shade_block(
     // GL's CLAMP_FRAGMENT_COLOR FIXED_ONLY: clamped for a fixed-point colour buffer, kept
     // as it is for a float one.
     let c = if hdr.is_empty() { c.clamp01() } else { c };
-    write_block(state, b, bits, c, color, hdr, depth, depth_tested);
+    write_block::<U>(state, b, bits, c, color, hdr, depth, depth_tested);
 }

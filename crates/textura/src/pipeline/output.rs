@@ -52,11 +52,22 @@ pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
     }
 }
 
+/// GL's unorm conversion of a block's colours into RGBA8 pixels ([`Rgba8Pairs::from_lanes`]),
+/// as the rasteriser's form compiles it: with SSE2, or with AVX2 inside the AVX2 rasteriser
+/// (a trait method, inlined there with its target features, where a closure would not be).
+pub(crate) trait Unorm8 {
+    /// The pixels of channels `c` (eight lanes each), in [`PAIR_ORDER`].
+    #[inline(always)]
+    fn pairs(c: &[[f32; LANES]; 4]) -> Rgba8Pairs {
+        Rgba8Pairs::from_lanes(c)
+    }
+}
+
 /// The per-fragment operations of chapter 17 on a block's covered lanes, in GL's order: alpha
 /// test, depth test (unless already made before shading), blending with the destination, then
 /// the colour writes (GL's unorm conversion) and the depth writes.
 #[inline(always)]
-pub(crate) fn write_block(
+pub(crate) fn write_block<U: Unorm8>(
     state: &DrawState<'_>,
     b: &Block,
     bits: u8,
@@ -100,7 +111,7 @@ pub(crate) fn write_block(
             hdr[b.k[i]] = [ch[0][i], ch[1][i], ch[2][i], ch[3][i]];
         }
     }
-    store_block(state, b, bits, &Rgba8Pairs::from_lanes(&ch), color, depth);
+    store_block(state, b, bits, &U::pairs(&ch), color, depth);
 }
 
 /// Blending (17.3.6, FUNC_ADD) of eight lanes: source `s` becomes `s * sf + d * df`, clamped

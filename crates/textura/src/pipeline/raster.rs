@@ -19,6 +19,7 @@ use super::output;
 use super::state::{CompareFunc, DrawState, Shading};
 use super::transform::Viewport;
 use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECONDARY, TEX};
+use crate::sampler::Rgba8Pairs;
 
 /// Sub-pixel resolution: 8 bits.
 pub const SUBPIXEL: i64 = 256;
@@ -750,7 +751,7 @@ impl Walk {
 /// vectorise the plain loops inside the whole rasteriser, built the lanes' edge values one
 /// scalar add at a time and reassembled them with blends and shuffles (a tenth of an
 /// untextured block's instructions).
-trait Front {
+trait Front: output::Unorm8 {
     /// The barycentrics of the block with corner edge values `corner` and covered lanes
     /// `bits`.
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary;
@@ -773,6 +774,8 @@ trait Front {
 /// [`Front`] by the plain loops.
 struct PlainFront;
 
+impl output::Unorm8 for PlainFront {}
+
 impl Front for PlainFront {
     #[inline(always)]
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
@@ -784,6 +787,15 @@ impl Front for PlainFront {
 /// the CPU has AVX2.
 #[cfg(target_arch = "x86_64")]
 struct Avx2Front;
+
+#[cfg(target_arch = "x86_64")]
+impl output::Unorm8 for Avx2Front {
+    #[inline(always)]
+    fn pairs(c: &[[f32; LANES]; 4]) -> Rgba8Pairs {
+        // SAFETY: as in `Front::bary`: only inside `rasterize_avx2`, on a CPU with AVX2.
+        unsafe { Rgba8Pairs::from_lanes_avx2(c) }
+    }
+}
 
 #[cfg(target_arch = "x86_64")]
 impl Front for Avx2Front {
@@ -1004,7 +1016,7 @@ fn shade<F: Front>(
     }
     interpolate8(t, bary, plan.used & !t.constant, &mut blk.a);
     let flat = (state.shading == Shading::Flat).then_some(t);
-    fragment::shade_block(
+    fragment::shade_block::<F>(
         state,
         plan,
         flat,
