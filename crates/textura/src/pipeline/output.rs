@@ -52,14 +52,22 @@ pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
     }
 }
 
-/// GL's unorm conversion of a block's colours into RGBA8 pixels ([`Rgba8Pairs::from_lanes`]),
-/// as the rasteriser's form compiles it: with SSE2, or with AVX2 inside the AVX2 rasteriser
-/// (a trait method, inlined there with its target features, where a closure would not be).
+/// The colour and depth writes of a block's float colours, as the rasteriser's form compiles
+/// them: GL's unorm conversion ([`Rgba8Pairs::from_lanes`]) then [`store_block`], or inside
+/// the AVX2 rasteriser [`store_block_avx2`] (a trait method, inlined there with its target
+/// features, where a closure would not be).
 pub(crate) trait Unorm8 {
-    /// The pixels of channels `c` (eight lanes each), in [`PAIR_ORDER`].
+    /// Writes the lanes `bits` of block `b` with colours `c` (eight lanes a channel).
     #[inline(always)]
-    fn pairs(c: &[[f32; LANES]; 4]) -> Rgba8Pairs {
-        Rgba8Pairs::from_lanes(c)
+    fn store(
+        state: &DrawState<'_>,
+        b: &Block,
+        bits: u8,
+        c: &[[f32; LANES]; 4],
+        color: &mut [[u8; 4]],
+        depth: &mut [f32],
+    ) {
+        store_block(state, b, bits, &Rgba8Pairs::from_lanes(c), color, depth);
     }
 }
 
@@ -111,7 +119,7 @@ pub(crate) fn write_block<U: Unorm8>(
             hdr[b.k[i]] = [ch[0][i], ch[1][i], ch[2][i], ch[3][i]];
         }
     }
-    store_block(state, b, bits, &U::pairs(&ch), color, depth);
+    U::store(state, b, bits, &ch, color, depth);
 }
 
 /// Blending (17.3.6, FUNC_ADD) of eight lanes: source `s` becomes `s * sf + d * df`, clamped
@@ -179,6 +187,80 @@ pub(crate) fn store_block(
         color[k] = px.0[PAIR_ORDER[i]];
         if write_depth {
             depth[k] = b.z[i];
+        }
+    }
+}
+
+/// [`store_block`] of float colours `c` by AVX2: converted to RGBA8 in registers, all eight
+/// lanes of a channel at once (where the SSE2 form of `from_lanes` takes four), and written
+/// from there, a row of four pixels by one store, masked to the covered lanes in a partial
+/// block (`vpmaskmovd`). Reading back the pixels of a block from memory, as `store_block`
+/// does, a pixel at a time in a partial block, waited on the forwarding of the 32-byte
+/// store that wrote them: a mesh of small triangles, whose blocks are mostly partial, was
+/// 11% slower with the register conversion stored first than with the SSE2 one.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn store_block_avx2(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    c: &[[f32; LANES]; 4],
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
+    use std::arch::x86_64::*;
+    let (k0, k1) = (b.k[0], b.k[2]);
+    // The rows as four-pixel stores: where one would reach past the band (a block over the
+    // right edge of its last row, or past its bottom row), the pixel by pixel stores.
+    if k0 > k1 || k1 + 4 > color.len() || k1 + 4 > depth.len() {
+        store_block(state, b, bits, &Rgba8Pairs::from_lanes(c), color, depth);
+        return;
+    }
+    let write_depth = state.depth_test.is_some() && state.depth_write;
+    // SAFETY: AVX2 by the caller's guarantee; the loads read the four channels' eight floats
+    // and the block's eight depths; each store writes the four pixels (or depths) from `k0`
+    // or `k1`, inside the slices by the test above, or only the covered ones of them.
+    unsafe {
+        let px = crate::sampler::rgba8_pairs([
+            _mm256_loadu_ps(c[0].as_ptr()),
+            _mm256_loadu_ps(c[1].as_ptr()),
+            _mm256_loadu_ps(c[2].as_ptr()),
+            _mm256_loadu_ps(c[3].as_ptr()),
+        ]);
+        // The block's depths in the pixels' order, top row then bottom row.
+        let z = _mm256_permutevar8x32_ps(
+            _mm256_loadu_ps(b.z.as_ptr()),
+            _mm256_setr_epi32(0, 1, 4, 5, 2, 3, 6, 7),
+        );
+        let (c0, c1) = (
+            color.as_mut_ptr().add(k0) as *mut __m128i,
+            color.as_mut_ptr().add(k1) as *mut __m128i,
+        );
+        let (d0, d1) = (depth.as_mut_ptr().add(k0), depth.as_mut_ptr().add(k1));
+        if bits == 0xff {
+            _mm_storeu_si128(c0, _mm256_castsi256_si128(px));
+            _mm_storeu_si128(c1, _mm256_extracti128_si256::<1>(px));
+            if write_depth {
+                _mm_storeu_ps(d0, _mm256_castps256_ps128(z));
+                _mm_storeu_ps(d1, _mm256_extractf128_ps::<1>(z));
+            }
+            return;
+        }
+        // Each pixel's lane bit, in the pixels' order: all ones where it is covered.
+        let lane_bit = _mm256_setr_epi32(1, 2, 16, 32, 4, 8, 64, 128);
+        let m = _mm256_cmpeq_epi32(
+            _mm256_and_si256(_mm256_set1_epi32(bits as i32), lane_bit),
+            lane_bit,
+        );
+        let (m0, m1) = (_mm256_castsi256_si128(m), _mm256_extracti128_si256::<1>(m));
+        _mm_maskstore_epi32(c0 as *mut i32, m0, _mm256_castsi256_si128(px));
+        _mm_maskstore_epi32(c1 as *mut i32, m1, _mm256_extracti128_si256::<1>(px));
+        if write_depth {
+            _mm_maskstore_ps(d0, m0, _mm256_castps256_ps128(z));
+            _mm_maskstore_ps(d1, m1, _mm256_extractf128_ps::<1>(z));
         }
     }
 }
@@ -268,6 +350,57 @@ pub(crate) mod tests {
                         m | u8::from(f.passes(b.z[i], depth[b.k[i].min(last)])) << i
                     });
                     check(f, &b, &depth, want);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn avx2_block_stores_write_what_the_plain_stores_write() {
+        // Every coverage of blocks inside a band of width 12, at its right edge (the rows
+        // running into the next row) and over its last row (the pixel by pixel stores), with
+        // and without depth writes: the same pixels and depths as `store_block`, and nothing
+        // outside the covered lanes.
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            let (w, rows) = (12usize, 4usize);
+            let values = crate::texture::image::tests::unorm8_test_values();
+            let mut next = crate::sampler::xorshift(0x57_0e);
+            for write in [true, false] {
+                let mut state = DrawState::new(w as u32, rows as u32);
+                state.depth_write = write;
+                for (qx, qy) in [(0, 0), (4, 1), (8, 2), (10, 0), (2, 3)] {
+                    for bits in 0..=255u8 {
+                        let mut b = Block::default();
+                        let mut c = [[0f32; LANES]; 4];
+                        for i in 0..LANES {
+                            let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
+                            b.k[i] = (qy + dy) * w + qx + dx;
+                            b.z[i] = (next() % 1000) as f32 / 999.0;
+                            for ch in c.iter_mut() {
+                                ch[i] = values[next() as usize % values.len()];
+                            }
+                        }
+                        // (The rasteriser covers no lane past the band.)
+                        if (0..LANES).any(|i| bits >> i & 1 == 1 && b.k[i] >= w * rows) {
+                            continue;
+                        }
+                        let bg: Vec<[u8; 4]> = (0..w * rows).map(|k| [k as u8; 4]).collect();
+                        let (mut c1, mut d1) = (bg.clone(), vec![-1.0f32; w * rows]);
+                        let (mut c2, mut d2) = (c1.clone(), d1.clone());
+                        store_block(
+                            &state,
+                            &b,
+                            bits,
+                            &Rgba8Pairs::from_lanes(&c),
+                            &mut c1,
+                            &mut d1,
+                        );
+                        // SAFETY: `cpu::simd` found AVX2 and FMA.
+                        unsafe { store_block_avx2(&state, &b, bits, &c, &mut c2, &mut d2) };
+                        assert_eq!(c1, c2, "write {write} block ({qx}, {qy}) bits {bits:08b}");
+                        assert_eq!(d1, d2, "write {write} block ({qx}, {qy}) bits {bits:08b}");
+                    }
                 }
             }
         }

@@ -19,7 +19,6 @@ use super::output;
 use super::state::{CompareFunc, DrawState, Shading};
 use super::transform::Viewport;
 use super::vertex::{Processed, BACK_PRIMARY, BACK_SECONDARY, NV, PRIMARY, SECONDARY, TEX};
-use crate::sampler::Rgba8Pairs;
 
 /// Sub-pixel resolution: 8 bits.
 pub const SUBPIXEL: i64 = 256;
@@ -791,9 +790,16 @@ struct Avx2Front;
 #[cfg(target_arch = "x86_64")]
 impl output::Unorm8 for Avx2Front {
     #[inline(always)]
-    fn pairs(c: &[[f32; LANES]; 4]) -> Rgba8Pairs {
+    fn store(
+        state: &DrawState<'_>,
+        b: &Block,
+        bits: u8,
+        c: &[[f32; LANES]; 4],
+        color: &mut [[u8; 4]],
+        depth: &mut [f32],
+    ) {
         // SAFETY: as in `Front::bary`: only inside `rasterize_avx2`, on a CPU with AVX2.
-        unsafe { Rgba8Pairs::from_lanes_avx2(c) }
+        unsafe { output::store_block_avx2(state, b, bits, c, color, depth) }
     }
 }
 

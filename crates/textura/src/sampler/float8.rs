@@ -612,6 +612,17 @@ pub(crate) unsafe fn blend_levels(lo: Float8, hi: Float8, f: __m256) -> Float8 {
 #[inline(always)]
 pub(crate) unsafe fn store_rgba8_pairs(c: Float8, out: &mut [[u8; 4]; LANES]) {
     // SAFETY: AVX2 by the caller's guarantee; one 32-byte store into the 32 bytes of `out`.
+    unsafe { _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, rgba8_pairs(c)) }
+}
+
+/// [`store_rgba8_pairs`]' pixels in a register: the top row's four (lanes 0, 1, 4, 5) in
+/// the low half, the bottom row's (2, 3, 6, 7) in the high half.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn rgba8_pairs(c: Float8) -> __m256i {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
     unsafe {
         // Values in [0, 255]: the signed packs keep them, the unsigned one makes them bytes.
         let rg = _mm256_packs_epi32(unorm8(c[0]), unorm8(c[1])); // r0..3 g0..3 | r4..7 g4..7
@@ -624,8 +635,7 @@ pub(crate) unsafe fn store_rgba8_pairs(c: Float8, out: &mut [[u8; 4]; LANES]) {
         );
         let px = _mm256_shuffle_epi8(planes, interleave); // lanes 0 1 2 3 | 4 5 6 7
                                                           // The 64-bit pairs 01 23 45 67 reordered to 01 45 23 67.
-        let p = _mm256_permute4x64_epi64::<0b11_01_10_00>(px);
-        _mm256_storeu_si256(out.as_mut_ptr() as *mut __m256i, p);
+        _mm256_permute4x64_epi64::<0b11_01_10_00>(px)
     }
 }
 

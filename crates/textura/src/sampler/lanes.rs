@@ -123,31 +123,6 @@ impl Rgba8Pairs {
         // rasteriser, which then read its result back four bytes at a time.
         Rgba8Pairs([p[0], p[1], p[4], p[5], p[2], p[3], p[6], p[7]])
     }
-
-    /// [`Rgba8Pairs::from_lanes`] by AVX2: the same conversion of all eight lanes of a
-    /// channel at once (`float8::store_rgba8_pairs`), where the SSE2 form converts four.
-    ///
-    /// # Safety
-    /// The CPU must have AVX2 and FMA.
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    pub(crate) unsafe fn from_lanes_avx2(c: &Texels8) -> Self {
-        use std::arch::x86_64::_mm256_loadu_ps;
-        let mut px = Rgba8Pairs::default();
-        // SAFETY: AVX2 by the caller's guarantee; each load reads one channel's 8 floats.
-        // (Written out: a closure, as in `array::map`, would not have the caller's target
-        // features, and its loads would become calls.)
-        unsafe {
-            let ch = [
-                _mm256_loadu_ps(c[0].as_ptr()),
-                _mm256_loadu_ps(c[1].as_ptr()),
-                _mm256_loadu_ps(c[2].as_ptr()),
-                _mm256_loadu_ps(c[3].as_ptr()),
-            ];
-            super::float8::store_rgba8_pairs(ch, &mut px.0);
-        }
-        px
-    }
 }
 
 /// Where a run of lookups writes its results.
@@ -202,25 +177,4 @@ pub(crate) struct RunLevels<'a> {
     pub(crate) hi: Option<(&'a Image, f32)>,
     /// The texel filter within each level.
     pub(crate) filter: MagFilter,
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn the_avx2_conversion_of_eight_colours_is_the_sse2_one() {
-        #[cfg(target_arch = "x86_64")]
-        if crate::cpu::simd() {
-            let values = crate::texture::image::tests::unorm8_test_values();
-            for n in 0..values.len().div_ceil(LANES) {
-                let c: Texels8 = std::array::from_fn(|ch| {
-                    std::array::from_fn(|k| values[(n * LANES + k + 61 * ch) % values.len()])
-                });
-                // SAFETY: `cpu::simd` found AVX2 and FMA.
-                let avx2 = unsafe { Rgba8Pairs::from_lanes_avx2(&c) };
-                assert_eq!(avx2, Rgba8Pairs::from_lanes(&c), "{c:?}");
-            }
-        }
-    }
 }

@@ -55,6 +55,8 @@ pub mod wrap;
 pub(crate) use batch::{Sample8, SampleCube8};
 pub use bound::BoundTexture;
 pub use explain::Explanation;
+#[cfg(target_arch = "x86_64")]
+pub(crate) use float8::rgba8_pairs;
 pub(crate) use lanes::{Cube8, Lanes8, Rgba8Pairs, Texels8, PAIR_ORDER};
 pub use wrap::{clamps_coordinate, wrap};
 
