@@ -57,6 +57,19 @@ pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
 /// the AVX2 rasteriser [`store_block_avx2`] (a trait method, inlined there with its target
 /// features, where a closure would not be).
 pub(crate) trait Unorm8 {
+    /// Writes the lanes `bits` of block `b` with pixels `px` ([`store_block`]).
+    #[inline(always)]
+    fn store_pairs(
+        state: &DrawState<'_>,
+        b: &Block,
+        bits: u8,
+        px: &Rgba8Pairs,
+        color: &mut [[u8; 4]],
+        depth: &mut [f32],
+    ) {
+        store_block(state, b, bits, px, color, depth);
+    }
+
     /// Writes the lanes `bits` of block `b` with colours `c` (eight lanes a channel).
     #[inline(always)]
     fn store(
@@ -219,10 +232,8 @@ pub(crate) unsafe fn store_block_avx2(
         store_block(state, b, bits, &Rgba8Pairs::from_lanes(c), color, depth);
         return;
     }
-    let write_depth = state.depth_test.is_some() && state.depth_write;
-    // SAFETY: AVX2 by the caller's guarantee; the loads read the four channels' eight floats
-    // and the block's eight depths; each store writes the four pixels (or depths) from `k0`
-    // or `k1`, inside the slices by the test above, or only the covered ones of them.
+    // SAFETY: AVX2 by the caller's guarantee; the loads read the four channels' eight
+    // floats; the rows are inside the slices by the test above.
     unsafe {
         let px = crate::sampler::rgba8_pairs([
             _mm256_loadu_ps(c[0].as_ptr()),
@@ -230,6 +241,62 @@ pub(crate) unsafe fn store_block_avx2(
             _mm256_loadu_ps(c[2].as_ptr()),
             _mm256_loadu_ps(c[3].as_ptr()),
         ]);
+        store_rows_avx2(state, b, bits, px, color, depth);
+    }
+}
+
+/// [`store_block`] of pixels `px` ([`Rgba8Pairs`] order) by AVX2, from a register (see
+/// [`store_block_avx2`]).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(crate) unsafe fn store_pairs_avx2(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    px: &Rgba8Pairs,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
+    use std::arch::x86_64::*;
+    let (k0, k1) = (b.k[0], b.k[2]);
+    if k0 > k1 || k1 + 4 > color.len() || k1 + 4 > depth.len() {
+        store_block(state, b, bits, px, color, depth);
+        return;
+    }
+    // SAFETY: AVX2 by the caller's guarantee; the load reads the 32 aligned bytes of `px`
+    // (as the sampler stored them: forwarded whole); the rows are inside the slices.
+    unsafe {
+        let px = _mm256_load_si256(px.0.as_ptr() as *const __m256i);
+        store_rows_avx2(state, b, bits, px, color, depth);
+    }
+}
+
+/// The two rows of a block's pixels `px` (top row in the low half) and their depths, written
+/// from registers: whole rows, or the covered lanes `bits` by masked stores.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, and the four pixels (and depths) from `b.k[0]` and from
+/// `b.k[2]` must be inside `color` (and `depth`).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn store_rows_avx2(
+    state: &DrawState<'_>,
+    b: &Block,
+    bits: u8,
+    px: std::arch::x86_64::__m256i,
+    color: &mut [[u8; 4]],
+    depth: &mut [f32],
+) {
+    use std::arch::x86_64::*;
+    let (k0, k1) = (b.k[0], b.k[2]);
+    let write_depth = state.depth_test.is_some() && state.depth_write;
+    // SAFETY: AVX2 by the caller's guarantee; the load reads the block's eight depths; each
+    // store writes the four pixels (or depths) from `k0` or `k1`, inside the slices by the
+    // caller's guarantee, or only the covered ones of them.
+    unsafe {
         // The block's depths in the pixels' order, top row then bottom row.
         let z = _mm256_permutevar8x32_ps(
             _mm256_loadu_ps(b.z.as_ptr()),
@@ -357,7 +424,7 @@ pub(crate) mod tests {
 
     #[test]
     fn avx2_block_stores_write_what_the_plain_stores_write() {
-        // Every coverage of blocks inside a band of width 12, at its right edge (the rows
+        // Float colours (the general path) and RGBA8 pixels (the direct path): every coverage of blocks inside a band of width 12, at its right edge (the rows
         // running into the next row) and over its last row (the pixel by pixel stores), with
         // and without depth writes: the same pixels and depths as `store_block`, and nothing
         // outside the covered lanes.
@@ -388,6 +455,7 @@ pub(crate) mod tests {
                         let bg: Vec<[u8; 4]> = (0..w * rows).map(|k| [k as u8; 4]).collect();
                         let (mut c1, mut d1) = (bg.clone(), vec![-1.0f32; w * rows]);
                         let (mut c2, mut d2) = (c1.clone(), d1.clone());
+                        let (mut c3, mut d3) = (c1.clone(), d1.clone());
                         store_block(
                             &state,
                             &b,
@@ -397,7 +465,16 @@ pub(crate) mod tests {
                             &mut d1,
                         );
                         // SAFETY: `cpu::simd` found AVX2 and FMA.
-                        unsafe { store_block_avx2(&state, &b, bits, &c, &mut c2, &mut d2) };
+                        unsafe {
+                            store_block_avx2(&state, &b, bits, &c, &mut c2, &mut d2);
+                            let px = Rgba8Pairs::from_lanes(&c);
+                            store_pairs_avx2(&state, &b, bits, &px, &mut c3, &mut d3);
+                        }
+                        assert_eq!(
+                            (&c1, &d1),
+                            (&c3, &d3),
+                            "pairs: block ({qx}, {qy}) {bits:08b}"
+                        );
                         assert_eq!(c1, c2, "write {write} block ({qx}, {qy}) bits {bits:08b}");
                         assert_eq!(d1, d2, "write {write} block ({qx}, {qy}) bits {bits:08b}");
                     }

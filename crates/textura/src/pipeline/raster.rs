@@ -801,6 +801,18 @@ impl output::Unorm8 for Avx2Front {
         // SAFETY: as in `Front::bary`: only inside `rasterize_avx2`, on a CPU with AVX2.
         unsafe { output::store_block_avx2(state, b, bits, c, color, depth) }
     }
+    #[inline(always)]
+    fn store_pairs(
+        state: &DrawState<'_>,
+        b: &Block,
+        bits: u8,
+        px: &crate::sampler::Rgba8Pairs,
+        color: &mut [[u8; 4]],
+        depth: &mut [f32],
+    ) {
+        // SAFETY: as in `store`.
+        unsafe { output::store_pairs_avx2(state, b, bits, px, color, depth) }
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -1017,7 +1029,7 @@ fn shade<F: Front>(
             slot8(t, bary, TEX + 1),
             slot8(t, bary, third),
         );
-        fragment::shade_direct(state, direct, st, blk, bits, color, depth);
+        fragment::shade_direct::<F>(state, direct, st, blk, bits, color, depth);
         return;
     }
     interpolate8(t, bary, plan.used & !t.constant, &mut blk.a);
