@@ -14,6 +14,9 @@ pub(crate) struct Block {
     /// ([`super::raster::LANE_DX`], [`super::raster::LANE_DY`]), covered or not (lanes past
     /// the band's end point beyond it).
     pub k: [usize; LANES],
+    /// `k[0]` and `k[2]`, the first pixels of the block's two rows, as scalars of their own:
+    /// read back from `k`, which one vector store writes, they waited on store forwarding.
+    pub rows: [usize; 2],
     /// Window depth.
     pub z: [f32; LANES],
     /// Attribute slots (see [`super::vertex`]), lane by lane. Only [`super::fragment::Plan::slots`] are
@@ -30,6 +33,7 @@ impl Default for Block {
     fn default() -> Self {
         Block {
             k: [0; LANES],
+            rows: [0; 2],
             z: [0.0; LANES],
             a: [[0.0; LANES]; NV],
             units: [Rgba::splat_f8(0.0); MAX_UNITS],

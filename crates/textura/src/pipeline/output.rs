@@ -42,7 +42,7 @@ pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
 /// band (lane `i` is at `k[0]` plus its offset).
 #[inline(always)]
 pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
-    let (k0, k1) = (b.k[0], b.k[2]);
+    let [k0, k1] = b.rows;
     if k1 + 4 <= p.len() {
         let (t, u) = (&p[k0..k0 + 4], &p[k1..k1 + 4]);
         [t[0], t[1], u[0], u[1], t[2], t[3], u[2], u[3]]
@@ -183,7 +183,7 @@ pub(crate) fn store_block(
     let write_depth = state.depth_test.is_some() && state.depth_write;
     if bits == 0xff {
         // A whole block: two rows of four pixels.
-        let (k0, k1) = (b.k[0], b.k[2]);
+        let [k0, k1] = b.rows;
         color[k0..k0 + 4].copy_from_slice(&px.0[..4]);
         color[k1..k1 + 4].copy_from_slice(&px.0[4..]);
         if write_depth {
@@ -225,7 +225,7 @@ pub(crate) unsafe fn store_block_avx2(
     depth: &mut [f32],
 ) {
     use std::arch::x86_64::*;
-    let (k0, k1) = (b.k[0], b.k[2]);
+    let [k0, k1] = b.rows;
     // The rows as four-pixel stores: where one would reach past the band (a block over the
     // right edge of its last row, or past its bottom row), the pixel by pixel stores.
     if k0 > k1 || k1 + 4 > color.len() || k1 + 4 > depth.len() {
@@ -261,7 +261,7 @@ pub(crate) unsafe fn store_pairs_avx2(
     depth: &mut [f32],
 ) {
     use std::arch::x86_64::*;
-    let (k0, k1) = (b.k[0], b.k[2]);
+    let [k0, k1] = b.rows;
     if k0 > k1 || k1 + 4 > color.len() || k1 + 4 > depth.len() {
         store_block(state, b, bits, px, color, depth);
         return;
@@ -278,8 +278,8 @@ pub(crate) unsafe fn store_pairs_avx2(
 /// from registers: whole rows, or the covered lanes `bits` by masked stores.
 ///
 /// # Safety
-/// The CPU must have AVX2 and FMA, and the four pixels (and depths) from `b.k[0]` and from
-/// `b.k[2]` must be inside `color` (and `depth`).
+/// The CPU must have AVX2 and FMA, and the four pixels (and depths) from each of `b.rows`
+/// must be inside `color` (and `depth`).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 unsafe fn store_rows_avx2(
@@ -291,7 +291,7 @@ unsafe fn store_rows_avx2(
     depth: &mut [f32],
 ) {
     use std::arch::x86_64::*;
-    let (k0, k1) = (b.k[0], b.k[2]);
+    let [k0, k1] = b.rows;
     let write_depth = state.depth_test.is_some() && state.depth_write;
     // SAFETY: AVX2 by the caller's guarantee; the load reads the block's eight depths; each
     // store writes the four pixels (or depths) from `k0` or `k1`, inside the slices by the
@@ -410,6 +410,7 @@ pub(crate) mod tests {
                     for i in 0..LANES {
                         let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
                         b.k[i] = (qy + dy) * w + qx + dx;
+                        b.rows = [qy * w + qx, (qy + 1) * w + qx];
                         b.z[i] = vals[next() as usize % vals.len()];
                     }
                     let last = depth.len() - 1;
@@ -443,6 +444,8 @@ pub(crate) mod tests {
                         for i in 0..LANES {
                             let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
                             b.k[i] = (qy + dy) * w + qx + dx;
+                            b.rows = [qy * w + qx, (qy + 1) * w + qx];
+                            b.rows = [qy * w + qx, (qy + 1) * w + qx];
                             b.z[i] = (next() % 1000) as f32 / 999.0;
                             for ch in c.iter_mut() {
                                 ch[i] = values[next() as usize % values.len()];

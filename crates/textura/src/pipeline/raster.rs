@@ -984,7 +984,9 @@ fn rasterize_band<F: Front>(
                 }
                 let bary = F::bary(&walk, t, &corner, bits);
                 blk.z = bary.z;
-                F::indices((qy - y0) as usize * w + qx as usize, &k_off, &mut blk.k);
+                let k0 = (qy - y0) as usize * w + qx as usize;
+                F::indices(k0, &k_off, &mut blk.k);
+                blk.rows = [k0, k0 + w];
                 shade::<F>(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }
