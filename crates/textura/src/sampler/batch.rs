@@ -198,6 +198,12 @@ trait Kernels: Sized {
     fn cube_footprints(c: &Cube8) -> ([usize; LANES], Lanes8) {
         cube_footprints8(c)
     }
+    /// The largest of eight levels of detail, NaN lanes left out (`-inf` if every lane is
+    /// NaN): the fold of `f32::max` from `-inf`.
+    #[inline(always)]
+    fn max_lambda(lam: &[f32; LANES]) -> f32 {
+        lam.iter().fold(f32::NEG_INFINITY, |m, &l| m.max(l))
+    }
     /// Seamless LINEAR on face `face` of level `levels.0` (blended with level `d2` by
     /// `frac` where `levels.1` is `Some((d2, frac))`) into `out`; returns the lanes (bit `k`
     /// for lane `k`) whose results are not the seamless filter's (their texels cross a face
@@ -243,6 +249,29 @@ impl<W: Wrap8> Kernels for Avx2<W> {
     fn cube_footprints(c: &Cube8) -> ([usize; LANES], Lanes8) {
         // SAFETY: as in `level`.
         unsafe { cube_footprints8_avx2(c) }
+    }
+    #[inline(always)]
+    fn max_lambda(lam: &[f32; LANES]) -> f32 {
+        // In registers, from one load of the eight (just stored by the vectorised lambda
+        // loop): the fold's eight scalar loads of them waited on store forwarding, and its
+        // chain of eight maxima, each with its NaN test, on one another. NaN lanes become
+        // -inf first, which the fold's `max` also leaves out; the maximum of the others does
+        // not depend on the order (only a zero's sign could, and `lod::select` reads -0
+        // as +0).
+        use std::arch::x86_64::*;
+        // SAFETY: as in `level`; the load reads the eight floats of `lam`.
+        unsafe {
+            let v = _mm256_loadu_ps(lam.as_ptr());
+            let v = _mm256_blendv_ps(
+                v,
+                _mm256_set1_ps(f32::NEG_INFINITY),
+                _mm256_cmp_ps::<_CMP_UNORD_Q>(v, v),
+            );
+            let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+            let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+            let m = _mm_max_ss(m, _mm_movehdup_ps(m));
+            _mm_cvtss_f32(m)
+        }
     }
     #[inline(always)]
     fn level(
@@ -997,7 +1026,7 @@ fn at_lambdas<K: Kernels, O: Sink8, const CUBE: bool>(
     let base = b.base_level();
     // The lanes' levels are told by the largest lambda's (with magnified lanes joining a
     // blend of the base level, below).
-    let top = lam.iter().fold(f32::NEG_INFINITY, |m, &l| m.max(l));
+    let top = K::max_lambda(lam);
     let first = lod::select(top, st.min_filter, base, b.last_level());
     match first {
         Levels::Magnify | Levels::One(_) => {
@@ -1244,6 +1273,40 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    #[test]
+    fn the_avx2_largest_lambda_is_the_fold_of_max() {
+        #[cfg(target_arch = "x86_64")]
+        if crate::cpu::simd() {
+            let specials = [
+                f32::NAN,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                -0.0,
+                0.0,
+                1.5,
+                -3.25,
+            ];
+            let mut next = crate::sampler::xorshift(0x1a_2b);
+            for case in 0..4000 {
+                let lam: [f32; LANES] = std::array::from_fn(|_| {
+                    let r = next();
+                    if r.is_multiple_of(4) {
+                        specials[(r >> 8) as usize % specials.len()]
+                    } else {
+                        (r >> 8) as f32 / (1u32 << 20) as f32 - 6.0
+                    }
+                });
+                let avx2 = <Avx2<RepeatPow2> as Kernels>::max_lambda(&lam);
+                assert_eq!(avx2, Plain::max_lambda(&lam), "case {case}: {lam:?}");
+            }
+            let nan = [f32::NAN; LANES];
+            assert_eq!(
+                <Avx2<RepeatPow2> as Kernels>::max_lambda(&nan),
+                f32::NEG_INFINITY
+            );
         }
     }
 
