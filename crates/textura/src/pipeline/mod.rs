@@ -53,6 +53,17 @@ use raster::{Band, Setup};
 /// Rows per band: the unit of parallel work (even, so quads never straddle two bands).
 pub const BAND_ROWS: usize = 16;
 
+/// Rows per band for a draw of at most [`FEW_TRIANGLES`] triangles (quads, planes: a few
+/// triangles over much of the frame). Each band walks each of its triangles, which costs a
+/// mesh of small triangles more the thinner the bands (lecture_shaded's teapot: 7% slower in
+/// bands of 8 rows); a few large triangles cost nothing to walk, and there thin bands balance
+/// the threads (a frame of 192 rows is 12 bands of 16, 24 of 8; a band is the smallest
+/// piece of work a thread can take while the other finishes).
+pub const FEW_TRIANGLES_BAND_ROWS: usize = 8;
+
+/// At most this many triangles in a draw take [`FEW_TRIANGLES_BAND_ROWS`].
+pub const FEW_TRIANGLES: usize = 64;
+
 /// What a draw reports besides the pixels.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DrawReport {
@@ -380,9 +391,10 @@ fn unwrap_seam(v: &mut [vertex::Processed; 3], c: usize) {
     );
 }
 
-/// Stages 4-7 over bands of [`BAND_ROWS`] rows, one task each: every band sees the
-/// triangles in submission order (so the image does not depend on the thread count), and
-/// clears itself first when given the draw's clear.
+/// Stages 4-7 over bands of [`BAND_ROWS`] rows ([`FEW_TRIANGLES_BAND_ROWS`] for a draw of a
+/// few triangles), one task each: every band sees the triangles in submission order (so the
+/// image depends neither on the thread count nor on the bands), and clears itself first when
+/// given the draw's clear.
 fn raster_stage(
     fb: &mut Framebuffer,
     state: &DrawState<'_>,
@@ -391,14 +403,19 @@ fn raster_stage(
     tris: &SetUp,
 ) {
     let wu = fb.width() as usize;
-    let rows = BAND_ROWS * wu;
+    let band_rows = if tris.len() <= FEW_TRIANGLES {
+        FEW_TRIANGLES_BAND_ROWS
+    } else {
+        BAND_ROWS
+    };
+    let rows = band_rows * wu;
     // The triangles of each band, in submission order (binned once, rather than every band
     // scanning every triangle's bounds: a mesh's many small triangles made that scan a
     // tenth of its frame). `first[b]..first[b + 1]` indexes `binned` for band `b`.
-    let bands = (fb.height() as usize).div_ceil(BAND_ROWS);
+    let bands = (fb.height() as usize).div_ceil(band_rows);
     let band_range = |t: &Setup| {
         let (y0, y1) = (t.bounds[1].max(0) as usize, t.bounds[3].max(0) as usize);
-        (y0 / BAND_ROWS).min(bands)..(y1 / BAND_ROWS + 1).min(bands)
+        (y0 / band_rows).min(bands)..(y1 / band_rows + 1).min(bands)
     };
     let mut first = vec![0usize; bands + 1];
     for t in tris.iter() {
@@ -426,7 +443,7 @@ fn raster_stage(
                color: &mut [[u8; 4]],
                hdr: &mut [[f32; 4]],
                depth: &mut [f32]| {
-        let y0 = (b * BAND_ROWS) as i64;
+        let y0 = (b * band_rows) as i64;
         let y1 = y0 + (color.len() / wu) as i64;
         if let Some(c) = clear {
             color.fill(framebuffer::clear_value_color(c.color));
