@@ -876,10 +876,15 @@ fn lanes_read(b: &BoundTexture<'_>, lam: &[f32; LANES], key: (u32, u32, MagFilte
             }
         }
         MinFilter::NearestMipmapNearest | MinFilter::LinearMipmapNearest => {
+            // The lanes' answers combined with `&`, no branch (`nearest_mip_level` is a
+            // select too), so that the loop is vector compares, a round and blends: with the
+            // branches LLVM left it a lane at a time, a seventh of a minified block's
+            // lookup. A NaN lambda is not magnified, and reads `q`.
             let d = key.0 as f32;
             for &l in lam {
                 let dl = lod::nearest_mip_level(base as f32 + l, q);
-                same &= if l <= 0.0 { mag } else { one & (dl == d) };
+                let magnified = l <= 0.0;
+                same &= (magnified & mag) | (!magnified & one & (dl == d));
             }
         }
         MinFilter::NearestMipmapLinear | MinFilter::LinearMipmapLinear => {

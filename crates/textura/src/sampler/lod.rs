@@ -111,10 +111,12 @@ pub enum Levels {
 #[inline(always)]
 #[must_use]
 pub fn nearest_mip_level(bl: f32, q: u32) -> f32 {
-    if bl <= q as f32 + 0.5 {
-        (bl + 0.5).ceil() - 1.0
+    // Both sides formed, then chosen: a select, which eight lanes vectorise.
+    let (rounded, last) = ((bl + 0.5).ceil() - 1.0, q as f32);
+    if bl <= last + 0.5 {
+        rounded
     } else {
-        q as f32
+        last
     }
 }
 
