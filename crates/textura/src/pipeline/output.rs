@@ -445,7 +445,6 @@ pub(crate) mod tests {
                             let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
                             b.k[i] = (qy + dy) * w + qx + dx;
                             b.rows = [qy * w + qx, (qy + 1) * w + qx];
-                            b.rows = [qy * w + qx, (qy + 1) * w + qx];
                             b.z[i] = (next() % 1000) as f32 / 999.0;
                             for ch in c.iter_mut() {
                                 ch[i] = values[next() as usize % values.len()];

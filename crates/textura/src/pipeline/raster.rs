@@ -892,10 +892,22 @@ impl Front for Avx2Front {
     #[inline(always)]
     fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
         use std::arch::x86_64::*;
-        let d = output::lanes_of(depth, b);
-        // SAFETY: as in `bary`; the loads read whole arrays of eight.
+        let [k0, k1] = b.rows;
+        // SAFETY: as in `bary`; the loads read whole arrays of eight, or the four depths
+        // from each row start, inside `depth` by the test.
         unsafe {
-            let d = _mm256_loadu_ps(d.as_ptr());
+            // The block's depths in lane order from its two rows of four (lanes 0, 1, 4, 5
+            // on the top row, 2, 3, 6, 7 below), two loads and two shuffles; `lanes_of`'s
+            // eight stores read back by one load waited on store forwarding.
+            let d = if k0 <= k1 && k1 + 4 <= depth.len() {
+                let (t, u) = (
+                    _mm_loadu_ps(depth.as_ptr().add(k0)),
+                    _mm_loadu_ps(depth.as_ptr().add(k1)),
+                );
+                _mm256_set_m128(_mm_movehl_ps(u, t), _mm_movelh_ps(t, u))
+            } else {
+                _mm256_loadu_ps(output::lanes_of(depth, b).as_ptr())
+            };
             let z = _mm256_loadu_ps(b.z.as_ptr());
             // Rust's comparisons: ordered and quiet, but `!=`, which NaN passes.
             let m = match f {
