@@ -54,15 +54,20 @@ use raster::{Band, Setup};
 pub const BAND_ROWS: usize = 16;
 
 /// Rows per band for a draw of at most [`FEW_TRIANGLES`] triangles (quads, planes: a few
-/// triangles over much of the frame). Each band walks each of its triangles, which costs a
-/// mesh of small triangles more the thinner the bands (lecture_shaded's teapot: 7% slower in
-/// bands of 8 rows); a few large triangles cost nothing to walk, and there thin bands balance
-/// the threads (a frame of 192 rows is 12 bands of 16, 24 of 8; a band is the smallest
-/// piece of work a thread can take while the other finishes).
-pub const FEW_TRIANGLES_BAND_ROWS: usize = 8;
+/// triangles over much of the frame), and for every draw into a frame of fewer than
+/// [`MIN_BANDS`] bands of [`BAND_ROWS`]. A band is the smallest piece of work a thread can take
+/// while the other finishes, so thin bands balance the threads (a frame of 192 rows is 12
+/// bands of 16, 24 of 8); but each band walks each of its triangles, which costs a mesh of
+/// small triangles more the thinner the bands (lecture_shaded's teapot, 256 rows: 7% slower in
+/// bands of 8; the lit sphere at 192 rows: 6% faster).
+pub const THIN_BAND_ROWS: usize = 8;
 
-/// At most this many triangles in a draw take [`FEW_TRIANGLES_BAND_ROWS`].
+/// At most this many triangles in a draw take [`THIN_BAND_ROWS`].
 pub const FEW_TRIANGLES: usize = 64;
+
+/// A frame of fewer bands of [`BAND_ROWS`] than this (fewer than 256 rows) takes
+/// [`THIN_BAND_ROWS`] for every draw.
+pub const MIN_BANDS: usize = 16;
 
 /// What a draw reports besides the pixels.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -391,10 +396,10 @@ fn unwrap_seam(v: &mut [vertex::Processed; 3], c: usize) {
     );
 }
 
-/// Stages 4-7 over bands of [`BAND_ROWS`] rows ([`FEW_TRIANGLES_BAND_ROWS`] for a draw of a
-/// few triangles), one task each: every band sees the triangles in submission order (so the
-/// image depends neither on the thread count nor on the bands), and clears itself first when
-/// given the draw's clear.
+/// Stages 4-7 over bands of [`BAND_ROWS`] rows ([`THIN_BAND_ROWS`] for a draw of a few
+/// triangles or a frame of few bands), one task each: every band sees the triangles in
+/// submission order (so the image depends neither on the thread count nor on the bands), and
+/// clears itself first when given the draw's clear.
 fn raster_stage(
     fb: &mut Framebuffer,
     state: &DrawState<'_>,
@@ -403,11 +408,8 @@ fn raster_stage(
     tris: &SetUp,
 ) {
     let wu = fb.width() as usize;
-    let band_rows = if tris.len() <= FEW_TRIANGLES {
-        FEW_TRIANGLES_BAND_ROWS
-    } else {
-        BAND_ROWS
-    };
+    let thin = tris.len() <= FEW_TRIANGLES || (fb.height() as usize) < MIN_BANDS * BAND_ROWS;
+    let band_rows = if thin { THIN_BAND_ROWS } else { BAND_ROWS };
     let rows = band_rows * wu;
     // The triangles of each band, in submission order (binned once, rather than every band
     // scanning every triangle's bounds: a mesh's many small triangles made that scan a
