@@ -19,7 +19,7 @@ use glam::{Mat3, Mat4, Vec3, Vec4};
 
 use super::interpolate::{derivs8, Block};
 use super::mapped::{self, EnvSample, SpaceXf};
-use super::output::{write_block, Unorm8};
+use super::output::{write_block, Writes};
 use super::raster::{Setup, LANES};
 use super::state::{DrawState, Shading, MAX_UNITS};
 use super::surface::{self, SurfaceKind, SurfacePlan};
@@ -349,7 +349,7 @@ pub(crate) fn cube(s: &[f32; LANES], t: &[f32; LANES], r: &[f32; LANES], bits: u
 /// through memory between interpolation and lookup. `bits` have passed the depth test
 /// already: the direct path has no alpha test, so the rasteriser tests depth before shading.
 #[inline(always)]
-pub(crate) fn shade_direct<U: Unorm8>(
+pub(crate) fn shade_direct<U: Writes>(
     state: &DrawState<'_>,
     direct: Direct,
     (s, t, third): ([f32; LANES], [f32; LANES], [f32; LANES]),
@@ -377,7 +377,7 @@ pub(crate) fn shade_direct<U: Unorm8>(
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block and writes them.
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
-pub(crate) fn shade_block<U: Unorm8>(
+pub(crate) fn shade_block<U: Writes>(
     state: &DrawState<'_>,
     plan: &Plan,
     flat: Option<&Setup>,

@@ -14,8 +14,9 @@ pub(crate) struct Block {
     /// ([`super::raster::LANE_DX`], [`super::raster::LANE_DY`]), covered or not (lanes past
     /// the band's end point beyond it).
     pub k: [usize; LANES],
-    /// `k[0]` and `k[2]`, the first pixels of the block's two rows, as scalars of their own:
-    /// read back from `k`, which one vector store writes, they waited on store forwarding.
+    /// `k[0]` and `k[2]`, the first pixels of the block's two rows (the second one band row
+    /// after the first), as scalars of their own: read back from `k`, which one vector store
+    /// writes, they waited on store forwarding.
     pub rows: [usize; 2],
     /// Window depth.
     pub z: [f32; LANES],
@@ -42,6 +43,13 @@ impl Default for Block {
 }
 
 impl Block {
+    /// Whether the four pixels from each of [`Block::rows`] are inside a band plane of `len`
+    /// (a block over the right edge of a band's last row, or past its bottom row, is not).
+    #[inline(always)]
+    pub(crate) fn rows_inside(&self, len: usize) -> bool {
+        self.rows[1] + 4 <= len
+    }
+
     /// Slot `k..k+3` of lane `i`.
     #[inline(always)]
     pub(crate) fn vec3(&self, k: usize, i: usize) -> Vec3 {

@@ -356,13 +356,10 @@ fn setup_run(
         // they are (clipping would hand back the same three).
         let r = t.map(|i| &processed[i as usize]);
         if seams.is_empty() && r.iter().all(|v| clip::inside(v.clip)) {
-            let w = t.map(|i| windowed[i as usize]);
-            let win = match w {
-                [Some(a), Some(b), Some(c)] => Some([a, b, c]),
-                _ => None,
-            };
-            if win.is_some() {
-                push(r, win, r[2]);
+            // (A vertex without a window position, `w_c <= 0` or not finite, drops the
+            // triangle, as `Setup::set_up` would.)
+            if let [Some(a), Some(b), Some(c)] = t.map(|i| windowed[i as usize]) {
+                push(r, Some([a, b, c]), r[2]);
             }
             continue;
         }

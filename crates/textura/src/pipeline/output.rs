@@ -43,7 +43,7 @@ pub(crate) fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
 #[inline(always)]
 pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
     let [k0, k1] = b.rows;
-    if k1 + 4 <= p.len() {
+    if b.rows_inside(p.len()) {
         let (t, u) = (&p[k0..k0 + 4], &p[k1..k1 + 4]);
         [t[0], t[1], u[0], u[1], t[2], t[3], u[2], u[3]]
     } else {
@@ -52,11 +52,11 @@ pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
     }
 }
 
-/// The colour and depth writes of a block's float colours, as the rasteriser's form compiles
-/// them: GL's unorm conversion ([`Rgba8Pairs::from_lanes`]) then [`store_block`], or inside
-/// the AVX2 rasteriser [`store_block_avx2`] (a trait method, inlined there with its target
-/// features, where a closure would not be).
-pub(crate) trait Unorm8 {
+/// The colour and depth writes of a block (section 17.4), as the rasteriser's form compiles
+/// them: by default [`store_block`] (of [`Rgba8Pairs::from_lanes`] for float colours), or
+/// [`Avx2Writes`] inside the AVX2 rasteriser (a trait's methods are inlined there with its
+/// target features, where a closure's would not be).
+pub(crate) trait Writes {
     /// Writes the lanes `bits` of block `b` with pixels `px` ([`store_block`]).
     #[inline(always)]
     fn store_pairs(
@@ -70,7 +70,8 @@ pub(crate) trait Unorm8 {
         store_block(state, b, bits, px, color, depth);
     }
 
-    /// Writes the lanes `bits` of block `b` with colours `c` (eight lanes a channel).
+    /// Writes the lanes `bits` of block `b` with colours `c` (eight lanes a channel), GL's
+    /// unorm conversion of them.
     #[inline(always)]
     fn store(
         state: &DrawState<'_>,
@@ -80,15 +81,20 @@ pub(crate) trait Unorm8 {
         color: &mut [[u8; 4]],
         depth: &mut [f32],
     ) {
-        store_block(state, b, bits, &Rgba8Pairs::from_lanes(c), color, depth);
+        Self::store_pairs(state, b, bits, &Rgba8Pairs::from_lanes(c), color, depth);
     }
 }
+
+/// [`Writes`] by [`store_block`] (the plain rasteriser's).
+pub(crate) struct PlainWrites;
+
+impl Writes for PlainWrites {}
 
 /// The per-fragment operations of chapter 17 on a block's covered lanes, in GL's order: alpha
 /// test, depth test (unless already made before shading), blending with the destination, then
 /// the colour writes (GL's unorm conversion) and the depth writes.
 #[inline(always)]
-pub(crate) fn write_block<U: Unorm8>(
+pub(crate) fn write_block<U: Writes>(
     state: &DrawState<'_>,
     b: &Block,
     bits: u8,
@@ -204,73 +210,66 @@ pub(crate) fn store_block(
     }
 }
 
-/// [`store_block`] of float colours `c` by AVX2: converted to RGBA8 in registers, all eight
-/// lanes of a channel at once (where the SSE2 form of `from_lanes` takes four), and written
-/// from there, a row of four pixels by one store, masked to the covered lanes in a partial
-/// block (`vpmaskmovd`). Reading back the pixels of a block from memory, as `store_block`
-/// does, a pixel at a time in a partial block, waited on the forwarding of the 32-byte
-/// store that wrote them: a mesh of small triangles, whose blocks are mostly partial, was
-/// 11% slower with the register conversion stored first than with the SSE2 one.
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
+/// [`Writes`] by AVX2, from registers: float colours converted to RGBA8 all eight lanes of a
+/// channel at once (`float8::rgba8_pairs`, where the SSE2 form of `from_lanes` takes four),
+/// and the pixels written a row of four by one store, masked to the covered lanes in a partial
+/// block (`vpmaskmovd`). `store_block` reads the pixels back from memory, a pixel at a time in
+/// a partial block, each read waiting on the forwarding of the 32-byte store that wrote them:
+/// a mesh of small triangles, whose blocks are mostly partial, was 11% slower with the
+/// register conversion stored first than with the SSE2 one. Only used inside the AVX2
+/// rasteriser (and by tests that have checked the CPU), which runs only where the CPU has
+/// AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub(crate) unsafe fn store_block_avx2(
-    state: &DrawState<'_>,
-    b: &Block,
-    bits: u8,
-    c: &[[f32; LANES]; 4],
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-) {
-    use std::arch::x86_64::*;
-    let [k0, k1] = b.rows;
-    // The rows as four-pixel stores: where one would reach past the band (a block over the
-    // right edge of its last row, or past its bottom row), the pixel by pixel stores.
-    if k0 > k1 || k1 + 4 > color.len() || k1 + 4 > depth.len() {
-        store_block(state, b, bits, &Rgba8Pairs::from_lanes(c), color, depth);
-        return;
-    }
-    // SAFETY: AVX2 by the caller's guarantee; the loads read the four channels' eight
-    // floats; the rows are inside the slices by the test above.
-    unsafe {
-        let px = crate::sampler::rgba8_pairs([
-            _mm256_loadu_ps(c[0].as_ptr()),
-            _mm256_loadu_ps(c[1].as_ptr()),
-            _mm256_loadu_ps(c[2].as_ptr()),
-            _mm256_loadu_ps(c[3].as_ptr()),
-        ]);
-        store_rows_avx2(state, b, bits, px, color, depth);
-    }
-}
+pub(crate) struct Avx2Writes;
 
-/// [`store_block`] of pixels `px` ([`Rgba8Pairs`] order) by AVX2, from a register (see
-/// [`store_block_avx2`]).
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
-#[inline(always)]
-pub(crate) unsafe fn store_pairs_avx2(
-    state: &DrawState<'_>,
-    b: &Block,
-    bits: u8,
-    px: &Rgba8Pairs,
-    color: &mut [[u8; 4]],
-    depth: &mut [f32],
-) {
-    use std::arch::x86_64::*;
-    let [k0, k1] = b.rows;
-    if k0 > k1 || k1 + 4 > color.len() || k1 + 4 > depth.len() {
-        store_block(state, b, bits, px, color, depth);
-        return;
+impl Writes for Avx2Writes {
+    #[inline(always)]
+    fn store_pairs(
+        state: &DrawState<'_>,
+        b: &Block,
+        bits: u8,
+        px: &Rgba8Pairs,
+        color: &mut [[u8; 4]],
+        depth: &mut [f32],
+    ) {
+        use std::arch::x86_64::*;
+        if !(b.rows_inside(color.len()) && b.rows_inside(depth.len())) {
+            return store_block(state, b, bits, px, color, depth);
+        }
+        // SAFETY: AVX2 (the type's use); the load reads the 32 aligned bytes of `px` (whole,
+        // as the sampler stored them, so forwarded); the rows are inside the slices.
+        unsafe {
+            let px = _mm256_load_si256(px.0.as_ptr() as *const __m256i);
+            store_rows_avx2(state, b, bits, px, color, depth);
+        }
     }
-    // SAFETY: AVX2 by the caller's guarantee; the load reads the 32 aligned bytes of `px`
-    // (as the sampler stored them: forwarded whole); the rows are inside the slices.
-    unsafe {
-        let px = _mm256_load_si256(px.0.as_ptr() as *const __m256i);
-        store_rows_avx2(state, b, bits, px, color, depth);
+
+    #[inline(always)]
+    fn store(
+        state: &DrawState<'_>,
+        b: &Block,
+        bits: u8,
+        c: &[[f32; LANES]; 4],
+        color: &mut [[u8; 4]],
+        depth: &mut [f32],
+    ) {
+        use std::arch::x86_64::*;
+        if !(b.rows_inside(color.len()) && b.rows_inside(depth.len())) {
+            let px = Rgba8Pairs::from_lanes(c);
+            return store_block(state, b, bits, &px, color, depth);
+        }
+        // SAFETY: AVX2 (the type's use); the loads read the four channels' eight floats; the
+        // rows are inside the slices.
+        unsafe {
+            let px = crate::sampler::rgba8_pairs([
+                _mm256_loadu_ps(c[0].as_ptr()),
+                _mm256_loadu_ps(c[1].as_ptr()),
+                _mm256_loadu_ps(c[2].as_ptr()),
+                _mm256_loadu_ps(c[3].as_ptr()),
+            ]);
+            store_rows_avx2(state, b, bits, px, color, depth);
+        }
     }
 }
 
@@ -425,10 +424,11 @@ pub(crate) mod tests {
 
     #[test]
     fn avx2_block_stores_write_what_the_plain_stores_write() {
-        // Float colours (the general path) and RGBA8 pixels (the direct path): every coverage of blocks inside a band of width 12, at its right edge (the rows
-        // running into the next row) and over its last row (the pixel by pixel stores), with
-        // and without depth writes: the same pixels and depths as `store_block`, and nothing
-        // outside the covered lanes.
+        // Float colours (the general path) and RGBA8 pixels (the direct path), every coverage
+        // of blocks inside a band of width 12, at its right edge (the rows running into the
+        // next row) and over its last row (the pixel by pixel stores), with and without depth
+        // writes: the same pixels and depths as `store_block`, and nothing outside the
+        // covered lanes.
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd() {
             let (w, rows) = (12usize, 4usize);
@@ -466,12 +466,10 @@ pub(crate) mod tests {
                             &mut c1,
                             &mut d1,
                         );
-                        // SAFETY: `cpu::simd` found AVX2 and FMA.
-                        unsafe {
-                            store_block_avx2(&state, &b, bits, &c, &mut c2, &mut d2);
-                            let px = Rgba8Pairs::from_lanes(&c);
-                            store_pairs_avx2(&state, &b, bits, &px, &mut c3, &mut d3);
-                        }
+                        // (`cpu::simd` found AVX2 and FMA.)
+                        Avx2Writes::store(&state, &b, bits, &c, &mut c2, &mut d2);
+                        let px = Rgba8Pairs::from_lanes(&c);
+                        Avx2Writes::store_pairs(&state, &b, bits, &px, &mut c3, &mut d3);
                         assert_eq!(
                             (&c1, &d1),
                             (&c3, &d3),

@@ -475,8 +475,8 @@ impl Band<'_> {
 }
 
 /// Rasterises and shades triangles `tris` over one band, in order, compiled for AVX2 and FMA
-/// where the CPU has them (the same operations either way: Rust never fuses a multiply and an add on its
-/// own, so the pixels are identical).
+/// where the CPU has them (the same operations either way: Rust never fuses a multiply and an
+/// add on its own, so the pixels are identical).
 pub(crate) fn rasterize(
     state: &DrawState<'_>,
     plan: &Plan,
@@ -750,7 +750,10 @@ impl Walk {
 /// vectorise the plain loops inside the whole rasteriser, built the lanes' edge values one
 /// scalar add at a time and reassembled them with blends and shuffles (a tenth of an
 /// untextured block's instructions).
-trait Front: output::Unorm8 {
+trait Front {
+    /// The colour and depth writes of this form.
+    type Writes: output::Writes;
+
     /// The barycentrics of the block with corner edge values `corner` and covered lanes
     /// `bits`.
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary;
@@ -773,9 +776,9 @@ trait Front: output::Unorm8 {
 /// [`Front`] by the plain loops.
 struct PlainFront;
 
-impl output::Unorm8 for PlainFront {}
-
 impl Front for PlainFront {
+    type Writes = output::PlainWrites;
+
     #[inline(always)]
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
         bary8(t, &walk.lane_edges(corner, bits))
@@ -788,35 +791,9 @@ impl Front for PlainFront {
 struct Avx2Front;
 
 #[cfg(target_arch = "x86_64")]
-impl output::Unorm8 for Avx2Front {
-    #[inline(always)]
-    fn store(
-        state: &DrawState<'_>,
-        b: &Block,
-        bits: u8,
-        c: &[[f32; LANES]; 4],
-        color: &mut [[u8; 4]],
-        depth: &mut [f32],
-    ) {
-        // SAFETY: as in `Front::bary`: only inside `rasterize_avx2`, on a CPU with AVX2.
-        unsafe { output::store_block_avx2(state, b, bits, c, color, depth) }
-    }
-    #[inline(always)]
-    fn store_pairs(
-        state: &DrawState<'_>,
-        b: &Block,
-        bits: u8,
-        px: &crate::sampler::Rgba8Pairs,
-        color: &mut [[u8; 4]],
-        depth: &mut [f32],
-    ) {
-        // SAFETY: as in `store`.
-        unsafe { output::store_pairs_avx2(state, b, bits, px, color, depth) }
-    }
-}
-
-#[cfg(target_arch = "x86_64")]
 impl Front for Avx2Front {
+    type Writes = output::Avx2Writes;
+
     #[inline(always)]
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
         use std::arch::x86_64::*;
@@ -899,7 +876,7 @@ impl Front for Avx2Front {
             // The block's depths in lane order from its two rows of four (lanes 0, 1, 4, 5
             // on the top row, 2, 3, 6, 7 below), two loads and two shuffles; `lanes_of`'s
             // eight stores read back by one load waited on store forwarding.
-            let d = if k0 <= k1 && k1 + 4 <= depth.len() {
+            let d = if b.rows_inside(depth.len()) {
                 let (t, u) = (
                     _mm_loadu_ps(depth.as_ptr().add(k0)),
                     _mm_loadu_ps(depth.as_ptr().add(k1)),
@@ -1043,12 +1020,12 @@ fn shade<F: Front>(
             slot8(t, bary, TEX + 1),
             slot8(t, bary, third),
         );
-        fragment::shade_direct::<F>(state, direct, st, blk, bits, color, depth);
+        fragment::shade_direct::<F::Writes>(state, direct, st, blk, bits, color, depth);
         return;
     }
     interpolate8(t, bary, plan.used & !t.constant, &mut blk.a);
     let flat = (state.shading == Shading::Flat).then_some(t);
-    fragment::shade_block::<F>(
+    fragment::shade_block::<F::Writes>(
         state,
         plan,
         flat,
