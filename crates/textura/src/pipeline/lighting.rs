@@ -54,6 +54,7 @@ impl Light {
     /// factor `att * spot` of section 12.2.1 (attenuation for positional lights, the spot
     /// cone and exponent), and the distance to the light (infinite for a directional one).
     #[must_use]
+    #[inline]
     pub fn toward(&self, p: Vec3) -> (Vec3, f32, f32) {
         let (vp, att, dist) = if self.position.w != 0.0 {
             let d = self.position.xyz() / self.position.w - p;
@@ -156,8 +157,11 @@ pub struct LitColor {
 }
 
 impl Lighting {
-    /// Lights eye-space point `p` with unit normal `n`.
+    /// Lights eye-space point `p` with unit normal `n`. (`#[inline]`: per-fragment lighting
+    /// calls it for every fragment, and without the hint whether it was inlined into the
+    /// rasteriser depended on which of the crate's codegen units each landed in.)
     #[must_use]
+    #[inline]
     pub fn shade(&self, m: &Material, p: Vec3, n: Vec3) -> LitColor {
         let mut color = m.emission.xyz() + m.ambient.xyz() * self.global_ambient.xyz();
         let mut spec = Vec3::ZERO;

@@ -591,6 +591,9 @@ impl BoundTexture<'_> {
     pub(super) fn sample8_untiled<O: Sink8>(&self) -> Sample8<O> {
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd() {
+            if self.chain8.is_some() {
+                return chain8_avx2_entry::<O>;
+            }
             return if self.repeats() {
                 eight_avx2_entry::<O, RepeatPow2>
             } else {
@@ -662,12 +665,38 @@ fn eight_avx2_entry<O: Sink8, W: Wrap8>(
     unsafe { eight_avx2::<O, W>(b, fp, unit_bias, out) }
 }
 
-/// [`eight`] compiled for AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+fn chain8_avx2_entry<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
+    // SAFETY: `sample8` hands this function out only where `cpu::simd` found AVX2 and FMA.
+    unsafe { chain8_avx2::<O>(b, fp, unit_bias, out) }
+}
+
+/// The fused lookup of a binding with a [`super::chain8::Chain`], the general one
+/// ([`eight_avx2`]) for the blocks it leaves.
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
+unsafe fn chain8_avx2<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
+    // SAFETY: AVX2 and FMA by the caller's guarantee.
+    unsafe {
+        if let Some(c) = b.chain8.as_ref().and_then(|c| c.lookup(fp, unit_bias)) {
+            out.store_fixed(c);
+        } else {
+            eight_avx2::<O, RepeatPow2>(b, fp, unit_bias, out);
+        }
+    }
+}
+
+/// [`eight`] compiled for AVX2 and FMA. Never inlined: its callers are small entries, and
+/// inlined into [`chain8_avx2`] its stack frame would be set up for every block.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
 unsafe fn eight_avx2<O: Sink8, W: Wrap8>(
     b: &BoundTexture<'_>,
     fp: &Lanes8,

@@ -110,6 +110,9 @@ pub struct BoundTexture<'a> {
     base: u32,
     q: u32,
     seamless: bool,
+    /// The levels checked for the fused eight-lane lookup, where the binding is of its kind.
+    #[cfg(target_arch = "x86_64")]
+    pub(super) chain8: Option<super::chain8::Chain<'a>>,
 }
 
 impl<'a> BoundTexture<'a> {
@@ -139,6 +142,9 @@ impl<'a> BoundTexture<'a> {
         } else {
             base
         };
+        #[cfg(target_arch = "x86_64")]
+        let chain8 =
+            super::chain8::Chain::new(&state, texture, wrap, (base, q), incomplete.is_none());
         BoundTexture {
             state,
             texture,
@@ -149,6 +155,8 @@ impl<'a> BoundTexture<'a> {
             base,
             q,
             seamless,
+            #[cfg(target_arch = "x86_64")]
+            chain8,
         }
     }
 

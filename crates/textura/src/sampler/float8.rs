@@ -515,7 +515,9 @@ unsafe fn f32_pairs(t: &[Vec4], idx: __m256i) -> (Float8, Float8) {
     // SAFETY: each load reads the 32 bytes of texels `k[l]` and `k[l] + 1`, inside `t` by
     // the caller's guarantee; AVX2 by the caller's guarantee.
     unsafe {
-        let mut k = [0i32; LANES];
+        // Unsigned (the indices are not negative): widened for the address without a
+        // sign extension, where i32 indices each took a `movsxd`.
+        let mut k = [0u32; LANES];
         _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, idx);
         let p = t.as_ptr() as *const f32;
         let mut v = [_mm256_setzero_ps(); LANES];

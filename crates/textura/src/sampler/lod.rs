@@ -18,6 +18,18 @@ pub fn rho(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
     }
 }
 
+/// The coefficients of [`fast_log2`]'s polynomial (`C[0] + C[1] t + ... + C[7] t^7`).
+pub(crate) const FAST_LOG2_C: [f32; 8] = [
+    1.442_694_9,
+    -0.721_352_76,
+    0.480_924_04,
+    -0.360_241_98,
+    0.287_075_6,
+    -0.248_821_81,
+    0.234_209_85,
+    -0.146_203_54,
+];
+
 /// `log2(x)` for positive finite `x`, exact at powers of two and within 2e-7 plus the f32
 /// rounding of the result elsewhere: exponent from the bits, `log2(1 + t)` of the mantissa
 /// `1 + t` in `[sqrt(1/2), sqrt(2))` as `t * p(t)`, with `p` a degree-7 polynomial fitted at
@@ -27,16 +39,7 @@ pub fn rho(du_dx: f32, dv_dx: f32, du_dy: f32, dv_dy: f32) -> f32 {
 #[inline(always)]
 #[must_use]
 pub fn fast_log2(x: f32) -> f32 {
-    const C: [f32; 8] = [
-        1.442_694_9,
-        -0.721_352_76,
-        0.480_924_04,
-        -0.360_241_98,
-        0.287_075_6,
-        -0.248_821_81,
-        0.234_209_85,
-        -0.146_203_54,
-    ];
+    const C: [f32; 8] = FAST_LOG2_C;
     let bits = x.to_bits();
     let e = ((bits >> 23) & 0xff) as i32 - 127;
     let m = f32::from_bits((bits & 0x007f_ffff) | 0x3f80_0000);

@@ -41,6 +41,8 @@
 // whose `sample` and `sample8` hand them out for a texture with a tiling: the one way back.
 mod batch;
 mod bound;
+#[cfg(target_arch = "x86_64")]
+mod chain8;
 pub mod explain;
 pub(crate) mod filter;
 #[cfg(target_arch = "x86_64")]

@@ -458,7 +458,9 @@ pub(super) unsafe fn gather_pairs(texels: &[[u8; 4]], idx: __m256i) -> (__m256i,
     // SAFETY: each load reads the 8 bytes of texels `k[l]` and `k[l] + 1`, both inside
     // `texels` by the caller's guarantee; AVX2 by the caller's guarantee.
     unsafe {
-        let mut k = [0i32; LANES];
+        // Unsigned (the indices are not negative): widened for the address without a
+        // sign extension, where i32 indices each took a `movsxd`.
+        let mut k = [0u32; LANES];
         _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, idx);
         let p = texels.as_ptr();
         macro_rules! two {
@@ -576,6 +578,7 @@ unsafe fn pairs(c: Fixed8) -> Pairs {
 /// An RGBA8 level that these kernels handle with the wrap modes of its sampler: the only way
 /// to reach them, so their preconditions are checked once per level, not once per eight
 /// lookups. It borrows the level's texels.
+#[derive(Clone, Copy)]
 pub(crate) struct Level<'a, W: Wrap8> {
     texels: &'a [[u8; 4]],
     w: u32,

@@ -1,0 +1,470 @@
+//! The fused eight-lane lookup of the commonest binding: a 2D RGBA8 texture with sides that
+//! are powers of two, REPEAT on both axes, LINEAR magnification and LINEAR or
+//! LINEAR_MIPMAP_LINEAR minification, isotropic (a receding floor, a textured mesh).
+//!
+//! [`Chain::lookup`] computes what the general eight-lane lookup (`batch::eight` with the
+//! AVX2 kernels) computes for such a binding, bit for bit, with less around it: the levels'
+//! kernels are checked once per binding ([`Chain::new`]) instead of once per level per
+//! eight lookups, and the level of detail (eqs. 8.8-8.12), the level selection (8.14.3) and
+//! both levels' filters (8.14.2, eq. 8.17) stay in registers, where the general path passes
+//! them through arrays from one stage to the next. A block it does not take whole (lanes
+//! that read different levels, lanes beyond the last level, a bias that is not finite)
+//! is left to the general path, which also answers everything the binding has no fused
+//! form for.
+//!
+//! Each step mirrors its scalar rule operation for operation (no fused multiply-add: Rust
+//! does not contract the scalar code's `a * b + c`), so the bits are the rules' own; the
+//! tests compare the two on random footprints.
+
+use std::arch::x86_64::*;
+
+use super::lanes::Lanes8;
+use super::lod;
+use super::simd::{self, Fixed8, Level, RepeatPow2};
+use super::{MagFilter, MinFilter, SamplerState, Wrap, MAX_TEXTURE_LOD_BIAS};
+use crate::texture::{Target, Texture};
+
+/// The levels a binding may read, checked for the eight-lane kernels once, and the state
+/// its level of detail needs.
+#[derive(Clone)]
+pub(crate) struct Chain<'a> {
+    /// Levels `base..=q`, each with its REPEAT masks.
+    levels: Vec<Level<'a, RepeatPow2>>,
+    /// The base level's width and height, as the level of detail scales by them.
+    size: (f32, f32),
+    base: u32,
+    q: u32,
+    /// LINEAR_MIPMAP_LINEAR (else LINEAR, which never needs the level of detail).
+    mipmapped: bool,
+    lod_bias: f32,
+    min_lod: f32,
+    max_lod: f32,
+}
+
+impl<'a> Chain<'a> {
+    /// The chain of `texture` sampled with `state` (its effective wrap modes `wrap`, levels
+    /// `base..=q`), or `None` if the binding is not of the kind this lookup serves (the
+    /// general lookups then serve it). `complete` is the texture's completeness for
+    /// `state`.
+    pub(crate) fn new(
+        state: &SamplerState,
+        texture: &'a Texture,
+        wrap: (Wrap, Wrap),
+        (base, q): (u32, u32),
+        complete: bool,
+    ) -> Option<Self> {
+        let mipmapped = match state.min_filter {
+            MinFilter::Linear => false,
+            MinFilter::LinearMipmapLinear => true,
+            _ => return None,
+        };
+        // Anisotropy applies to mipmapped minification only (`BoundTexture::anisotropic`).
+        let isotropic = !(mipmapped && state.max_anisotropy > 1.0);
+        if !(complete
+            && isotropic
+            && texture.target() == Target::Texture2D
+            && state.mag_filter == MagFilter::Linear
+            && wrap == (Wrap::Repeat, Wrap::Repeat))
+        {
+            return None;
+        }
+        let chain = texture.levels(0);
+        let levels = chain
+            .get(base as usize..=q as usize)?
+            .iter()
+            .map(|img| Level::new(img, wrap))
+            .collect::<Option<Vec<_>>>()?;
+        let img = &chain[base as usize];
+        Some(Chain {
+            levels,
+            size: (img.width() as f32, img.height() as f32),
+            base,
+            q,
+            mipmapped,
+            lod_bias: state.lod_bias,
+            min_lod: state.min_lod,
+            max_lod: state.max_lod,
+        })
+    }
+
+    /// The eight lookups at `fp` with the texture unit's bias `unit_bias`, or `None` where
+    /// the block is not one this lookup takes whole (nothing is then computed that the
+    /// general path would not compute again).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) unsafe fn lookup(&self, fp: &Lanes8, unit_bias: f32) -> Option<Fixed8> {
+        // SAFETY: the caller guarantees AVX2 and FMA; the loads read the 32-byte arrays of
+        // `fp`, and the levels index `self.levels` by `d - base` for `d` in `base..=q`.
+        unsafe {
+            let (s, t) = simd::load_st(&fp.s, &fp.t);
+            let base = &self.levels[0];
+            if !self.mipmapped {
+                // LINEAR with LINEAR: the level of detail cannot change what is read.
+                return Some(base.filter8(MagFilter::Linear, s, t));
+            }
+            let r2 = rho_sq8(fp, self.size);
+            let bias = self.lod_bias + unit_bias;
+            // Every lane magnified: lambda <= 0 exactly when rho <= 1 without a bias and
+            // with MIN_LOD <= 0 (`batch::lambdas_unless_magnified`).
+            let magnified = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(r2, one())) == 0xff;
+            if magnified && bias == 0.0 && self.min_lod <= 0.0 {
+                return Some(base.filter8(MagFilter::Linear, s, t));
+            }
+            if !bias.is_finite() {
+                return None;
+            }
+            let lam = lambda8(r2, bias, self.min_lod, self.max_lod);
+            let top = max8(lam);
+            if top <= 0.0 {
+                return None;
+            }
+            let (basef, qf) = (self.base as f32, self.q as f32);
+            let bl = _mm256_add_ps(_mm256_set1_ps(basef), lam);
+            let minified = _mm256_cmp_ps::<_CMP_GT_OQ>(lam, _mm256_setzero_ps());
+            let top_bl = basef + top;
+            if top_bl >= qf {
+                // Level q alone (`lod::select`): every minified lane at or beyond it, and
+                // magnified lanes only where the base level is q (`batch::lanes_read`).
+                let beyond = _mm256_cmp_ps::<_CMP_GE_OQ>(bl, _mm256_set1_ps(qf));
+                let ok = if self.base == self.q {
+                    _mm256_or_ps(beyond, _mm256_xor_ps(minified, all_ones()))
+                } else {
+                    _mm256_and_ps(beyond, minified)
+                };
+                if _mm256_movemask_ps(ok) != 0xff {
+                    return None;
+                }
+                let last = &self.levels[(self.q - self.base) as usize];
+                return Some(last.filter8(MagFilter::Linear, s, t));
+            }
+            // Levels d1 and d1 + 1, blended by fract(lambda): every lane minified inside
+            // [d1, d1 + 1) and below q, or magnified where d1 is the base level (such a
+            // lane reads the base level's texel bit for bit at weight 0: `batch::at_lambdas`).
+            let d1 = top_bl.floor() as u32;
+            let lo = d1 as f32;
+            let inside = _mm256_and_ps(
+                _mm256_and_ps(
+                    minified,
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(bl, _mm256_set1_ps(qf)),
+                ),
+                _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_GE_OQ>(bl, _mm256_set1_ps(lo)),
+                    _mm256_cmp_ps::<_CMP_LT_OQ>(bl, _mm256_set1_ps(lo + 1.0)),
+                ),
+            );
+            let ok = if d1 == self.base {
+                _mm256_or_ps(inside, _mm256_xor_ps(minified, all_ones()))
+            } else {
+                inside
+            };
+            if _mm256_movemask_ps(ok) != 0xff {
+                return None;
+            }
+            // fract(lambda) = lambda - trunc(lambda), 0 for magnified lanes.
+            let fract = _mm256_sub_ps(lam, _mm256_round_ps::<_MM_FROUND_TO_ZERO>(lam));
+            let frac = _mm256_and_ps(minified, fract);
+            let i = (d1 - self.base) as usize;
+            let (l1, l2) = (&self.levels[i], &self.levels[i + 1]);
+            let (c1, c2) = (
+                l1.filter8(MagFilter::Linear, s, t),
+                l2.filter8(MagFilter::Linear, s, t),
+            );
+            Some(simd::blend_levels(c1, c2, simd::weights8(frac)))
+        }
+    }
+}
+
+/// 1.0 in every lane.
+#[inline(always)]
+unsafe fn one() -> __m256 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe { _mm256_set1_ps(1.0) }
+}
+
+/// Every bit set.
+#[inline(always)]
+unsafe fn all_ones() -> __m256 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe { _mm256_castsi256_ps(_mm256_set1_epi32(-1)) }
+}
+
+/// [`lod::rho_sq`] of eight footprints scaled to the base level's texels (`size`).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn rho_sq8(fp: &Lanes8, size: (f32, f32)) -> __m256 {
+    // SAFETY: AVX2 by the caller's guarantee; 32-byte loads of 32-byte arrays.
+    unsafe {
+        let (w, h) = (_mm256_set1_ps(size.0), _mm256_set1_ps(size.1));
+        // (A macro, not a closure: closures in these functions are compiled out of line.)
+        macro_rules! ld {
+            ($a:expr) => {
+                _mm256_loadu_ps($a.as_ptr())
+            };
+        }
+        let (ux, vx) = (
+            _mm256_mul_ps(ld!(fp.ds_dx), w),
+            _mm256_mul_ps(ld!(fp.dt_dx), h),
+        );
+        let (uy, vy) = (
+            _mm256_mul_ps(ld!(fp.ds_dy), w),
+            _mm256_mul_ps(ld!(fp.dt_dy), h),
+        );
+        let x = _mm256_add_ps(_mm256_mul_ps(ux, ux), _mm256_mul_ps(vx, vx));
+        let y = _mm256_add_ps(_mm256_mul_ps(uy, uy), _mm256_mul_ps(vy, vy));
+        // `if x > y { x } else { y }`, +inf where either is NaN.
+        let m = _mm256_blendv_ps(y, x, _mm256_cmp_ps::<_CMP_GT_OQ>(x, y));
+        let nan = _mm256_cmp_ps::<_CMP_UNORD_Q>(x, y);
+        _mm256_blendv_ps(m, _mm256_set1_ps(f32::INFINITY), nan)
+    }
+}
+
+/// [`lod::lambda_sq`] of eight `rho^2` with a finite `bias` and finite LOD limits (a
+/// sampler's are: `SamplerState::validate`). Its result is then never NaN, so `max_ps` and
+/// `min_ps` are `f32::max` and `f32::min` (a zero's sign aside, which nothing downstream
+/// reads: `lambda <= 0` and `base + lambda` treat -0 as +0).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn lambda8(r2: __m256, bias: f32, min_lod: f32, max_lod: f32) -> __m256 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let b = bias.clamp(-MAX_TEXTURE_LOD_BIAS, MAX_TEXTURE_LOD_BIAS);
+        let l = _mm256_add_ps(
+            _mm256_mul_ps(_mm256_set1_ps(0.5), fast_log2_8(r2)),
+            _mm256_set1_ps(b),
+        );
+        _mm256_min_ps(
+            _mm256_max_ps(l, _mm256_set1_ps(min_lod)),
+            _mm256_set1_ps(max_lod),
+        )
+    }
+}
+
+/// [`lod::fast_log2`] of eight lanes, operation for operation.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn fast_log2_8(x: __m256) -> __m256 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        macro_rules! c {
+            ($k:expr) => {
+                _mm256_set1_ps(lod::FAST_LOG2_C[$k])
+            };
+        }
+        macro_rules! q {
+            ($k:expr, $t:expr) => {
+                _mm256_add_ps(c!(2 * $k), _mm256_mul_ps(c!(2 * $k + 1), $t))
+            };
+        }
+        let bits = _mm256_castps_si256(x);
+        let e = _mm256_sub_epi32(
+            _mm256_and_si256(_mm256_srli_epi32::<23>(bits), _mm256_set1_epi32(0xff)),
+            _mm256_set1_epi32(127),
+        );
+        let m = _mm256_castsi256_ps(_mm256_or_si256(
+            _mm256_and_si256(bits, _mm256_set1_epi32(0x007f_ffff)),
+            _mm256_set1_epi32(0x3f80_0000),
+        ));
+        let big = _mm256_cmp_ps::<_CMP_GT_OQ>(m, _mm256_set1_ps(std::f32::consts::SQRT_2));
+        let m = _mm256_blendv_ps(m, _mm256_mul_ps(m, _mm256_set1_ps(0.5)), big);
+        // `big` is -1 where set: e + 1 there.
+        let e = _mm256_sub_epi32(e, _mm256_castps_si256(big));
+        let t = _mm256_sub_ps(m, one());
+        let t2 = _mm256_mul_ps(t, t);
+        let p = _mm256_add_ps(
+            _mm256_add_ps(q!(0, t), _mm256_mul_ps(q!(1, t), t2)),
+            _mm256_mul_ps(
+                _mm256_add_ps(q!(2, t), _mm256_mul_ps(q!(3, t), t2)),
+                _mm256_mul_ps(t2, t2),
+            ),
+        );
+        let r = _mm256_add_ps(_mm256_cvtepi32_ps(e), _mm256_mul_ps(t, p));
+        let zero = _mm256_cmp_ps::<_CMP_EQ_OQ>(x, _mm256_setzero_ps());
+        let r = _mm256_blendv_ps(r, _mm256_set1_ps(f32::NEG_INFINITY), zero);
+        let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), x);
+        let finite = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY));
+        _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), r, finite)
+    }
+}
+
+/// The largest of eight lanes, none of them NaN.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn max8(v: __m256) -> f32 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+        _mm_cvtss_f32(_mm_max_ss(m, _mm_movehdup_ps(m)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::{Vec2, Vec4};
+
+    use super::*;
+    use crate::sampler::lanes::{Rgba8Pairs, Texels8, PAIR_ORDER};
+    use crate::sampler::lod::Levels;
+    use crate::sampler::xorshift;
+    use crate::texture::image::to_unorm8x4;
+    use crate::texture::{procedural::Procedural, BaseFormat, Encoding};
+
+    /// A float in `[lo, hi)` from the stream.
+    fn uniform(next: &mut impl FnMut() -> u32, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * (next() >> 8) as f32 / (1u32 << 24) as f32
+    }
+
+    #[test]
+    fn fused_lookups_equal_the_reference_and_take_every_kind_of_block() {
+        if !crate::cpu::simd() {
+            return;
+        }
+        // Blocks of random footprints at random scales (lanes near one another, so that most
+        // blocks share their levels, and some far apart), through the binding's eight-lane
+        // lookup (the fused one for these bindings, the general one for the blocks it leaves)
+        // against the reference lookup of each lane; with the kinds of block the fused lookup
+        // took counted by what the reference reads.
+        let img = Procedural::Random { seed: 3 }.generate(64, 32).unwrap();
+        let mut tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let mut next = xorshift(0x5eed);
+        // (magnified whole, blended with magnified lanes joining, blended, level q alone)
+        let mut took = [0u32; 4];
+        let mut left = 0u32;
+        for (base, max) in [(0, 1000), (1, 4)] {
+            tex.set_level_range(base, max);
+            for (min_filter, lod_bias, min_lod, max_lod) in [
+                (MinFilter::LinearMipmapLinear, 0.0, -1000.0, 1000.0),
+                (MinFilter::LinearMipmapLinear, 0.25, 0.5, 3.5),
+                (MinFilter::LinearMipmapLinear, -0.5, -1000.0, 2.0),
+                (MinFilter::Linear, 0.0, -1000.0, 1000.0),
+            ] {
+                let state = SamplerState {
+                    min_filter,
+                    lod_bias,
+                    min_lod,
+                    max_lod,
+                    ..SamplerState::default()
+                };
+                let b = state.bind(&tex).unwrap();
+                let chain = b.chain8.as_ref().expect("a binding of the fused kind");
+                let (sample8, sample8_rgba8) = (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>());
+                for block in 0..4000 {
+                    // Texel footprints from 1/16 to 64 texels of the base level, per block;
+                    // lanes within 1% of one another, or (one block in eight) anywhere.
+                    let spread = if block % 8 == 0 { 3.0 } else { 0.01 };
+                    let scale = uniform(&mut next, -4.0, 6.0).exp2() / 64.0;
+                    let mut lane = |_| {
+                        let d = scale * uniform(&mut next, -spread, spread).exp2();
+                        let a = uniform(&mut next, 0.0, std::f32::consts::TAU);
+                        let r = uniform(&mut next, 0.2, 1.0);
+                        (
+                            d * a.cos(),
+                            d * a.sin() * 2.0,
+                            -d * r * a.sin(),
+                            d * r * a.cos(),
+                        )
+                    };
+                    let d: [(f32, f32, f32, f32); 8] = std::array::from_fn(&mut lane);
+                    let (s0, t0) = (uniform(&mut next, -2.0, 3.0), uniform(&mut next, -2.0, 3.0));
+                    let fp = Lanes8 {
+                        s: std::array::from_fn(|k| s0 + 0.01 * k as f32),
+                        t: std::array::from_fn(|k| t0 - 0.007 * k as f32),
+                        ds_dx: d.map(|x| x.0),
+                        dt_dx: d.map(|x| x.1),
+                        ds_dy: d.map(|x| x.2),
+                        dt_dy: d.map(|x| x.3),
+                    };
+                    let unit_bias = [0.0, 0.0, 0.5, -1.25][block % 4];
+                    let mut out = Texels8::default();
+                    let mut px = Rgba8Pairs::default();
+                    // SAFETY: `cpu::simd` found AVX2 and FMA.
+                    let fused = unsafe { chain.lookup(&fp, unit_bias) }.is_some();
+                    sample8(&b, &fp, unit_bias, &mut out);
+                    sample8_rgba8(&b, &fp, unit_bias, &mut px);
+                    let mut reads = [Levels::Magnify; 8];
+                    for k in 0..8 {
+                        let one = b.sample(&fp.footprint(k), unit_bias);
+                        let got = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
+                        let at = format!("base {base} {min_filter:?} bias {lod_bias}+{unit_bias} lod [{min_lod}, {max_lod}] block {block} lane {k}");
+                        assert_eq!(got, one, "{at}");
+                        assert_eq!(px.0[PAIR_ORDER[k]], to_unorm8x4(one), "{at}, RGBA8");
+                        let (dx, dy) = (Vec2::new(d[k].0, d[k].1), Vec2::new(d[k].2, d[k].3));
+                        reads[k] = b.levels_read(dx, dy, unit_bias);
+                    }
+                    if !fused {
+                        left += 1;
+                    } else if min_filter == MinFilter::LinearMipmapLinear {
+                        let magnified = reads.iter().filter(|r| **r == Levels::Magnify).count();
+                        let two = reads.iter().any(|r| matches!(r, Levels::Two(..)));
+                        let kind = match (magnified, two) {
+                            (8, _) => 0,
+                            (1.., true) => 1,
+                            (_, true) => 2,
+                            _ => 3,
+                        };
+                        took[kind] += 1;
+                    }
+                }
+            }
+        }
+        // Every kind taken many times, and the general lookup left the rest.
+        assert!(took.iter().all(|&n| n > 100), "{took:?}");
+        assert!(left > 1000, "{left}");
+    }
+
+    #[test]
+    fn only_bindings_of_the_fused_kind_have_a_chain() {
+        let img = Procedural::Random { seed: 3 }.generate(64, 32).unwrap();
+        let pot = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let img = Procedural::Random { seed: 3 }.generate(48, 32).unwrap();
+        let npot = Texture::with_mipmaps(img.clone(), BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        let srgb = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Srgb8).unwrap();
+        let lml = SamplerState {
+            min_filter: MinFilter::LinearMipmapLinear,
+            ..SamplerState::default()
+        };
+        let has = |state: SamplerState, tex: &Texture| state.bind(tex).unwrap().chain8.is_some();
+        assert!(has(lml, &pot));
+        assert!(has(
+            SamplerState {
+                min_filter: MinFilter::Linear,
+                ..lml
+            },
+            &pot
+        ));
+        assert!(!has(lml, &npot));
+        assert!(!has(lml, &srgb));
+        assert!(!has(SamplerState::default(), &pot)); // NEAREST_MIPMAP_LINEAR
+        assert!(!has(
+            SamplerState {
+                max_anisotropy: 4.0,
+                ..lml
+            },
+            &pot
+        ));
+        assert!(!has(
+            SamplerState {
+                wrap_s: Wrap::ClampToEdge,
+                ..lml
+            },
+            &pot
+        ));
+        assert!(!has(
+            SamplerState {
+                mag_filter: MagFilter::Nearest,
+                ..lml
+            },
+            &pot
+        ));
+    }
+}
