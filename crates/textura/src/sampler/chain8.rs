@@ -30,6 +30,8 @@ use crate::texture::{Target, Texture};
 pub(crate) struct Chain<'a> {
     /// Levels `base..=q`, each with its REPEAT masks.
     levels: Vec<Level<'a, RepeatPow2>>,
+    /// Their widths and heights as floats.
+    sizes: Vec<(f32, f32)>,
     /// The base level's width and height, as the level of detail scales by them.
     size: (f32, f32),
     base: u32,
@@ -75,8 +77,13 @@ impl<'a> Chain<'a> {
             .map(|img| Level::new(img, wrap))
             .collect::<Option<Vec<_>>>()?;
         let img = &chain[base as usize];
+        let sizes = levels
+            .iter()
+            .map(|l| (l.size().0 as f32, l.size().1 as f32))
+            .collect();
         Some(Chain {
             levels,
+            sizes,
             size: (img.width() as f32, img.height() as f32),
             base,
             q,
@@ -99,10 +106,9 @@ impl<'a> Chain<'a> {
         // `fp`, and the levels index `self.levels` by `d - base` for `d` in `base..=q`.
         unsafe {
             let (s, t) = simd::load_st(&fp.s, &fp.t);
-            let base = &self.levels[0];
             if !self.mipmapped {
                 // LINEAR with LINEAR: the level of detail cannot change what is read.
-                return Some(base.filter8(MagFilter::Linear, s, t));
+                return self.linear(0, s, t);
             }
             let r2 = rho_sq8(fp, self.size);
             let bias = self.lod_bias + unit_bias;
@@ -110,7 +116,7 @@ impl<'a> Chain<'a> {
             // with MIN_LOD <= 0 (`batch::lambdas_unless_magnified`).
             let magnified = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(r2, one())) == 0xff;
             if magnified && bias == 0.0 && self.min_lod <= 0.0 {
-                return Some(base.filter8(MagFilter::Linear, s, t));
+                return self.linear(0, s, t);
             }
             if !bias.is_finite() {
                 return None;
@@ -136,8 +142,7 @@ impl<'a> Chain<'a> {
                 if _mm256_movemask_ps(ok) != 0xff {
                     return None;
                 }
-                let last = &self.levels[(self.q - self.base) as usize];
-                return Some(last.filter8(MagFilter::Linear, s, t));
+                return self.linear((self.q - self.base) as usize, s, t);
             }
             // Levels d1 and d1 + 1, blended by fract(lambda): every lane minified inside
             // [d1, d1 + 1) and below q, or magnified where d1 is the base level (such a
@@ -167,12 +172,74 @@ impl<'a> Chain<'a> {
             let frac = _mm256_and_ps(minified, fract);
             let i = (d1 - self.base) as usize;
             let (l1, l2) = (&self.levels[i], &self.levels[i + 1]);
-            let (c1, c2) = (
-                l1.filter8(MagFilter::Linear, s, t),
-                l2.filter8(MagFilter::Linear, s, t),
-            );
+            // The texel-space coordinates of both levels, their size tested once: the second
+            // level's sides are at most the first's. (Larger ones, and NaN, take the
+            // general path, whose split is exact for them in f64.)
+            let (u1, v1) = self.texel_space(i, s, t);
+            if !small(u1, v1) {
+                return None;
+            }
+            let (u2, v2) = self.texel_space(i + 1, s, t);
+            let (c1, c2) = (l1.linear8_small(u1, v1), l2.linear8_small(u2, v2));
             Some(simd::blend_levels(c1, c2, simd::weights8(frac)))
         }
+    }
+}
+
+impl Chain<'_> {
+    /// LINEAR on level `base + i` at eight `(s, t)`, or `None` where a coordinate is too
+    /// large for [`Level::linear8_small`] (or NaN).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn linear(&self, i: usize, s: __m256, t: __m256) -> Option<Fixed8> {
+        // SAFETY: AVX2 by the caller's guarantee; `small` is `linear8_small`'s precondition.
+        unsafe {
+            // (An `if`, not `bool::then`: its closure was compiled out of line.)
+            let (u, v) = self.texel_space(i, s, t);
+            if small(u, v) {
+                Some(self.levels[i].linear8_small(u, v))
+            } else {
+                None
+            }
+        }
+    }
+
+    /// `s` and `t` in the texels of level `base + i` (exact: its sides are powers of two).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn texel_space(&self, i: usize, s: __m256, t: __m256) -> (__m256, __m256) {
+        // SAFETY: register arithmetic only; the caller guarantees AVX2.
+        unsafe {
+            let (w, h) = self.sizes[i];
+            (
+                _mm256_mul_ps(s, _mm256_set1_ps(w)),
+                _mm256_mul_ps(t, _mm256_set1_ps(h)),
+            )
+        }
+    }
+}
+
+/// Whether every lane of `u` and `v` is below 2^21 in magnitude (so not NaN): what
+/// [`Level::linear8_small`] asks. Larger coordinates take the general path, whose split is
+/// exact for them in f64.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn small(u: __m256, v: __m256) -> bool {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let limit = _mm256_set1_ps((1u32 << 21) as f32);
+        let abs = _mm256_set1_ps(-0.0);
+        let both = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_andnot_ps(abs, u), limit),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_andnot_ps(abs, v), limit),
+        );
+        _mm256_movemask_ps(both) == 0xff
     }
 }
 
@@ -375,7 +442,12 @@ mod tests {
                         )
                     };
                     let d: [(f32, f32, f32, f32); 8] = std::array::from_fn(&mut lane);
-                    let (s0, t0) = (uniform(&mut next, -2.0, 3.0), uniform(&mut next, -2.0, 3.0));
+                    // One block in sixteen far out (beyond the fused filter's 2^21 texels).
+                    let far = if block % 16 == 5 { 1e5 } else { 1.0 };
+                    let (s0, t0) = (
+                        far * uniform(&mut next, -2.0, 3.0),
+                        uniform(&mut next, -2.0, 3.0),
+                    );
                     let fp = Lanes8 {
                         s: std::array::from_fn(|k| s0 + 0.01 * k as f32),
                         t: std::array::from_fn(|k| t0 - 0.007 * k as f32),

@@ -649,12 +649,48 @@ unsafe fn nearest8<W: Wrap8>(l: &Level<'_, W>, s: __m256, t: __m256) -> Fixed8 {
 /// The CPU must have AVX2 and FMA.
 #[inline(always)]
 unsafe fn linear8<W: Wrap8>(l: &Level<'_, W>, s: __m256, t: __m256) -> Fixed8 {
+    // SAFETY: AVX2 by the caller's guarantee.
+    unsafe { linear8_split(l, texel_split(s, l.w, 0.5), texel_split(t, l.h, 0.5)) }
+}
+
+impl Level<'_, RepeatPow2> {
+    /// The level's width and height.
+    #[inline(always)]
+    pub(crate) fn size(&self) -> (u32, u32) {
+        (self.w, self.h)
+    }
+
+    /// LINEAR at eight texel-space points `(u, v)` (`s` and `t` times the level's width
+    /// and height), each below 2^21 in magnitude: [`Level::filter8`]'s LINEAR from the
+    /// coordinates it would form itself, for callers that have tested their size once for
+    /// several levels (a smaller level's `u` is smaller).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA, and every lane of `u` and `v` must be below 2^21 in
+    /// magnitude (so not NaN).
+    #[inline(always)]
+    pub(crate) unsafe fn linear8_small(&self, u: __m256, v: __m256) -> Fixed8 {
+        // SAFETY: AVX2 by the caller's guarantee; `split_small`'s precondition is the
+        // caller's (a power-of-two size makes `x * size` exact, so these are the values
+        // `texel_split` would split).
+        unsafe { linear8_split(self, split_small(u, 0.5), split_small(v, 0.5)) }
+    }
+}
+
+/// LINEAR from the split coordinates `(i0, a)` and `(j0, b)` ([`texel_split`] with 1/2).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn linear8_split<W: Wrap8>(
+    l: &Level<'_, W>,
+    (i0, a): (__m256i, __m256),
+    (j0, b): (__m256i, __m256),
+) -> Fixed8 {
     // SAFETY: AVX2 by the caller's guarantee. The wrapped indices are in [0, w) and [0, h)
     // (the `Wrap8` contract), so every `j * w + i` is inside the level's `w * h` texels.
     unsafe {
         let wv = _mm256_set1_epi32(l.w as i32);
-        let (i0, a) = texel_split(s, l.w, 0.5);
-        let (j0, b) = texel_split(t, l.h, 0.5);
         let one = _mm256_set1_epi32(1);
         let (ia, ib) = (W::wrap(l.s, i0), W::wrap(l.s, _mm256_add_epi32(i0, one)));
         let (ja, jb) = (
