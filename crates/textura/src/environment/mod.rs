@@ -328,6 +328,7 @@ impl EnvLookup {
     /// The lookup direction at point `p` with normal `n` (any length), seen from `eye`,
     /// all in the lookup's space (not normalised).
     #[must_use]
+    #[inline]
     pub fn direction<R: Real>(&self, p: V3<R>, n: V3<R>, eye: glam::Vec3) -> V3<R> {
         let u = p.minus(V3::constant(eye)).normalize();
         let n = n.normalize();

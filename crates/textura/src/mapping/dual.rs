@@ -30,21 +30,27 @@ pub trait Real:
 }
 
 impl Real for f32 {
+    #[inline]
     fn from_f32(v: f32) -> Self {
         v
     }
+    #[inline]
     fn value(self) -> f32 {
         self
     }
+    #[inline]
     fn sqrt(self) -> Self {
         f32::sqrt(self)
     }
+    #[inline]
     fn acos(self) -> Self {
         f32::acos(self)
     }
+    #[inline]
     fn atan2(y: Self, x: Self) -> Self {
         f32::atan2(y, x)
     }
+    #[inline]
     fn abs_r(self) -> Self {
         self.abs()
     }
@@ -64,11 +70,13 @@ pub struct Dual {
 impl Dual {
     /// `v` with derivatives `dx`, `dy`.
     #[must_use]
+    #[inline]
     pub fn new(v: f32, dx: f32, dy: f32) -> Self {
         Dual { v, dx, dy }
     }
 
     /// `f(v)` with derivative `f'(v)` (the chain rule).
+    #[inline]
     fn chain(self, f: f32, df: f32) -> Self {
         Dual::new(f, self.dx * df, self.dy * df)
     }
@@ -76,6 +84,7 @@ impl Dual {
 
 impl Add for Dual {
     type Output = Dual;
+    #[inline]
     fn add(self, o: Dual) -> Dual {
         Dual::new(self.v + o.v, self.dx + o.dx, self.dy + o.dy)
     }
@@ -83,6 +92,7 @@ impl Add for Dual {
 
 impl Sub for Dual {
     type Output = Dual;
+    #[inline]
     fn sub(self, o: Dual) -> Dual {
         Dual::new(self.v - o.v, self.dx - o.dx, self.dy - o.dy)
     }
@@ -90,6 +100,7 @@ impl Sub for Dual {
 
 impl Mul for Dual {
     type Output = Dual;
+    #[inline]
     fn mul(self, o: Dual) -> Dual {
         Dual::new(
             self.v * o.v,
@@ -101,6 +112,7 @@ impl Mul for Dual {
 
 impl Div for Dual {
     type Output = Dual;
+    #[inline]
     fn div(self, o: Dual) -> Dual {
         let inv = 1.0 / o.v;
         let q = self.v * inv;
@@ -110,28 +122,34 @@ impl Div for Dual {
 
 impl Neg for Dual {
     type Output = Dual;
+    #[inline]
     fn neg(self) -> Dual {
         Dual::new(-self.v, -self.dx, -self.dy)
     }
 }
 
 impl Real for Dual {
+    #[inline]
     fn from_f32(v: f32) -> Self {
         Dual::new(v, 0.0, 0.0)
     }
+    #[inline]
     fn value(self) -> f32 {
         self.v
     }
+    #[inline]
     fn sqrt(self) -> Self {
         let r = self.v.sqrt();
         // At 0 the derivative is infinite; the mappings only take roots of positive values
         // that they have checked, so 0 gives a zero slope rather than a NaN.
         self.chain(r, if r > 0.0 { 0.5 / r } else { 0.0 })
     }
+    #[inline]
     fn acos(self) -> Self {
         let d = (1.0 - self.v * self.v).max(0.0).sqrt();
         self.chain(self.v.acos(), if d > 0.0 { -1.0 / d } else { 0.0 })
     }
+    #[inline]
     fn atan2(y: Self, x: Self) -> Self {
         // d atan2(y, x) = (x dy - y dx) / (x² + y²): smooth across the branch cut.
         let r2 = x.v * x.v + y.v * y.v;
@@ -142,6 +160,7 @@ impl Real for Dual {
             (x.v * y.dy - y.v * x.dy) * k,
         )
     }
+    #[inline]
     fn abs_r(self) -> Self {
         if self.v < 0.0 {
             -self
@@ -165,6 +184,7 @@ pub struct V3<R> {
 impl<R: Real> V3<R> {
     /// A constant vector.
     #[must_use]
+    #[inline]
     pub fn constant(v: Vec3) -> Self {
         V3 {
             x: R::from_f32(v.x),
@@ -174,11 +194,13 @@ impl<R: Real> V3<R> {
     }
     /// The values.
     #[must_use]
+    #[inline]
     pub fn value(self) -> Vec3 {
         Vec3::new(self.x.value(), self.y.value(), self.z.value())
     }
     /// Component `i` (0: x, 1: y, 2: z).
     #[must_use]
+    #[inline]
     pub fn get(self, i: usize) -> R {
         match i {
             0 => self.x,
@@ -188,6 +210,7 @@ impl<R: Real> V3<R> {
     }
     /// `self + o`.
     #[must_use]
+    #[inline]
     pub fn plus(self, o: Self) -> Self {
         V3 {
             x: self.x + o.x,
@@ -197,6 +220,7 @@ impl<R: Real> V3<R> {
     }
     /// `self - o`.
     #[must_use]
+    #[inline]
     pub fn minus(self, o: Self) -> Self {
         V3 {
             x: self.x - o.x,
@@ -206,6 +230,7 @@ impl<R: Real> V3<R> {
     }
     /// `self * k`.
     #[must_use]
+    #[inline]
     pub fn scale(self, k: R) -> Self {
         V3 {
             x: self.x * k,
@@ -215,21 +240,25 @@ impl<R: Real> V3<R> {
     }
     /// `self · o`.
     #[must_use]
+    #[inline]
     pub fn dot(self, o: Self) -> R {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
     /// `self · c` for a constant `c`.
     #[must_use]
+    #[inline]
     pub fn dot_const(self, c: Vec3) -> R {
         self.x * R::from_f32(c.x) + self.y * R::from_f32(c.y) + self.z * R::from_f32(c.z)
     }
     /// `|self|`.
     #[must_use]
+    #[inline]
     pub fn length(self) -> R {
         self.dot(self).sqrt()
     }
     /// `self / |self|` (the zero vector stays zero).
     #[must_use]
+    #[inline]
     pub fn normalize(self) -> Self {
         let l = self.length();
         if l.value() > 0.0 {
@@ -243,6 +272,7 @@ impl<R: Real> V3<R> {
 impl V3<Dual> {
     /// A point with its derivatives along x and y.
     #[must_use]
+    #[inline]
     pub fn with_derivatives(p: Vec3, dx: Vec3, dy: Vec3) -> Self {
         V3 {
             x: Dual::new(p.x, dx.x, dy.x),
@@ -253,6 +283,7 @@ impl V3<Dual> {
 }
 
 impl From<Vec3> for V3<f32> {
+    #[inline]
     fn from(v: Vec3) -> Self {
         V3 {
             x: v.x,

@@ -269,7 +269,10 @@ pub struct Coords<R> {
 impl Mapping {
     /// The coordinates of object point `p` with normal `n`, seen from `eye` (all in the
     /// mapping's space): one set, or up to three for a blended box. `out` receives them; the
-    /// count is returned.
+    /// count is returned. (`#[inline]`: the eight-lane path calls it per fragment, and
+    /// without the hint whether it was inlined there depended on the crate's partition
+    /// into codegen units.)
+    #[inline]
     pub fn eval<R: Real>(&self, p: V3<R>, n: V3<R>, eye: Vec3, out: &mut [Coords<R>; 3]) -> usize {
         let f = &self.frame;
         let (pl, nl) = (f.point(p), f.vector(n));
