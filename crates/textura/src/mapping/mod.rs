@@ -309,6 +309,7 @@ impl Mapping {
 
     /// The O-mapping onto a plane, a cylinder or a sphere: the point of the surface (or, for
     /// the sphere, any point on its ray from the centre).
+    #[inline]
     fn surface_point<R: Real>(&self, p: V3<R>, n: V3<R>, eye: V3<R>) -> V3<R> {
         let r = R::from_f32(self.radius);
         match (self.via, self.surface) {
@@ -349,6 +350,7 @@ impl Mapping {
     }
 
     /// Where the ray from the centre along `dir` meets the surface.
+    #[inline]
     fn ray_from_centre<R: Real>(&self, dir: V3<R>) -> V3<R> {
         let r = R::from_f32(self.radius);
         match self.surface {
@@ -373,6 +375,7 @@ impl Mapping {
     }
 
     /// The S-mapping of a plane, a cylinder or a sphere.
+    #[inline]
     fn s_map<R: Real>(&self, d: V3<R>) -> (R, R) {
         let half = R::from_f32(0.5);
         let tau = R::from_f32(std::f32::consts::TAU);
@@ -403,6 +406,7 @@ impl Mapping {
 
     /// The box: the face (or, blended, the faces) by the dominant axis of the O-mapping's
     /// direction, each a planar map of the whole texture.
+    #[inline]
     fn box_coords<R: Real>(
         &self,
         p: V3<R>,
@@ -458,6 +462,7 @@ impl Mapping {
     }
 
     /// Face `(axis, sign)`'s planar map, upright seen from outside, not mirrored.
+    #[inline]
     fn face_st<R: Real>(&self, axis: usize, sign: f32, q: V3<R>) -> (R, R) {
         let half = R::from_f32(0.5);
         let (w, h) = (R::from_f32(self.width), R::from_f32(self.height));
@@ -499,6 +504,7 @@ pub fn unwrap_periodic(c: [&mut f32; 3], skip: [bool; 3]) {
 }
 
 /// `R = 2(N·V)N - V` with `V` the unit vector from `p` to `eye` and `N` the unit normal.
+#[inline]
 fn reflect<R: Real>(p: V3<R>, n: V3<R>, eye: V3<R>) -> V3<R> {
     let v = eye.minus(p).normalize();
     let n = n.normalize();
@@ -506,6 +512,7 @@ fn reflect<R: Real>(p: V3<R>, n: V3<R>, eye: V3<R>) -> V3<R> {
 }
 
 /// The root of `a λ² + b λ + c = 0` of smallest magnitude, if real.
+#[inline]
 fn nearest_root<R: Real>(a: R, b: R, c: R) -> Option<R> {
     if a.value().abs() < 1e-12 {
         return None;
@@ -525,6 +532,7 @@ fn nearest_root<R: Real>(a: R, b: R, c: R) -> Option<R> {
 }
 
 /// `x mod 1` into [0, 1) (its derivative is 1: the jump is in the value only).
+#[inline]
 fn wrap01<R: Real>(x: R) -> R {
     let v = x.value();
     if v < 0.0 {
@@ -535,6 +543,7 @@ fn wrap01<R: Real>(x: R) -> R {
 }
 
 /// `x` clamped to [-1, 1] (acos's domain, which rounding can leave).
+#[inline]
 fn clamp1<R: Real>(x: R) -> R {
     let v = x.value();
     if v > 1.0 {
@@ -552,6 +561,7 @@ fn clamp1<R: Real>(x: R) -> R {
 /// `limit = (1 + blend) / 2`, as Blender's box projection weighs them: a component past
 /// `limit` of each pair owns its face, two faces cross-fade over `blend`, and near a corner
 /// all three share.
+#[inline]
 fn box_weights(a: [f32; 3], blend: f32) -> [f32; 3] {
     let sum = a[0] + a[1] + a[2];
     if sum.is_nan() || sum <= 0.0 {

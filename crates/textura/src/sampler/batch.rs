@@ -665,6 +665,21 @@ fn eight_avx2_entry<O: Sink8, W: Wrap8>(
     unsafe { eight_avx2::<O, W>(b, fp, unit_bias, out) }
 }
 
+/// The fused lookup's results into a sink.
+#[cfg(target_arch = "x86_64")]
+impl<O: Sink8> super::chain8::Store8 for O {
+    #[inline(always)]
+    unsafe fn fixed(&mut self, c: simd::Fixed8) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { self.store_fixed(c) }
+    }
+    #[inline(always)]
+    unsafe fn float(&mut self, c: float8::Float8) {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { self.store_float(c) }
+    }
+}
+
 #[cfg(target_arch = "x86_64")]
 fn chain8_avx2_entry<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
     // SAFETY: `sample8` hands this function out only where `cpu::simd` found AVX2 and FMA.
@@ -681,10 +696,16 @@ fn chain8_avx2_entry<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32
 unsafe fn chain8_avx2<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
     // SAFETY: AVX2 and FMA by the caller's guarantee.
     unsafe {
-        if let Some(c) = b.chain8.as_ref().and_then(|c| c.lookup(fp, unit_bias)) {
-            out.store_fixed(c);
-        } else {
-            eight_avx2::<O, RepeatPow2>(b, fp, unit_bias, out);
+        let fused = match &b.chain8 {
+            Some(c) => c.lookup(fp, unit_bias, out),
+            None => false,
+        };
+        if !fused {
+            if b.repeats() {
+                eight_avx2::<O, RepeatPow2>(b, fp, unit_bias, out);
+            } else {
+                eight_avx2::<O, AnyWrap>(b, fp, unit_bias, out);
+            }
         }
     }
 }

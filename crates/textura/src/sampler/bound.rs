@@ -142,14 +142,20 @@ impl<'a> BoundTexture<'a> {
         } else {
             base
         };
+        let border = texture.base_format().expand(state.border_color);
         #[cfg(target_arch = "x86_64")]
-        let chain8 =
-            super::chain8::Chain::new(&state, texture, wrap, (base, q), incomplete.is_none());
+        let chain8 = super::chain8::Chain::new(
+            &state,
+            texture,
+            (wrap, border),
+            (base, q),
+            incomplete.is_none(),
+        );
         BoundTexture {
             state,
             texture,
             incomplete,
-            border: texture.base_format().expand(state.border_color),
+            border,
             kernels,
             wrap,
             base,

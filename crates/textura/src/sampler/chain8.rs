@@ -18,40 +18,70 @@
 
 use std::arch::x86_64::*;
 
+use glam::Vec4;
+
+use super::float8::{self, Float8};
 use super::lanes::Lanes8;
 use super::lod;
-use super::simd::{self, Fixed8, Level, RepeatPow2};
+use super::simd::{self, AnyWrap, Fixed8, RepeatPow2};
 use super::{MagFilter, MinFilter, SamplerState, Wrap, MAX_TEXTURE_LOD_BIAS};
-use crate::texture::{Target, Texture};
+use crate::texture::{Encoding, Target, Texture};
+
+/// Where [`Chain::lookup`] puts its eight results: the fixed-point kernels' or the float
+/// kernels' (the eight-lane lookup's sinks, `batch::Sink8`).
+pub(crate) trait Store8 {
+    /// Stores the results of the RGBA8 fixed-point kernels.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn fixed(&mut self, c: Fixed8);
+    /// Stores the results of the float kernels.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn float(&mut self, c: Float8);
+}
 
 /// The levels a binding may read, checked for the eight-lane kernels once, and the state
 /// its level of detail needs.
 #[derive(Clone)]
 pub(crate) struct Chain<'a> {
-    /// Levels `base..=q`, each with its REPEAT masks.
-    levels: Vec<Level<'a, RepeatPow2>>,
-    /// Their widths and heights as floats.
-    sizes: Vec<(f32, f32)>,
+    /// Levels `base..=q` as the kernels the general lookup would take for them read them.
+    levels: Levels<'a>,
     /// The base level's width and height, as the level of detail scales by them.
     size: (f32, f32),
     base: u32,
     q: u32,
     /// LINEAR_MIPMAP_LINEAR (else LINEAR, which never needs the level of detail).
     mipmapped: bool,
+    /// Whether magnified lanes may join a blend of the base level and the next
+    /// (`batch::at_lambdas`: not for float texels, which may hold an infinity).
+    joins: bool,
     lod_bias: f32,
     min_lod: f32,
     max_lod: f32,
 }
 
+/// A chain's levels, for one of the two kinds of eight-lane kernel.
+#[derive(Clone)]
+enum Levels<'a> {
+    /// RGBA8 with REPEAT on powers of two: the fixed-point kernels, with each level's width
+    /// and height as floats.
+    Fixed(Vec<(simd::Level<'a, RepeatPow2>, (f32, f32))>),
+    /// Levels the fixed-point kernels do not read (sRGB or float texels, RGBA8 with a
+    /// border mode): the float kernels, any wrap, any size.
+    Float(Vec<float8::Level<'a>>),
+}
+
 impl<'a> Chain<'a> {
-    /// The chain of `texture` sampled with `state` (its effective wrap modes `wrap`, levels
-    /// `base..=q`), or `None` if the binding is not of the kind this lookup serves (the
-    /// general lookups then serve it). `complete` is the texture's completeness for
-    /// `state`.
+    /// The chain of `texture` sampled with `state` (its effective wrap modes `wrap`, border
+    /// colour `border`, levels `base..=q`), or `None` if the binding is not of the kind this
+    /// lookup serves (the general lookups then serve it). `complete` is the texture's
+    /// completeness for `state`.
     pub(crate) fn new(
         state: &SamplerState,
         texture: &'a Texture,
-        wrap: (Wrap, Wrap),
+        (wrap, border): ((Wrap, Wrap), Vec4),
         (base, q): (u32, u32),
         complete: bool,
     ) -> Option<Self> {
@@ -65,50 +95,89 @@ impl<'a> Chain<'a> {
         if !(complete
             && isotropic
             && texture.target() == Target::Texture2D
-            && state.mag_filter == MagFilter::Linear
-            && wrap == (Wrap::Repeat, Wrap::Repeat))
+            && state.mag_filter == MagFilter::Linear)
         {
             return None;
         }
-        let chain = texture.levels(0);
-        let levels = chain
-            .get(base as usize..=q as usize)?
-            .iter()
-            .map(|img| Level::new(img, wrap))
-            .collect::<Option<Vec<_>>>()?;
-        let img = &chain[base as usize];
-        let sizes = levels
-            .iter()
-            .map(|l| (l.size().0 as f32, l.size().1 as f32))
-            .collect();
+        let chain = texture.levels(0).get(base as usize..=q as usize)?;
+        // The kernels the general lookup takes level by level: the fixed-point ones where
+        // they read the level with either kind of wrap, else the float ones.
+        let fixed = |img| {
+            simd::Level::<RepeatPow2>::new(img, wrap).is_some()
+                || simd::Level::<AnyWrap>::new(img, wrap).is_some()
+        };
+        let levels = if wrap == (Wrap::Repeat, Wrap::Repeat) && chain.iter().all(fixed) {
+            Levels::Fixed(
+                chain
+                    .iter()
+                    .map(|img| {
+                        let l = simd::Level::new(img, wrap)?;
+                        Some((l, (img.width() as f32, img.height() as f32)))
+                    })
+                    .collect::<Option<_>>()?,
+            )
+        } else if !chain.iter().any(fixed) {
+            Levels::Float(
+                chain
+                    .iter()
+                    .map(|img| float8::Level::new(img, wrap, border))
+                    .collect::<Option<_>>()?,
+            )
+        } else {
+            return None;
+        };
+        let img = &chain[0];
         Some(Chain {
             levels,
-            sizes,
             size: (img.width() as f32, img.height() as f32),
             base,
             q,
             mipmapped,
+            joins: texture.encoding() != Encoding::Float32,
             lod_bias: state.lod_bias,
             min_lod: state.min_lod,
             max_lod: state.max_lod,
         })
     }
 
-    /// The eight lookups at `fp` with the texture unit's bias `unit_bias`, or `None` where
-    /// the block is not one this lookup takes whole (nothing is then computed that the
-    /// general path would not compute again).
+    /// The eight lookups at `fp` with the texture unit's bias `unit_bias` into `out`, or
+    /// `false` (nothing written) where the block is not one this lookup takes whole.
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[inline(always)]
-    pub(crate) unsafe fn lookup(&self, fp: &Lanes8, unit_bias: f32) -> Option<Fixed8> {
+    pub(crate) unsafe fn lookup(&self, fp: &Lanes8, unit_bias: f32, out: &mut impl Store8) -> bool {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe {
+            match &self.levels {
+                Levels::Fixed(levels) => match self.select(&FixedLevels(levels), fp, unit_bias) {
+                    Some(c) => out.fixed(c),
+                    None => return false,
+                },
+                Levels::Float(levels) => match self.select(&FloatLevels(levels), fp, unit_bias) {
+                    Some(c) => out.float(c),
+                    None => return false,
+                },
+            }
+        }
+        true
+    }
+
+    /// The eight lookups with levels `levels`, or `None` where the block is not one this
+    /// lookup takes whole (nothing is then computed that the general path would not compute
+    /// again).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    unsafe fn select<L: Kernel8>(&self, levels: &L, fp: &Lanes8, unit_bias: f32) -> Option<L::Out> {
         // SAFETY: the caller guarantees AVX2 and FMA; the loads read the 32-byte arrays of
-        // `fp`, and the levels index `self.levels` by `d - base` for `d` in `base..=q`.
+        // `fp`, and the levels are `d - base` for `d` in `base..=q`.
         unsafe {
             let (s, t) = simd::load_st(&fp.s, &fp.t);
             if !self.mipmapped {
                 // LINEAR with LINEAR: the level of detail cannot change what is read.
-                return self.linear(0, s, t);
+                return levels.one(0, s, t);
             }
             let r2 = rho_sq8(fp, self.size);
             let bias = self.lod_bias + unit_bias;
@@ -116,7 +185,7 @@ impl<'a> Chain<'a> {
             // with MIN_LOD <= 0 (`batch::lambdas_unless_magnified`).
             let magnified = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(r2, one())) == 0xff;
             if magnified && bias == 0.0 && self.min_lod <= 0.0 {
-                return self.linear(0, s, t);
+                return levels.one(0, s, t);
             }
             if !bias.is_finite() {
                 return None;
@@ -142,11 +211,12 @@ impl<'a> Chain<'a> {
                 if _mm256_movemask_ps(ok) != 0xff {
                     return None;
                 }
-                return self.linear((self.q - self.base) as usize, s, t);
+                return levels.one((self.q - self.base) as usize, s, t);
             }
             // Levels d1 and d1 + 1, blended by fract(lambda): every lane minified inside
-            // [d1, d1 + 1) and below q, or magnified where d1 is the base level (such a
-            // lane reads the base level's texel bit for bit at weight 0: `batch::at_lambdas`).
+            // [d1, d1 + 1) and below q, or magnified where d1 is the base level and the
+            // texels are not float (such a lane reads the base level's texel bit for bit at
+            // weight 0: `batch::at_lambdas`).
             let d1 = top_bl.floor() as u32;
             let lo = d1 as f32;
             let inside = _mm256_and_ps(
@@ -159,7 +229,7 @@ impl<'a> Chain<'a> {
                     _mm256_cmp_ps::<_CMP_LT_OQ>(bl, _mm256_set1_ps(lo + 1.0)),
                 ),
             );
-            let ok = if d1 == self.base {
+            let ok = if d1 == self.base && self.joins {
                 _mm256_or_ps(inside, _mm256_xor_ps(minified, all_ones()))
             } else {
                 inside
@@ -170,42 +240,32 @@ impl<'a> Chain<'a> {
             // fract(lambda) = lambda - trunc(lambda), 0 for magnified lanes.
             let fract = _mm256_sub_ps(lam, _mm256_round_ps::<_MM_FROUND_TO_ZERO>(lam));
             let frac = _mm256_and_ps(minified, fract);
-            let i = (d1 - self.base) as usize;
-            let (l1, l2) = (&self.levels[i], &self.levels[i + 1]);
-            // The texel-space coordinates of both levels, their size tested once: the second
-            // level's sides are at most the first's. (Larger ones, and NaN, take the
-            // general path, whose split is exact for them in f64.)
-            let (u1, v1) = self.texel_space(i, s, t);
-            if !small(u1, v1) {
-                return None;
-            }
-            let (u2, v2) = self.texel_space(i + 1, s, t);
-            let (c1, c2) = (l1.linear8_small(u1, v1), l2.linear8_small(u2, v2));
-            Some(simd::blend_levels(c1, c2, simd::weights8(frac)))
+            levels.two((d1 - self.base) as usize, s, t, frac)
         }
     }
 }
 
-impl Chain<'_> {
-    /// LINEAR on level `base + i` at eight `(s, t)`, or `None` where a coordinate is too
-    /// large for [`Level::linear8_small`] (or NaN).
+/// What [`Chain::select`] asks of a chain's levels: LINEAR on one, or on two blended.
+trait Kernel8 {
+    /// The kernels' results.
+    type Out;
+    /// LINEAR on level `base + i` at eight `(s, t)`, or `None` where these kernels leave
+    /// the block to the general lookup.
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
-    #[inline(always)]
-    unsafe fn linear(&self, i: usize, s: __m256, t: __m256) -> Option<Fixed8> {
-        // SAFETY: AVX2 by the caller's guarantee; `small` is `linear8_small`'s precondition.
-        unsafe {
-            // (An `if`, not `bool::then`: its closure was compiled out of line.)
-            let (u, v) = self.texel_space(i, s, t);
-            if small(u, v) {
-                Some(self.levels[i].linear8_small(u, v))
-            } else {
-                None
-            }
-        }
-    }
+    unsafe fn one(&self, i: usize, s: __m256, t: __m256) -> Option<Self::Out>;
+    /// LINEAR on levels `base + i` and the next, blended by `frac` (eq. 8.17).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    unsafe fn two(&self, i: usize, s: __m256, t: __m256, frac: __m256) -> Option<Self::Out>;
+}
 
+/// The fixed-point kernels' levels with their sizes as floats.
+struct FixedLevels<'c, 'a>(&'c [(simd::Level<'a, RepeatPow2>, (f32, f32))]);
+
+impl FixedLevels<'_, '_> {
     /// `s` and `t` in the texels of level `base + i` (exact: its sides are powers of two).
     ///
     /// # Safety
@@ -214,11 +274,64 @@ impl Chain<'_> {
     unsafe fn texel_space(&self, i: usize, s: __m256, t: __m256) -> (__m256, __m256) {
         // SAFETY: register arithmetic only; the caller guarantees AVX2.
         unsafe {
-            let (w, h) = self.sizes[i];
+            let (w, h) = self.0[i].1;
             (
                 _mm256_mul_ps(s, _mm256_set1_ps(w)),
                 _mm256_mul_ps(t, _mm256_set1_ps(h)),
             )
+        }
+    }
+}
+
+impl Kernel8 for FixedLevels<'_, '_> {
+    type Out = Fixed8;
+    #[inline(always)]
+    unsafe fn one(&self, i: usize, s: __m256, t: __m256) -> Option<Fixed8> {
+        // SAFETY: AVX2 by the caller's guarantee; `small` is `linear8_small`'s precondition.
+        // (An `if`, not `bool::then`: its closure was compiled out of line.)
+        unsafe {
+            let (u, v) = self.texel_space(i, s, t);
+            if small(u, v) {
+                Some(self.0[i].0.linear8_small(u, v))
+            } else {
+                None
+            }
+        }
+    }
+    #[inline(always)]
+    unsafe fn two(&self, i: usize, s: __m256, t: __m256, frac: __m256) -> Option<Fixed8> {
+        // SAFETY: as in `one`; the second level's sides are at most the first's, so its
+        // coordinates are smaller (one size test for both).
+        unsafe {
+            let (u1, v1) = self.texel_space(i, s, t);
+            if !small(u1, v1) {
+                return None;
+            }
+            let (u2, v2) = self.texel_space(i + 1, s, t);
+            let c1 = self.0[i].0.linear8_small(u1, v1);
+            let c2 = self.0[i + 1].0.linear8_small(u2, v2);
+            Some(simd::blend_levels(c1, c2, simd::weights8(frac)))
+        }
+    }
+}
+
+/// The float kernels' levels.
+struct FloatLevels<'c, 'a>(&'c [float8::Level<'a>]);
+
+impl Kernel8 for FloatLevels<'_, '_> {
+    type Out = Float8;
+    #[inline(always)]
+    unsafe fn one(&self, i: usize, s: __m256, t: __m256) -> Option<Float8> {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { Some(self.0[i].filter8(MagFilter::Linear, s, t)) }
+    }
+    #[inline(always)]
+    unsafe fn two(&self, i: usize, s: __m256, t: __m256, frac: __m256) -> Option<Float8> {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe {
+            let c1 = self.0[i].filter8(MagFilter::Linear, s, t);
+            let c2 = self.0[i + 1].filter8(MagFilter::Linear, s, t);
+            Some(float8::blend_levels(c1, c2, frac))
         }
     }
 }
@@ -401,97 +514,135 @@ mod tests {
         // lookup (the fused one for these bindings, the general one for the blocks it leaves)
         // against the reference lookup of each lane; with the kinds of block the fused lookup
         // took counted by what the reference reads.
-        let img = Procedural::Random { seed: 3 }.generate(64, 32).unwrap();
-        let mut tex = Texture::with_mipmaps(img, BaseFormat::Rgba, Encoding::Unorm8).unwrap();
+        // Both kinds of kernel: RGBA8 with REPEAT on powers of two (fixed point); sRGB, float
+        // texels, sides not powers of two and a border mode (float).
+        let cases = [
+            (64, 32, Encoding::Unorm8, (Wrap::Repeat, Wrap::Repeat)),
+            (64, 32, Encoding::Srgb8, (Wrap::Repeat, Wrap::Repeat)),
+            (
+                48,
+                20,
+                Encoding::Srgb8,
+                (Wrap::ClampToEdge, Wrap::MirroredRepeat),
+            ),
+            (
+                64,
+                32,
+                Encoding::Unorm8,
+                (Wrap::ClampToBorder, Wrap::Repeat),
+            ),
+            (48, 20, Encoding::Float32, (Wrap::Repeat, Wrap::Clamp)),
+        ];
         let mut next = xorshift(0x5eed);
-        // (magnified whole, blended with magnified lanes joining, blended, level q alone)
-        let mut took = [0u32; 4];
-        let mut left = 0u32;
-        for (base, max) in [(0, 1000), (1, 4)] {
-            tex.set_level_range(base, max);
-            for (min_filter, lod_bias, min_lod, max_lod) in [
-                (MinFilter::LinearMipmapLinear, 0.0, -1000.0, 1000.0),
-                (MinFilter::LinearMipmapLinear, 0.25, 0.5, 3.5),
-                (MinFilter::LinearMipmapLinear, -0.5, -1000.0, 2.0),
-                (MinFilter::Linear, 0.0, -1000.0, 1000.0),
-            ] {
-                let state = SamplerState {
-                    min_filter,
-                    lod_bias,
-                    min_lod,
-                    max_lod,
-                    ..SamplerState::default()
-                };
-                let b = state.bind(&tex).unwrap();
-                let chain = b.chain8.as_ref().expect("a binding of the fused kind");
-                let (sample8, sample8_rgba8) = (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>());
-                for block in 0..4000 {
-                    // Texel footprints from 1/16 to 64 texels of the base level, per block;
-                    // lanes within 1% of one another, or (one block in eight) anywhere.
-                    let spread = if block % 8 == 0 { 3.0 } else { 0.01 };
-                    let scale = uniform(&mut next, -4.0, 6.0).exp2() / 64.0;
-                    let mut lane = |_| {
-                        let d = scale * uniform(&mut next, -spread, spread).exp2();
-                        let a = uniform(&mut next, 0.0, std::f32::consts::TAU);
-                        let r = uniform(&mut next, 0.2, 1.0);
-                        (
-                            d * a.cos(),
-                            d * a.sin() * 2.0,
-                            -d * r * a.sin(),
-                            d * r * a.cos(),
-                        )
+        // Per case: (magnified whole, blended with magnified lanes joining, blended, level q
+        // alone), and the blocks left to the general lookup.
+        let mut took = [[0u32; 4]; 5];
+        let mut left = [0u32; 5];
+        for (case, &(w, h, enc, (wrap_s, wrap_t))) in cases.iter().enumerate() {
+            let img = Procedural::Random { seed: 3 }.generate(w, h).unwrap();
+            let mut tex = Texture::with_mipmaps(img, BaseFormat::Rgba, enc).unwrap();
+            for (base, max) in [(0, 1000), (1, 4)] {
+                tex.set_level_range(base, max);
+                for (min_filter, lod_bias, min_lod, max_lod) in [
+                    (MinFilter::LinearMipmapLinear, 0.0, -1000.0, 1000.0),
+                    (MinFilter::LinearMipmapLinear, 0.25, 0.5, 3.5),
+                    (MinFilter::LinearMipmapLinear, -0.5, -1000.0, 2.0),
+                    (MinFilter::Linear, 0.0, -1000.0, 1000.0),
+                ] {
+                    let state = SamplerState {
+                        min_filter,
+                        lod_bias,
+                        min_lod,
+                        max_lod,
+                        wrap_s,
+                        wrap_t,
+                        border_color: Vec4::new(0.25, 0.5, 0.75, 1.0),
+                        ..SamplerState::default()
                     };
-                    let d: [(f32, f32, f32, f32); 8] = std::array::from_fn(&mut lane);
-                    // One block in sixteen far out (beyond the fused filter's 2^21 texels).
-                    let far = if block % 16 == 5 { 1e5 } else { 1.0 };
-                    let (s0, t0) = (
-                        far * uniform(&mut next, -2.0, 3.0),
-                        uniform(&mut next, -2.0, 3.0),
-                    );
-                    let fp = Lanes8 {
-                        s: std::array::from_fn(|k| s0 + 0.01 * k as f32),
-                        t: std::array::from_fn(|k| t0 - 0.007 * k as f32),
-                        ds_dx: d.map(|x| x.0),
-                        dt_dx: d.map(|x| x.1),
-                        ds_dy: d.map(|x| x.2),
-                        dt_dy: d.map(|x| x.3),
-                    };
-                    let unit_bias = [0.0, 0.0, 0.5, -1.25][block % 4];
-                    let mut out = Texels8::default();
-                    let mut px = Rgba8Pairs::default();
-                    // SAFETY: `cpu::simd` found AVX2 and FMA.
-                    let fused = unsafe { chain.lookup(&fp, unit_bias) }.is_some();
-                    sample8(&b, &fp, unit_bias, &mut out);
-                    sample8_rgba8(&b, &fp, unit_bias, &mut px);
-                    let mut reads = [Levels::Magnify; 8];
-                    for k in 0..8 {
-                        let one = b.sample(&fp.footprint(k), unit_bias);
-                        let got = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
-                        let at = format!("base {base} {min_filter:?} bias {lod_bias}+{unit_bias} lod [{min_lod}, {max_lod}] block {block} lane {k}");
-                        assert_eq!(got, one, "{at}");
-                        assert_eq!(px.0[PAIR_ORDER[k]], to_unorm8x4(one), "{at}, RGBA8");
-                        let (dx, dy) = (Vec2::new(d[k].0, d[k].1), Vec2::new(d[k].2, d[k].3));
-                        reads[k] = b.levels_read(dx, dy, unit_bias);
-                    }
-                    if !fused {
-                        left += 1;
-                    } else if min_filter == MinFilter::LinearMipmapLinear {
-                        let magnified = reads.iter().filter(|r| **r == Levels::Magnify).count();
-                        let two = reads.iter().any(|r| matches!(r, Levels::Two(..)));
-                        let kind = match (magnified, two) {
-                            (8, _) => 0,
-                            (1.., true) => 1,
-                            (_, true) => 2,
-                            _ => 3,
+                    let b = state.bind(&tex).unwrap();
+                    let chain = b.chain8.as_ref().expect("a binding of the fused kind");
+                    let (sample8, sample8_rgba8) =
+                        (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>());
+                    for block in 0..4000 {
+                        // Texel footprints from 1/16 to 64 texels of the base level, per block;
+                        // lanes within 1% of one another, or (one block in eight) anywhere.
+                        let spread = if block % 8 == 0 { 3.0 } else { 0.01 };
+                        let scale = uniform(&mut next, -4.0, 6.0).exp2() / 64.0;
+                        let mut lane = |_| {
+                            let d = scale * uniform(&mut next, -spread, spread).exp2();
+                            let a = uniform(&mut next, 0.0, std::f32::consts::TAU);
+                            let r = uniform(&mut next, 0.2, 1.0);
+                            (
+                                d * a.cos(),
+                                d * a.sin() * 2.0,
+                                -d * r * a.sin(),
+                                d * r * a.cos(),
+                            )
                         };
-                        took[kind] += 1;
+                        let d: [(f32, f32, f32, f32); 8] = std::array::from_fn(&mut lane);
+                        // One block in sixteen far out (beyond the fused filter's 2^21 texels).
+                        let far = if block % 16 == 5 { 1e5 } else { 1.0 };
+                        let (s0, t0) = (
+                            far * uniform(&mut next, -2.0, 3.0),
+                            uniform(&mut next, -2.0, 3.0),
+                        );
+                        let fp = Lanes8 {
+                            s: std::array::from_fn(|k| s0 + 0.01 * k as f32),
+                            t: std::array::from_fn(|k| t0 - 0.007 * k as f32),
+                            ds_dx: d.map(|x| x.0),
+                            dt_dx: d.map(|x| x.1),
+                            ds_dy: d.map(|x| x.2),
+                            dt_dy: d.map(|x| x.3),
+                        };
+                        let unit_bias = [0.0, 0.0, 0.5, -1.25][block % 4];
+                        let mut out = Texels8::default();
+                        let mut px = Rgba8Pairs::default();
+                        // SAFETY: `cpu::simd` found AVX2 and FMA.
+                        let mut by_chain = Texels8::default();
+                        let fused = unsafe { chain.lookup(&fp, unit_bias, &mut by_chain) };
+                        sample8(&b, &fp, unit_bias, &mut out);
+                        assert!(!fused || by_chain == out, "case {case} block {block}");
+                        sample8_rgba8(&b, &fp, unit_bias, &mut px);
+                        let mut reads = [Levels::Magnify; 8];
+                        for k in 0..8 {
+                            let one = b.sample(&fp.footprint(k), unit_bias);
+                            let got = Vec4::new(out[0][k], out[1][k], out[2][k], out[3][k]);
+                            let at = format!("case {case} base {base} {min_filter:?} bias {lod_bias}+{unit_bias} lod [{min_lod}, {max_lod}] block {block} lane {k}");
+                            assert_eq!(got, one, "{at}");
+                            assert_eq!(px.0[PAIR_ORDER[k]], to_unorm8x4(one), "{at}, RGBA8");
+                            let (dx, dy) = (Vec2::new(d[k].0, d[k].1), Vec2::new(d[k].2, d[k].3));
+                            reads[k] = b.levels_read(dx, dy, unit_bias);
+                        }
+                        if !fused {
+                            left[case] += 1;
+                        } else if min_filter == MinFilter::LinearMipmapLinear {
+                            let magnified = reads.iter().filter(|r| **r == Levels::Magnify).count();
+                            let two = reads.iter().any(|r| matches!(r, Levels::Two(..)));
+                            let kind = match (magnified, two) {
+                                (8, _) => 0,
+                                (1.., true) => 1,
+                                (_, true) => 2,
+                                _ => 3,
+                            };
+                            took[case][kind] += 1;
+                        }
                     }
                 }
             }
         }
-        // Every kind taken many times, and the general lookup left the rest.
-        assert!(took.iter().all(|&n| n > 100), "{took:?}");
-        assert!(left > 1000, "{left}");
+        // Every kind taken many times in every case (magnified lanes join no blend of float
+        // texels), and the general lookup left the rest.
+        for case in 0..cases.len() {
+            let joins = cases[case].2 != Encoding::Float32;
+            let t = took[case];
+            assert!(
+                t.iter()
+                    .enumerate()
+                    .all(|(k, &n)| n > 100 || (k == 1 && !joins)),
+                "case {case}: {t:?}"
+            );
+            assert!(left[case] > 1000, "case {case}: {}", left[case]);
+        }
     }
 
     #[test]
@@ -514,19 +665,29 @@ mod tests {
             },
             &pot
         ));
+        // RGBA8 on a side not a power of two, or with CLAMP_TO_EDGE: the general lookup's
+        // fixed-point kernels with any wrap, which the fused lookup has no form of.
         assert!(!has(lml, &npot));
-        assert!(!has(lml, &srgb));
-        assert!(!has(SamplerState::default(), &pot)); // NEAREST_MIPMAP_LINEAR
         assert!(!has(
             SamplerState {
-                max_anisotropy: 4.0,
+                wrap_s: Wrap::ClampToEdge,
                 ..lml
             },
             &pot
         ));
+        // The float kernels: sRGB, and RGBA8 with a border mode.
+        assert!(has(lml, &srgb));
+        assert!(has(
+            SamplerState {
+                wrap_t: Wrap::ClampToBorder,
+                ..lml
+            },
+            &pot
+        ));
+        assert!(!has(SamplerState::default(), &pot)); // NEAREST_MIPMAP_LINEAR
         assert!(!has(
             SamplerState {
-                wrap_s: Wrap::ClampToEdge,
+                max_anisotropy: 4.0,
                 ..lml
             },
             &pot

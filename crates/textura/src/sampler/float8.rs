@@ -98,6 +98,7 @@ impl Axis {
 /// A level these kernels filter: sRGB or float texels, or RGBA8 texels with a border mode
 /// on either axis. The only way to reach the kernels, so their preconditions (sizes, index
 /// ranges) are checked once per level.
+#[derive(Clone)]
 pub(crate) struct Level<'a> {
     texels: Stored<'a>,
     w: u32,

@@ -654,12 +654,6 @@ unsafe fn linear8<W: Wrap8>(l: &Level<'_, W>, s: __m256, t: __m256) -> Fixed8 {
 }
 
 impl Level<'_, RepeatPow2> {
-    /// The level's width and height.
-    #[inline(always)]
-    pub(crate) fn size(&self) -> (u32, u32) {
-        (self.w, self.h)
-    }
-
     /// LINEAR at eight texel-space points `(u, v)` (`s` and `t` times the level's width
     /// and height), each below 2^21 in magnitude: [`Level::filter8`]'s LINEAR from the
     /// coordinates it would form itself, for callers that have tested their size once for
