@@ -1,10 +1,12 @@
-//! The fused eight-lane lookup of the commonest binding: a 2D RGBA8 texture with sides that
-//! are powers of two, REPEAT on both axes, LINEAR magnification and LINEAR or
-//! LINEAR_MIPMAP_LINEAR minification, isotropic (a receding floor, a textured mesh).
+//! The fused eight-lane lookup of the commonest bindings: a 2D texture with LINEAR
+//! magnification and LINEAR or LINEAR_MIPMAP_LINEAR minification, isotropic (a receding
+//! floor, a textured mesh, a photograph), with any of the eight-lane kernels: RGBA8 with
+//! REPEAT on powers of two (the hot case), RGBA8 with the other wraps, and the float
+//! kernels (sRGB and float texels, the border modes).
 //!
 //! [`Chain::lookup`] computes what the general eight-lane lookup (`batch::eight` with the
 //! AVX2 kernels) computes for such a binding, bit for bit, with less around it: the levels'
-//! kernels are checked once per binding ([`Chain::new`]) instead of once per level per
+//! kernels are chosen and checked once per binding ([`Chain::new`]) instead of once per level per
 //! eight lookups, and the level of detail (eqs. 8.8-8.12), the level selection (8.14.3) and
 //! both levels' filters (8.14.2, eq. 8.17) stay in registers, where the general path passes
 //! them through arrays from one stage to the next. A block it does not take whole (lanes
@@ -68,6 +70,9 @@ enum Levels<'a> {
     /// RGBA8 with REPEAT on powers of two: the fixed-point kernels, with each level's width
     /// and height as floats.
     Fixed(Vec<(simd::Level<'a, RepeatPow2>, (f32, f32))>),
+    /// RGBA8 with the other wraps without a border (CLAMP_TO_EDGE, MIRRORED_REPEAT,
+    /// MIRROR_CLAMP_TO_EDGE; REPEAT on other sizes): the fixed-point kernels' wraps as data.
+    FixedAny(Vec<simd::Level<'a, AnyWrap>>),
     /// Levels the fixed-point kernels do not read (sRGB or float texels, RGBA8 with a
     /// border mode): the float kernels, any wrap, any size.
     Float(Vec<float8::Level<'a>>),
@@ -106,7 +111,12 @@ impl<'a> Chain<'a> {
             simd::Level::<RepeatPow2>::new(img, wrap).is_some()
                 || simd::Level::<AnyWrap>::new(img, wrap).is_some()
         };
-        let levels = if wrap == (Wrap::Repeat, Wrap::Repeat) && chain.iter().all(fixed) {
+        // The general lookup's kind of wrap (`BoundTexture::repeats`).
+        let level0 = &texture.levels(0)[0];
+        let repeats = wrap == (Wrap::Repeat, Wrap::Repeat)
+            && level0.width().is_power_of_two()
+            && level0.height().is_power_of_two();
+        let levels = if repeats && chain.iter().all(fixed) {
             Levels::Fixed(
                 chain
                     .iter()
@@ -114,6 +124,13 @@ impl<'a> Chain<'a> {
                         let l = simd::Level::new(img, wrap)?;
                         Some((l, (img.width() as f32, img.height() as f32)))
                     })
+                    .collect::<Option<_>>()?,
+            )
+        } else if !repeats && chain.iter().all(fixed) {
+            Levels::FixedAny(
+                chain
+                    .iter()
+                    .map(|img| simd::Level::new(img, wrap))
                     .collect::<Option<_>>()?,
             )
         } else if !chain.iter().any(fixed) {
@@ -154,6 +171,12 @@ impl<'a> Chain<'a> {
                     Some(c) => out.fixed(c),
                     None => return false,
                 },
+                Levels::FixedAny(levels) => {
+                    match self.select(&FixedAnyLevels(levels), fp, unit_bias) {
+                        Some(c) => out.fixed(c),
+                        None => return false,
+                    }
+                }
                 Levels::Float(levels) => match self.select(&FloatLevels(levels), fp, unit_bias) {
                     Some(c) => out.float(c),
                     None => return false,
@@ -310,6 +333,27 @@ impl Kernel8 for FixedLevels<'_, '_> {
             let (u2, v2) = self.texel_space(i + 1, s, t);
             let c1 = self.0[i].0.linear8_small(u1, v1);
             let c2 = self.0[i + 1].0.linear8_small(u2, v2);
+            Some(simd::blend_levels(c1, c2, simd::weights8(frac)))
+        }
+    }
+}
+
+/// The fixed-point kernels' levels with their wraps as data.
+struct FixedAnyLevels<'c, 'a>(&'c [simd::Level<'a, AnyWrap>]);
+
+impl Kernel8 for FixedAnyLevels<'_, '_> {
+    type Out = Fixed8;
+    #[inline(always)]
+    unsafe fn one(&self, i: usize, s: __m256, t: __m256) -> Option<Fixed8> {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe { Some(self.0[i].filter8(MagFilter::Linear, s, t)) }
+    }
+    #[inline(always)]
+    unsafe fn two(&self, i: usize, s: __m256, t: __m256, frac: __m256) -> Option<Fixed8> {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe {
+            let c1 = self.0[i].filter8(MagFilter::Linear, s, t);
+            let c2 = self.0[i + 1].filter8(MagFilter::Linear, s, t);
             Some(simd::blend_levels(c1, c2, simd::weights8(frac)))
         }
     }
@@ -514,8 +558,9 @@ mod tests {
         // lookup (the fused one for these bindings, the general one for the blocks it leaves)
         // against the reference lookup of each lane; with the kinds of block the fused lookup
         // took counted by what the reference reads.
-        // Both kinds of kernel: RGBA8 with REPEAT on powers of two (fixed point); sRGB, float
-        // texels, sides not powers of two and a border mode (float).
+        // Every kind of kernel: RGBA8 with REPEAT on powers of two (fixed point); sRGB, float
+        // texels, sides not powers of two and a border mode (float); RGBA8 with the other
+        // wraps, on a power of two or not (fixed point, wraps as data).
         let cases = [
             (64, 32, Encoding::Unorm8, (Wrap::Repeat, Wrap::Repeat)),
             (64, 32, Encoding::Srgb8, (Wrap::Repeat, Wrap::Repeat)),
@@ -532,12 +577,24 @@ mod tests {
                 (Wrap::ClampToBorder, Wrap::Repeat),
             ),
             (48, 20, Encoding::Float32, (Wrap::Repeat, Wrap::Clamp)),
+            (
+                64,
+                32,
+                Encoding::Unorm8,
+                (Wrap::ClampToEdge, Wrap::MirroredRepeat),
+            ),
+            (
+                48,
+                20,
+                Encoding::Unorm8,
+                (Wrap::Repeat, Wrap::MirrorClampToEdge),
+            ),
         ];
         let mut next = xorshift(0x5eed);
         // Per case: (magnified whole, blended with magnified lanes joining, blended, level q
         // alone), and the blocks left to the general lookup.
-        let mut took = [[0u32; 4]; 5];
-        let mut left = [0u32; 5];
+        let mut took = [[0u32; 4]; 7];
+        let mut left = [0u32; 7];
         for (case, &(w, h, enc, (wrap_s, wrap_t))) in cases.iter().enumerate() {
             let img = Procedural::Random { seed: 3 }.generate(w, h).unwrap();
             let mut tex = Texture::with_mipmaps(img, BaseFormat::Rgba, enc).unwrap();
@@ -665,10 +722,10 @@ mod tests {
             },
             &pot
         ));
-        // RGBA8 on a side not a power of two, or with CLAMP_TO_EDGE: the general lookup's
-        // fixed-point kernels with any wrap, which the fused lookup has no form of.
-        assert!(!has(lml, &npot));
-        assert!(!has(
+        // RGBA8 on a side not a power of two, or with CLAMP_TO_EDGE: the fixed-point kernels
+        // with their wraps as data.
+        assert!(has(lml, &npot));
+        assert!(has(
             SamplerState {
                 wrap_s: Wrap::ClampToEdge,
                 ..lml
