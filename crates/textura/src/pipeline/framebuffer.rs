@@ -71,6 +71,29 @@ pub(crate) fn clear_value_depth(d: f32) -> f32 {
     d.clamp(0.0, 1.0)
 }
 
+/// Fills `dst` with `v`: a band's clear, before its triangles are drawn (every pixel of
+/// every frame). With 32-byte stores where the CPU has AVX2: the baseline build's 16-byte
+/// stores were an eighth of the receding floor's instructions at 1024².
+pub(crate) fn fill<T: Copy>(dst: &mut [T], v: T) {
+    #[cfg(target_arch = "x86_64")]
+    if crate::cpu::simd() {
+        // SAFETY: `cpu::simd` found AVX2.
+        unsafe { fill_avx2(dst, v) };
+        return;
+    }
+    dst.fill(v);
+}
+
+/// [`fill`] compiled for AVX2.
+///
+/// # Safety
+/// The CPU must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fill_avx2<T: Copy>(dst: &mut [T], v: T) {
+    dst.fill(v);
+}
+
 /// Converts RGBA8 back to [0,1].
 #[inline(always)]
 #[must_use]

@@ -445,9 +445,9 @@ fn raster_stage(
         let y0 = (b * band_rows) as i64;
         let y1 = y0 + (color.len() / wu) as i64;
         if let Some(c) = clear {
-            color.fill(framebuffer::clear_value_color(c.color));
-            hdr.fill(c.color.to_array());
-            depth.fill(framebuffer::clear_value_depth(c.depth));
+            framebuffer::fill(color, framebuffer::clear_value_color(c.color));
+            framebuffer::fill(hdr, c.color.to_array());
+            framebuffer::fill(depth, framebuffer::clear_value_depth(c.depth));
         }
         let band = Band {
             y0,
