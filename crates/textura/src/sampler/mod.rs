@@ -34,7 +34,8 @@
 
 // The layers, each depending only on those listed before it: the rules (`wrap`, `lod`), the
 // scalar level filters (`filter`, the twin of the SIMD arithmetic), the lane types (`lanes`),
-// the AVX2 kernels (`simd`), the binding and its reference lookup (`bound`), then the
+// the AVX2 kernels (`simd`, `float8`), the fused lookup of the commonest bindings over them
+// (`chain8`, held by the binding), the binding and its reference lookup (`bound`), then the
 // eight-lane and batch paths (`batch`) and the explanation (`explain`), which both build on
 // the reference lookup. (The spec reference itself, in plain f64, is in the tests.) The
 // lookups of tiled textures (`tiling`) are made of the untiled ones of `bound` and `batch`,
