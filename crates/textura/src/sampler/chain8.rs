@@ -713,48 +713,57 @@ mod tests {
             min_filter: MinFilter::LinearMipmapLinear,
             ..SamplerState::default()
         };
-        let has = |state: SamplerState, tex: &Texture| state.bind(tex).unwrap().chain8.is_some();
-        assert!(has(lml, &pot));
-        assert!(has(
-            SamplerState {
-                min_filter: MinFilter::Linear,
-                ..lml
-            },
-            &pot
-        ));
-        // RGBA8 on a side not a power of two, or with CLAMP_TO_EDGE: the fixed-point kernels
-        // with their wraps as data.
-        assert!(has(lml, &npot));
-        assert!(has(
-            SamplerState {
-                wrap_s: Wrap::ClampToEdge,
-                ..lml
-            },
-            &pot
-        ));
-        // The float kernels: sRGB, and RGBA8 with a border mode.
-        assert!(has(lml, &srgb));
-        assert!(has(
-            SamplerState {
-                wrap_t: Wrap::ClampToBorder,
-                ..lml
-            },
-            &pot
-        ));
-        assert!(!has(SamplerState::default(), &pot)); // NEAREST_MIPMAP_LINEAR
-        assert!(!has(
-            SamplerState {
-                max_anisotropy: 4.0,
-                ..lml
-            },
-            &pot
-        ));
-        assert!(!has(
-            SamplerState {
-                mag_filter: MagFilter::Nearest,
-                ..lml
-            },
-            &pot
-        ));
+        let with = |f: fn(&mut SamplerState)| {
+            let mut st = lml;
+            f(&mut st);
+            st
+        };
+        let cases = [
+            ("LINEAR_MIPMAP_LINEAR, RGBA8, REPEAT", lml, &pot, true),
+            (
+                "LINEAR",
+                with(|st| st.min_filter = MinFilter::Linear),
+                &pot,
+                true,
+            ),
+            // RGBA8 on a side not a power of two, or with CLAMP_TO_EDGE: the fixed-point
+            // kernels with their wraps as data.
+            ("a side not a power of two", lml, &npot, true),
+            (
+                "CLAMP_TO_EDGE",
+                with(|st| st.wrap_s = Wrap::ClampToEdge),
+                &pot,
+                true,
+            ),
+            // The float kernels: sRGB, and RGBA8 with a border mode.
+            ("sRGB", lml, &srgb, true),
+            (
+                "CLAMP_TO_BORDER",
+                with(|st| st.wrap_t = Wrap::ClampToBorder),
+                &pot,
+                true,
+            ),
+            (
+                "NEAREST_MIPMAP_LINEAR",
+                SamplerState::default(),
+                &pot,
+                false,
+            ),
+            (
+                "anisotropic",
+                with(|st| st.max_anisotropy = 4.0),
+                &pot,
+                false,
+            ),
+            (
+                "NEAREST mag",
+                with(|st| st.mag_filter = MagFilter::Nearest),
+                &pot,
+                false,
+            ),
+        ];
+        for (what, state, tex, fused) in cases {
+            assert_eq!(state.bind(tex).unwrap().chain8.is_some(), fused, "{what}");
+        }
     }
 }
