@@ -34,7 +34,7 @@ use super::bound::{cube_footprints8, BoundTexture, INCOMPLETE_COLOR};
 use super::filter::{self, Filtered, NoTrace};
 use super::lanes::{lane, Cube8, Lanes8, Out, Rgba8Pairs, RunLevels, Texels8, LANES, PAIR_ORDER};
 use super::lod::{self, Levels};
-use super::{Footprint, MagFilter, MinFilter, Wrap};
+use super::{Footprint, MagFilter, MinFilter};
 use crate::texture::image::to_unorm8x4;
 use crate::texture::{Encoding, Image, Target};
 
@@ -267,10 +267,7 @@ impl<W: Wrap8> Kernels for Avx2<W> {
                 _mm256_set1_ps(f32::NEG_INFINITY),
                 _mm256_cmp_ps::<_CMP_UNORD_Q>(v, v),
             );
-            let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
-            let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
-            let m = _mm_max_ss(m, _mm_movehdup_ps(m));
-            _mm_cvtss_f32(m)
+            simd::max8(v)
         }
     }
     #[inline(always)]
@@ -429,10 +426,7 @@ impl BoundTexture<'_> {
     /// its chain), the case with its own AVX2 kernels.
     #[cfg(target_arch = "x86_64")]
     fn repeats(&self) -> bool {
-        let img = &self.texture().levels(0)[0];
-        self.wrap == (Wrap::Repeat, Wrap::Repeat)
-            && img.width().is_power_of_two()
-            && img.height().is_power_of_two()
+        super::chain8::repeats(self.texture(), self.wrap)
     }
 
     /// Samples many footprints (the batch form of [`BoundTexture::sample`], with the same
@@ -696,16 +690,17 @@ fn chain8_avx2_entry<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32
 unsafe fn chain8_avx2<O: Sink8>(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, out: &mut O) {
     // SAFETY: AVX2 and FMA by the caller's guarantee.
     unsafe {
-        let fused = match &b.chain8 {
-            Some(c) => c.lookup(fp, unit_bias, out),
-            None => false,
+        // `sample8` hands this function out only for a binding with a chain.
+        let Some(c) = &b.chain8 else {
+            return eight_avx2::<O, AnyWrap>(b, fp, unit_bias, out);
         };
-        if !fused {
-            if b.repeats() {
-                eight_avx2::<O, RepeatPow2>(b, fp, unit_bias, out);
-            } else {
-                eight_avx2::<O, AnyWrap>(b, fp, unit_bias, out);
-            }
+        if c.lookup(fp, unit_bias, out) {
+            return;
+        }
+        if c.repeats {
+            eight_avx2::<O, RepeatPow2>(b, fp, unit_bias, out);
+        } else {
+            eight_avx2::<O, AnyWrap>(b, fp, unit_bias, out);
         }
     }
 }
@@ -1246,7 +1241,7 @@ unsafe fn cube_eight_avx2<O: Sink8>(b: &BoundTexture<'_>, c: &Cube8, unit_bias: 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampler::{MinFilter, SamplerState};
+    use crate::sampler::{MinFilter, SamplerState, Wrap};
     use crate::texture::{procedural::Procedural, BaseFormat, Encoding, Texture};
 
     #[test]

@@ -44,6 +44,17 @@ pub(crate) trait Store8 {
     unsafe fn float(&mut self, c: Float8);
 }
 
+/// Whether both wrap modes are REPEAT on a power-of-two texture (so on every level of its
+/// chain): the case with its own AVX2 kernels (`simd::RepeatPow2`), which the general
+/// eight-lane lookup takes for such a binding (`AnyWrap` otherwise).
+#[inline]
+pub(crate) fn repeats(texture: &Texture, wrap: (Wrap, Wrap)) -> bool {
+    let img = &texture.levels(0)[0];
+    wrap == (Wrap::Repeat, Wrap::Repeat)
+        && img.width().is_power_of_two()
+        && img.height().is_power_of_two()
+}
+
 /// The levels a binding may read, checked for the eight-lane kernels once, and the state
 /// its level of detail needs.
 #[derive(Clone)]
@@ -56,6 +67,8 @@ pub(crate) struct Chain<'a> {
     q: u32,
     /// LINEAR_MIPMAP_LINEAR (else LINEAR, which never needs the level of detail).
     mipmapped: bool,
+    /// [`repeats`] of the binding: which general lookup takes the blocks this one leaves.
+    pub(crate) repeats: bool,
     /// Whether magnified lanes may join a blend of the base level and the next
     /// (`batch::at_lambdas`: not for float texels, which may hold an infinity).
     joins: bool,
@@ -112,10 +125,7 @@ impl<'a> Chain<'a> {
                 || simd::Level::<AnyWrap>::new(img, wrap).is_some()
         };
         // The general lookup's kind of wrap (`BoundTexture::repeats`).
-        let level0 = &texture.levels(0)[0];
-        let repeats = wrap == (Wrap::Repeat, Wrap::Repeat)
-            && level0.width().is_power_of_two()
-            && level0.height().is_power_of_two();
+        let repeats = repeats(texture, wrap);
         let levels = if repeats && chain.iter().all(fixed) {
             Levels::Fixed(
                 chain
@@ -150,6 +160,7 @@ impl<'a> Chain<'a> {
             base,
             q,
             mipmapped,
+            repeats,
             joins: texture.encoding() != Encoding::Float32,
             lod_bias: state.lod_bias,
             min_lod: state.min_lod,
@@ -214,7 +225,7 @@ impl<'a> Chain<'a> {
                 return None;
             }
             let lam = lambda8(r2, bias, self.min_lod, self.max_lod);
-            let top = max8(lam);
+            let top = simd::max8(lam);
             if top <= 0.0 {
                 return None;
             }
@@ -515,20 +526,6 @@ unsafe fn fast_log2_8(x: __m256) -> __m256 {
         let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), x);
         let finite = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY));
         _mm256_blendv_ps(_mm256_set1_ps(f32::INFINITY), r, finite)
-    }
-}
-
-/// The largest of eight lanes, none of them NaN.
-///
-/// # Safety
-/// The CPU must have AVX2 and FMA.
-#[inline(always)]
-unsafe fn max8(v: __m256) -> f32 {
-    // SAFETY: register arithmetic only; the caller guarantees AVX2.
-    unsafe {
-        let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
-        let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
-        _mm_cvtss_f32(_mm_max_ss(m, _mm_movehdup_ps(m)))
     }
 }
 

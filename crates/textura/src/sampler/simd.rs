@@ -813,6 +813,20 @@ pub(crate) unsafe fn store_rgba8_pairs(c: Fixed8, out: &mut [[u8; 4]; LANES]) {
     }
 }
 
+/// The largest of eight lanes, none of them NaN (a NaN lane's answer depends on its place).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+pub(crate) unsafe fn max8(v: __m256) -> f32 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
+        let m = _mm_max_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let m = _mm_max_ps(m, _mm_movehl_ps(m, m));
+        _mm_cvtss_f32(_mm_max_ss(m, _mm_movehdup_ps(m)))
+    }
+}
+
 /// Loads eight `s` and eight `t` from arrays.
 ///
 /// # Safety
