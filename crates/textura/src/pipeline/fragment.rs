@@ -30,7 +30,7 @@ use super::vertex::{
 };
 use crate::environment::EnvLookup;
 use crate::mapping::{Per, UnitMapping};
-use crate::sampler::{Cube8, Lanes8, Rgba8Pairs, Sample8, SampleCube8, Texels8};
+use crate::sampler::{BoundTexture, Cube8, Lanes8, Rgba8Pairs, Sample8, SampleCube8, Texels8};
 use crate::texture::{BaseFormat, Target};
 
 /// How one texture unit reads its texels, decided once per draw.
@@ -57,6 +57,10 @@ enum Lookup {
 pub(crate) enum Direct {
     /// A 1D or 2D texture at `(s/q, t/q)`.
     Planar(Sample8<Rgba8Pairs>),
+    /// A 2D texture at `(s/q, t/q)` whose binding has the fused RGBA8 REPEAT lookup
+    /// (`BoundTexture::fused8`), which the AVX2 rasteriser inlines; the general lookup for
+    /// the blocks it leaves.
+    Fused(Sample8<Rgba8Pairs>),
     /// A cube map in direction `(s, t, r)`.
     Cube(SampleCube8<Rgba8Pairs>),
 }
@@ -153,6 +157,8 @@ impl Plan {
             {
                 Some(if matches!(lookups[0], Lookup::Cube(_)) {
                     Direct::Cube(unit.texture.sample_cube8())
+                } else if let Some(rest) = unit.texture.fused8_fallback() {
+                    Direct::Fused(rest)
                 } else {
                     Direct::Planar(unit.texture.sample8())
                 })
@@ -349,7 +355,7 @@ pub(crate) fn cube(s: &[f32; LANES], t: &[f32; LANES], r: &[f32; LANES], bits: u
 /// through memory between interpolation and lookup. `bits` have passed the depth test
 /// already: the direct path has no alpha test, so the rasteriser tests depth before shading.
 #[inline(always)]
-pub(crate) fn shade_direct<U: Writes>(
+pub(crate) fn shade_direct<U: Writes, I: Inline8>(
     state: &DrawState<'_>,
     direct: Direct,
     (s, t, third): ([f32; LANES], [f32; LANES], [f32; LANES]),
@@ -364,6 +370,12 @@ pub(crate) fn shade_direct<U: Writes>(
         Direct::Planar(sample) => {
             sample(&unit.texture, &planar(s, t, third), unit.lod_bias, &mut px)
         }
+        Direct::Fused(rest) => {
+            let fp = planar(s, t, third);
+            if !I::fused8(&unit.texture, &fp, unit.lod_bias, &mut px) {
+                rest(&unit.texture, &fp, unit.lod_bias, &mut px);
+            }
+        }
         Direct::Cube(sample) => sample(
             &unit.texture,
             &cube(&s, &t, &third, bits),
@@ -372,6 +384,37 @@ pub(crate) fn shade_direct<U: Writes>(
         ),
     }
     U::store_pairs(state, b, bits, &px, color, depth);
+}
+
+/// The lookups a rasteriser's form can compile into itself: [`Direct::Fused`]'s fused
+/// lookup inside the AVX2 rasteriser ([`Avx2Inline`]), none in the plain one.
+pub(crate) trait Inline8 {
+    /// `BoundTexture::fused8` where the form can inline it: the block's eight lookups into
+    /// `px`, or `false` (nothing written) for the caller to take the general lookup.
+    #[inline(always)]
+    fn fused8(_: &BoundTexture<'_>, _: &Lanes8, _: f32, _: &mut Rgba8Pairs) -> bool {
+        false
+    }
+}
+
+/// [`Inline8`] of the plain rasteriser: nothing inlined.
+pub(crate) struct PlainInline;
+
+impl Inline8 for PlainInline {}
+
+/// [`Inline8`] of the AVX2 rasteriser: only instantiated inside it, so only run where the
+/// CPU has AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+pub(crate) struct Avx2Inline;
+
+#[cfg(target_arch = "x86_64")]
+impl Inline8 for Avx2Inline {
+    #[inline(always)]
+    fn fused8(b: &BoundTexture<'_>, fp: &Lanes8, unit_bias: f32, px: &mut Rgba8Pairs) -> bool {
+        // SAFETY: `Avx2Inline` is only used inside the AVX2 rasteriser, which runs only
+        // where the CPU has AVX2 and FMA.
+        unsafe { b.fused8(fp, unit_bias, px) }
+    }
 }
 
 /// Shades the covered lanes (`bits`, bit `i` for lane `i`) of one block and writes them.

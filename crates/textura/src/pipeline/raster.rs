@@ -753,6 +753,8 @@ impl Walk {
 trait Front {
     /// The colour and depth writes of this form.
     type Writes: output::Writes;
+    /// The lookups this form compiles into itself.
+    type Inline: fragment::Inline8;
 
     /// The barycentrics of the block with corner edge values `corner` and covered lanes
     /// `bits`.
@@ -778,6 +780,7 @@ struct PlainFront;
 
 impl Front for PlainFront {
     type Writes = output::PlainWrites;
+    type Inline = fragment::PlainInline;
 
     #[inline(always)]
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
@@ -793,6 +796,7 @@ struct Avx2Front;
 #[cfg(target_arch = "x86_64")]
 impl Front for Avx2Front {
     type Writes = output::Avx2Writes;
+    type Inline = fragment::Avx2Inline;
 
     #[inline(always)]
     fn bary(walk: &Walk, t: &Setup, corner: &[i64; 3], bits: u8) -> Bary {
@@ -1012,7 +1016,7 @@ fn shade<F: Front>(
         // Plan::direct excludes the alpha test, so depth was tested above.
         debug_assert!(early_depth);
         let third = match direct {
-            Direct::Planar(_) => TEX + 3,
+            Direct::Planar(_) | Direct::Fused(_) => TEX + 3,
             Direct::Cube(_) => TEX + 2,
         };
         let st = (
@@ -1020,7 +1024,7 @@ fn shade<F: Front>(
             slot8(t, bary, TEX + 1),
             slot8(t, bary, third),
         );
-        fragment::shade_direct::<F::Writes>(state, direct, st, blk, bits, color, depth);
+        fragment::shade_direct::<F::Writes, F::Inline>(state, direct, st, blk, bits, color, depth);
         return;
     }
     interpolate8(t, bary, plan.used & !t.constant, &mut blk.a);

@@ -197,6 +197,38 @@ impl<'a> Chain<'a> {
         true
     }
 
+    /// Whether the levels are RGBA8 with REPEAT on powers of two: the kind
+    /// [`Chain::lookup_fixed`] serves.
+    pub(crate) fn is_fixed(&self) -> bool {
+        matches!(self.levels, Levels::Fixed(_))
+    }
+
+    /// [`Chain::lookup`] for a chain of RGBA8 REPEAT levels ([`Chain::is_fixed`]; `false`
+    /// for the other kinds): the one kind a rasteriser inlines, so that the other kinds'
+    /// code stays out of it.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA.
+    #[inline(always)]
+    pub(crate) unsafe fn lookup_fixed(
+        &self,
+        fp: &Lanes8,
+        unit_bias: f32,
+        out: &mut impl Store8,
+    ) -> bool {
+        // SAFETY: the caller guarantees AVX2 and FMA.
+        unsafe {
+            let Levels::Fixed(levels) = &self.levels else {
+                return false;
+            };
+            match self.select(&FixedLevels(levels), fp, unit_bias) {
+                Some(c) => out.fixed(c),
+                None => return false,
+            }
+        }
+        true
+    }
+
     /// The eight lookups with levels `levels`, or `None` where the block is not one this
     /// lookup takes whole (nothing is then computed that the general path would not compute
     /// again).
