@@ -571,16 +571,16 @@ impl BoundTexture<'_> {
     }
 
     /// Where this binding's fused lookup reads RGBA8 levels with REPEAT on powers of two
-    /// (the commonest binding) and the CPU has AVX2: the general eight-lane lookup for the
+    /// through their quads (the commonest binding) and the CPU has AVX2: the general eight-lane lookup for the
     /// blocks [`BoundTexture::fused8`] leaves. An AVX2 rasteriser inlines `fused8` for such
     /// a binding (no call, no spilled state around one) and calls this for the rest.
     pub(crate) fn fused8_fallback<O: Sink8>(&self) -> Option<Sample8<O>> {
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd()
             && self.texture().tiling().is_none()
-            && self.chain8.as_ref().is_some_and(|c| c.is_fixed())
+            && self.chain8.as_ref().is_some_and(|c| c.has_quads())
         {
-            // A fixed chain is one of REPEAT on powers of two (`Chain::new`).
+            // A chain with quads is one of REPEAT on powers of two (`Chain::new`).
             return Some(eight_avx2_entry::<O, RepeatPow2>);
         }
         None
@@ -597,7 +597,7 @@ impl BoundTexture<'_> {
     pub(crate) unsafe fn fused8<O: Sink8>(&self, fp: &Lanes8, unit_bias: f32, out: &mut O) -> bool {
         match &self.chain8 {
             // SAFETY: AVX2 and FMA by the caller's guarantee.
-            Some(c) => unsafe { c.lookup_fixed(fp, unit_bias, out) },
+            Some(c) => unsafe { c.lookup_quads(fp, unit_bias, out) },
             None => false,
         }
     }

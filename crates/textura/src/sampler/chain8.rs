@@ -27,7 +27,7 @@ use super::lanes::Lanes8;
 use super::lod;
 use super::simd::{self, AnyWrap, Fixed8, RepeatPow2};
 use super::{MagFilter, MinFilter, SamplerState, Wrap, MAX_TEXTURE_LOD_BIAS};
-use crate::texture::{Encoding, Target, Texture};
+use crate::texture::{Encoding, Image, Target, Texture};
 
 /// Where [`Chain::lookup`] puts its eight results: the fixed-point kernels' or the float
 /// kernels' (the eight-lane lookup's sinks, `batch::Sink8`).
@@ -80,8 +80,12 @@ pub(crate) struct Chain<'a> {
 /// A chain's levels, for one of the two kinds of eight-lane kernel.
 #[derive(Clone)]
 enum Levels<'a> {
-    /// RGBA8 with REPEAT on powers of two: the fixed-point kernels, with each level's width
+    /// RGBA8 with REPEAT on powers of two, every level with its quads
+    /// (`Image::repeat_quads`): the fixed-point kernels reading them, with each level's width
     /// and height as floats.
+    Quads(Vec<(simd::QuadLevel<'a>, (f32, f32))>),
+    /// RGBA8 with REPEAT on powers of two (a level too large for quads): the fixed-point
+    /// kernels, with each level's width and height as floats.
     Fixed(Vec<(simd::Level<'a, RepeatPow2>, (f32, f32))>),
     /// RGBA8 with the other wraps without a border (CLAMP_TO_EDGE, MIRRORED_REPEAT,
     /// MIRROR_CLAMP_TO_EDGE; REPEAT on other sizes): the fixed-point kernels' wraps as data.
@@ -126,7 +130,11 @@ impl<'a> Chain<'a> {
         };
         // The general lookup's kind of wrap (`BoundTexture::repeats`).
         let repeats = repeats(texture, wrap);
-        let levels = if repeats && chain.iter().all(fixed) {
+        let sized = |img: &Image| (img.width() as f32, img.height() as f32);
+        let quads = |img| simd::QuadLevel::new(img, wrap).map(|l| (l, sized(img)));
+        let levels = if let Some(q) = chain.iter().map(quads).collect::<Option<_>>() {
+            Levels::Quads(q)
+        } else if repeats && chain.iter().all(fixed) {
             Levels::Fixed(
                 chain
                     .iter()
@@ -178,6 +186,10 @@ impl<'a> Chain<'a> {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe {
             match &self.levels {
+                Levels::Quads(levels) => match self.select(&FixedLevels(levels), fp, unit_bias) {
+                    Some(c) => out.fixed(c),
+                    None => return false,
+                },
                 Levels::Fixed(levels) => match self.select(&FixedLevels(levels), fp, unit_bias) {
                     Some(c) => out.fixed(c),
                     None => return false,
@@ -197,20 +209,20 @@ impl<'a> Chain<'a> {
         true
     }
 
-    /// Whether the levels are RGBA8 with REPEAT on powers of two: the kind
-    /// [`Chain::lookup_fixed`] serves.
-    pub(crate) fn is_fixed(&self) -> bool {
-        matches!(self.levels, Levels::Fixed(_))
+    /// Whether the levels are RGBA8 with REPEAT on powers of two, read through their quads
+    /// (`Image::repeat_quads`): the kind [`Chain::lookup_quads`] serves.
+    pub(crate) fn has_quads(&self) -> bool {
+        matches!(self.levels, Levels::Quads(_))
     }
 
-    /// [`Chain::lookup`] for a chain of RGBA8 REPEAT levels ([`Chain::is_fixed`]; `false`
-    /// for the other kinds): the one kind a rasteriser inlines, so that the other kinds'
+    /// [`Chain::lookup`] for a chain of RGBA8 REPEAT levels with quads ([`Chain::has_quads`];
+    /// `false` for the other kinds): the one kind a rasteriser inlines, so that the other kinds'
     /// code stays out of it.
     ///
     /// # Safety
     /// The CPU must have AVX2 and FMA.
     #[inline(always)]
-    pub(crate) unsafe fn lookup_fixed(
+    pub(crate) unsafe fn lookup_quads(
         &self,
         fp: &Lanes8,
         unit_bias: f32,
@@ -218,7 +230,7 @@ impl<'a> Chain<'a> {
     ) -> bool {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe {
-            let Levels::Fixed(levels) = &self.levels else {
+            let Levels::Quads(levels) = &self.levels else {
                 return false;
             };
             match self.select(&FixedLevels(levels), fp, unit_bias) {
@@ -328,10 +340,36 @@ trait Kernel8 {
     unsafe fn two(&self, i: usize, s: __m256, t: __m256, frac: __m256) -> Option<Self::Out>;
 }
 
-/// The fixed-point kernels' levels with their sizes as floats.
-struct FixedLevels<'c, 'a>(&'c [(simd::Level<'a, RepeatPow2>, (f32, f32))]);
+/// A REPEAT power-of-two RGBA8 level's LINEAR at texel-space points below 2^21: read
+/// through its quads or its texels, the same numbers.
+trait Small8 {
+    /// LINEAR at eight `(u, v)`.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA, and every lane must be below 2^21 in magnitude.
+    unsafe fn linear8_small(&self, u: __m256, v: __m256) -> Fixed8;
+}
 
-impl FixedLevels<'_, '_> {
+impl Small8 for simd::Level<'_, RepeatPow2> {
+    #[inline(always)]
+    unsafe fn linear8_small(&self, u: __m256, v: __m256) -> Fixed8 {
+        // SAFETY: the caller's guarantees are the kernel's preconditions.
+        unsafe { simd::Level::linear8_small(self, u, v) }
+    }
+}
+
+impl Small8 for simd::QuadLevel<'_> {
+    #[inline(always)]
+    unsafe fn linear8_small(&self, u: __m256, v: __m256) -> Fixed8 {
+        // SAFETY: the caller's guarantees are the kernel's preconditions.
+        unsafe { simd::QuadLevel::linear8_small(self, u, v) }
+    }
+}
+
+/// The fixed-point kernels' REPEAT levels with their sizes as floats.
+struct FixedLevels<'c, L>(&'c [(L, (f32, f32))]);
+
+impl<L: Small8> FixedLevels<'_, L> {
     /// `s` and `t` in the texels of level `base + i` (exact: its sides are powers of two).
     ///
     /// # Safety
@@ -349,7 +387,7 @@ impl FixedLevels<'_, '_> {
     }
 }
 
-impl Kernel8 for FixedLevels<'_, '_> {
+impl<L: Small8> Kernel8 for FixedLevels<'_, L> {
     type Out = Fixed8;
     #[inline(always)]
     unsafe fn one(&self, i: usize, s: __m256, t: __m256) -> Option<Fixed8> {
@@ -589,7 +627,9 @@ mod tests {
         // took counted by what the reference reads.
         // Every kind of kernel: RGBA8 with REPEAT on powers of two (fixed point); sRGB, float
         // texels, sides not powers of two and a border mode (float); RGBA8 with the other
-        // wraps, on a power of two or not (fixed point, wraps as data).
+        // wraps, on a power of two or not (fixed point, wraps as data); and the first case
+        // again without quads (the fixed-point kernels reading texels, as for an image above
+        // `QUADS_MAX_TEXELS`).
         let cases = [
             (64, 32, Encoding::Unorm8, (Wrap::Repeat, Wrap::Repeat)),
             (64, 32, Encoding::Srgb8, (Wrap::Repeat, Wrap::Repeat)),
@@ -618,13 +658,16 @@ mod tests {
                 Encoding::Unorm8,
                 (Wrap::Repeat, Wrap::MirrorClampToEdge),
             ),
+            (64, 32, Encoding::Unorm8, (Wrap::Repeat, Wrap::Repeat)),
         ];
+        let no_quads = cases.len() - 1;
         let mut next = xorshift(0x5eed);
         // Per case: (magnified whole, blended with magnified lanes joining, blended, level q
         // alone), and the blocks left to the general lookup.
-        let mut took = [[0u32; 4]; 7];
-        let mut left = [0u32; 7];
+        let mut took = [[0u32; 4]; 8];
+        let mut left = [0u32; 8];
         for (case, &(w, h, enc, (wrap_s, wrap_t))) in cases.iter().enumerate() {
+            crate::texture::image::NO_QUADS.set(case == no_quads);
             let img = Procedural::Random { seed: 3 }.generate(w, h).unwrap();
             let mut tex = Texture::with_mipmaps(img, BaseFormat::Rgba, enc).unwrap();
             for (base, max) in [(0, 1000), (1, 4)] {
@@ -647,6 +690,7 @@ mod tests {
                     };
                     let b = state.bind(&tex).unwrap();
                     let chain = b.chain8.as_ref().expect("a binding of the fused kind");
+                    assert_eq!(chain.has_quads(), case == 0, "case {case}");
                     let (sample8, sample8_rgba8) =
                         (b.sample8::<Texels8>(), b.sample8::<Rgba8Pairs>());
                     for block in 0..4000 {
@@ -716,6 +760,7 @@ mod tests {
                 }
             }
         }
+        crate::texture::image::NO_QUADS.set(false);
         // Every kind taken many times in every case (magnified lanes join no blend of float
         // texels), and the general lookup left the rest.
         for case in 0..cases.len() {

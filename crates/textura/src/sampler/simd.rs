@@ -38,6 +38,7 @@ use glam::{Vec2, Vec4};
 use super::filter::FIXED_SCALE;
 use super::lanes::{Out, RunLevels, Texels8, LANES};
 use super::{MagFilter, Wrap};
+use crate::texture::image::Quad;
 use crate::texture::Image;
 
 const LIMIT: f64 = (1u64 << 30) as f64;
@@ -709,10 +710,107 @@ unsafe fn linear8_split<W: Wrap8>(
                 ),
             )
         };
+        bilinear8((t00, t10, t01, t11), a, b)
+    }
+}
+
+/// LINEAR's blend (eq. 8.11) of the raw texels `t00`, `t10` (the row at `j0`, `i0` then
+/// `i1`) and `t01`, `t11` (the row at `j1`) with weights `a` across and `b` down.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline(always)]
+unsafe fn bilinear8(
+    (t00, t10, t01, t11): (__m256i, __m256i, __m256i, __m256i),
+    a: __m256,
+    b: __m256,
+) -> Fixed8 {
+    // SAFETY: register arithmetic only; the caller guarantees AVX2.
+    unsafe {
         let wa = weights8(a);
         let top = lerp8(fixed8(t00), fixed8(t10), wa);
         let bottom = lerp8(fixed8(t01), fixed8(t11), wa);
         lerp8(top, bottom, weights8(b))
+    }
+}
+
+/// An RGBA8 level with REPEAT on both axes of power-of-two sides, read through its
+/// [`Quad`]s (`Image::repeat_quads`): LINEAR's four texels with one 16-byte load per lane,
+/// the wraps of `i0 + 1` and `j0 + 1` made once when the quads were.
+#[derive(Clone, Copy)]
+pub(crate) struct QuadLevel<'a> {
+    quads: &'a [Quad],
+    w: u32,
+    /// The masks `w - 1` and `h - 1` (REPEAT on a power of two).
+    s: i32,
+    t: i32,
+}
+
+impl<'a> QuadLevel<'a> {
+    /// `img` read through its quads with wrap modes `wrap`, or `None` where the modes are
+    /// not REPEAT on powers of two or the image has no quads.
+    pub(crate) fn new(img: &'a Image, wrap: (Wrap, Wrap)) -> Option<Self> {
+        let l = Level::<RepeatPow2>::new(img, wrap)?;
+        Some(QuadLevel {
+            quads: img.repeat_quads()?,
+            w: l.w,
+            s: l.s,
+            t: l.t,
+        })
+    }
+
+    /// [`Level::linear8_small`] of the same level: LINEAR at eight texel-space points
+    /// `(u, v)` below 2^21 in magnitude, the same numbers.
+    ///
+    /// # Safety
+    /// The CPU must have AVX2 and FMA, and every lane of `u` and `v` must be below 2^21 in
+    /// magnitude (so not NaN).
+    #[inline(always)]
+    pub(crate) unsafe fn linear8_small(&self, u: __m256, v: __m256) -> Fixed8 {
+        // SAFETY: AVX2 by the caller's guarantee; `split_small`'s precondition is the
+        // caller's. The masked indices are in [0, w) and [0, h), so `j * w + i` is inside
+        // the level's `w * h` quads.
+        unsafe {
+            let (i0, a) = split_small(u, 0.5);
+            let (j0, b) = split_small(v, 0.5);
+            let (i, j) = (RepeatPow2::wrap(self.s, i0), RepeatPow2::wrap(self.t, j0));
+            let k = _mm256_add_epi32(row_offset(j, _mm256_set1_epi32(self.w as i32)), i);
+            bilinear8(gather_quads(self.quads, k), a, b)
+        }
+    }
+}
+
+/// The four texels of the quads at `idx` for eight lanes, as [`bilinear8`] takes them: one
+/// aligned 16-byte load per lane, then a 4 x 4 transpose of 32-bit texels in each half.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, quads.len())`.
+#[inline(always)]
+unsafe fn gather_quads(quads: &[Quad], idx: __m256i) -> (__m256i, __m256i, __m256i, __m256i) {
+    // SAFETY: each load reads the 16 aligned bytes of quad `k[l]`, inside `quads` by the
+    // caller's guarantee; AVX2 by the caller's guarantee.
+    unsafe {
+        let mut k = [0u32; LANES];
+        _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, idx);
+        let p = quads.as_ptr() as *const __m128i;
+        macro_rules! two {
+            ($a:expr, $b:expr) => {
+                _mm256_inserti128_si256::<1>(
+                    _mm256_castsi128_si256(_mm_load_si128(p.add(k[$a] as usize))),
+                    _mm_load_si128(p.add(k[$b] as usize)),
+                )
+            };
+        }
+        // Lanes l and l + 4 side by side, each as t00 t10 t01 t11.
+        let (a, b, c, d) = (two!(0, 4), two!(1, 5), two!(2, 6), two!(3, 7));
+        let (ab0, cd0) = (_mm256_unpacklo_epi32(a, b), _mm256_unpacklo_epi32(c, d));
+        let (ab1, cd1) = (_mm256_unpackhi_epi32(a, b), _mm256_unpackhi_epi32(c, d));
+        (
+            _mm256_unpacklo_epi64(ab0, cd0),
+            _mm256_unpackhi_epi64(ab0, cd0),
+            _mm256_unpacklo_epi64(ab1, cd1),
+            _mm256_unpackhi_epi64(ab1, cd1),
+        )
     }
 }
 
@@ -1121,6 +1219,79 @@ mod tests {
                 assert_eq!(AnyWrap::axis(mode, size).is_some(), want, "{mode:?} {size}");
             }
         }
+    }
+
+    #[test]
+    fn quads_hold_the_wrapped_neighbours_and_filter_as_the_texels() {
+        // Every texel's quad is its REPEAT-wrapped 2 x 2 neighbourhood (Table 8.28 by the
+        // scalar `wrap`), and LINEAR through the quads is LINEAR through the texels, bit for
+        // bit, at random points inside and far outside the image, on thin and square sizes.
+        if !avx2() {
+            return;
+        }
+        use crate::texture::procedural::Procedural;
+        use crate::texture::Encoding;
+        let mut next = crate::sampler::xorshift(0x0a0d_5eed);
+        let repeat = (Wrap::Repeat, Wrap::Repeat);
+        for (w, h) in [(1, 1), (1, 8), (16, 1), (2, 2), (64, 32), (8, 128)] {
+            let img = Procedural::Random { seed: w * 131 + h }
+                .generate(w, h)
+                .unwrap()
+                .encoded(Encoding::Unorm8);
+            let texels = img.unorm8_texels().unwrap();
+            let quads = img
+                .repeat_quads()
+                .expect("a small power-of-two RGBA8 image");
+            let at = |i: i32, j: i32| {
+                let (i, j) = (
+                    crate::sampler::wrap(Wrap::Repeat, i, w as i32),
+                    crate::sampler::wrap(Wrap::Repeat, j, h as i32),
+                );
+                texels[(j * w as i32 + i) as usize]
+            };
+            for j in 0..h as i32 {
+                for i in 0..w as i32 {
+                    let q = quads[(j * w as i32 + i) as usize].0;
+                    let want = [at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1)];
+                    assert_eq!(q, want, "{w}x{h} quad ({i}, {j})");
+                }
+            }
+            let (by_quads, by_texels) = (
+                QuadLevel::new(&img, repeat).unwrap(),
+                Level::<RepeatPow2>::new(&img, repeat).unwrap(),
+            );
+            for round in 0..500 {
+                // Texel-space points within three images of the origin, or (one round in
+                // five) up to 2 million texels out, just inside the kernel's 2^21.
+                let mut coord = |n: u32| {
+                    let x = (next() >> 8) as f32 / (1u32 << 24) as f32;
+                    let reach = if round % 5 == 0 { 2e6 } else { 3.0 * n as f32 };
+                    (2.0 * x - 1.0) * reach
+                };
+                let u: [f32; 8] = std::array::from_fn(|_| coord(w));
+                let v: [f32; 8] = std::array::from_fn(|_| coord(h));
+                // SAFETY: AVX2 and FMA checked above; every lane is below 2^21.
+                let (a, b) = unsafe {
+                    let (u, v) = (_mm256_loadu_ps(u.as_ptr()), _mm256_loadu_ps(v.as_ptr()));
+                    (
+                        channels(by_quads.linear8_small(u, v)),
+                        channels(by_texels.linear8_small(u, v)),
+                    )
+                };
+                assert_eq!(a, b, "{w}x{h} at {u:?} {v:?}");
+            }
+        }
+        // Not a power of two, or not REPEAT: no quads.
+        let odd = Procedural::Random { seed: 1 }
+            .generate(6, 4)
+            .unwrap()
+            .encoded(Encoding::Unorm8);
+        assert!(odd.repeat_quads().is_none());
+        let pow2 = Procedural::Random { seed: 1 }
+            .generate(8, 4)
+            .unwrap()
+            .encoded(Encoding::Unorm8);
+        assert!(QuadLevel::new(&pow2, (Wrap::Repeat, Wrap::ClampToEdge)).is_none());
     }
 
     #[test]

@@ -15,8 +15,8 @@ use crate::error::{Error, Result};
 enum Storage {
     /// Linear-light f32 RGBA.
     F32(Vec<Vec4>),
-    /// RGBA8 unorm: `v / 255` per channel.
-    Unorm8(Vec<[u8; 4]>),
+    /// RGBA8 unorm: `v / 255` per channel, and its quads for LINEAR under REPEAT.
+    Unorm8(Vec<[u8; 4]>, Quads),
     /// sRGB8 colour with linear 8-bit alpha, and its decoded copy for the float kernels.
     Srgb8(Vec<[u8; 4]>, Decoded),
 }
@@ -43,11 +43,55 @@ fn decoded_copy(t: &[[u8; 4]]) -> Option<Box<[Vec4]>> {
     (t.len() <= DECODED_MAX_TEXELS).then(|| decode_srgb_all(t).into_boxed_slice())
 }
 
+/// The four texels LINEAR reads with its first texel at `(i, j)` under REPEAT on both axes
+/// of a power-of-two image: `(i, j)`, `(i + 1, j)`, `(i, j + 1)`, `(i + 1, j + 1)`, the
+/// indices wrapped (eq. 8.11's `i1 = i0 + 1`, `j1 = j0 + 1` and Table 8.28's REPEAT). Sixteen
+/// bytes on a sixteen-byte boundary: one load per lane reads all four (a row's two texels
+/// took one load per row, and the second row's wrap its own arithmetic).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C, align(16))]
+pub(crate) struct Quad(pub(crate) [[u8; 4]; 4]);
+
+/// An RGBA8 image's [`Quad`] at every texel ([`Image::repeat_quads`]), made the first time
+/// the eight-lane kernels read the image with REPEAT, for power-of-two images of at most
+/// [`QUADS_MAX_TEXELS`] texels (16 MB of copy, four times the image).
+type Quads = super::Cached<Option<Box<[Quad]>>>;
+
+/// The largest image given [`Quad`]s: 1024 x 1024 texels.
+const QUADS_MAX_TEXELS: usize = 1 << 20;
+
+/// The [`Quad`]s of a `w` x `h` image with texels `t` (sides powers of two), or `None` above
+/// [`QUADS_MAX_TEXELS`].
+#[cold]
+#[inline(never)]
+fn quads(t: &[[u8; 4]], w: u32, h: u32) -> Option<Box<[Quad]>> {
+    #[cfg(test)]
+    if NO_QUADS.get() {
+        return None;
+    }
+    if t.len() > QUADS_MAX_TEXELS {
+        return None;
+    }
+    let (w, h) = (w as usize, h as usize);
+    let mut q = Vec::with_capacity(t.len());
+    for j in 0..h {
+        let (row, next) = (&t[j * w..][..w], &t[(j + 1) % h * w..][..w]);
+        for i in 0..w {
+            let i1 = (i + 1) % w;
+            q.push(Quad([row[i], row[i1], next[i], next[i1]]));
+        }
+    }
+    Some(q.into_boxed_slice())
+}
+
 #[cfg(test)]
 thread_local! {
     /// Set by tests that check the kernels' table lookups (the path of images too large for
     /// a copy): sRGB images first read on this thread while it is set make no copy.
     pub(crate) static NO_DECODED_COPY: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+    /// Set by tests that check the fixed-point kernels' texel reads (the path of images too
+    /// large for quads): RGBA8 images first read on this thread while it is set make none.
+    pub(crate) static NO_QUADS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
 }
 
 /// The 8-bit unorm decode, `v * (1/255)`: exact for 0 and 255, and within half an ulp of
@@ -249,7 +293,7 @@ impl Image {
     pub fn encoded(self, encoding: Encoding) -> Image {
         let storage = match (encoding, self.storage) {
             (Encoding::Float32, Storage::F32(t)) => Storage::F32(t),
-            (Encoding::Unorm8, Storage::Unorm8(t)) => Storage::Unorm8(t),
+            (Encoding::Unorm8, Storage::Unorm8(t, q)) => Storage::Unorm8(t, q),
             (Encoding::Srgb8, Storage::Srgb8(t, d)) => Storage::Srgb8(t, d),
             (enc, st) => {
                 let img = Image {
@@ -260,9 +304,10 @@ impl Image {
                 let t = img.texels();
                 match enc {
                     Encoding::Float32 => Storage::F32(t.into_owned()),
-                    Encoding::Unorm8 => {
-                        Storage::Unorm8(t.iter().map(|c| c.to_array().map(to_unorm8)).collect())
-                    }
+                    Encoding::Unorm8 => Storage::Unorm8(
+                        t.iter().map(|c| c.to_array().map(to_unorm8)).collect(),
+                        Quads::default(),
+                    ),
                     Encoding::Srgb8 => Storage::Srgb8(
                         t.iter()
                             .map(|c| {
@@ -290,7 +335,7 @@ impl Image {
     #[inline(always)]
     pub(crate) fn unorm8_texels(&self) -> Option<&[[u8; 4]]> {
         match &self.storage {
-            Storage::Unorm8(t) => Some(t),
+            Storage::Unorm8(t, _) => Some(t),
             _ => None,
         }
     }
@@ -301,7 +346,7 @@ impl Image {
     #[inline(always)]
     pub(crate) fn stored(&self) -> Stored<'_> {
         match &self.storage {
-            Storage::Unorm8(t) => Stored::Unorm8(t),
+            Storage::Unorm8(t, _) => Stored::Unorm8(t),
             Storage::Srgb8(t, d) => match d.get_or_init(|| decoded_copy(t)) {
                 Some(f) => Stored::F32(f),
                 None => Stored::Srgb8(t, &SRGB_LUT),
@@ -310,12 +355,24 @@ impl Image {
         }
     }
 
+    /// The image's [`Quad`]s, made on the first call: for an RGBA8 image with power-of-two
+    /// sides of at most [`QUADS_MAX_TEXELS`] texels, else `None`.
+    pub(crate) fn repeat_quads(&self) -> Option<&[Quad]> {
+        let (w, h) = (self.width, self.height);
+        match &self.storage {
+            Storage::Unorm8(t, q) if w.is_power_of_two() && h.is_power_of_two() => {
+                q.get_or_init(|| quads(t, w, h)).as_deref()
+            }
+            _ => None,
+        }
+    }
+
     /// The stored bytes of an 8-bit image (unorm or sRGB-encoded colour), RGBA per texel, as
     /// glTexImage2D would take them; None for a float image.
     #[must_use]
     pub fn stored_bytes(&self) -> Option<&[[u8; 4]]> {
         match &self.storage {
-            Storage::Unorm8(t) | Storage::Srgb8(t, _) => Some(t),
+            Storage::Unorm8(t, _) | Storage::Srgb8(t, _) => Some(t),
             Storage::F32(_) => None,
         }
     }
@@ -325,7 +382,7 @@ impl Image {
     pub fn encoding(&self) -> Encoding {
         match self.storage {
             Storage::F32(_) => Encoding::Float32,
-            Storage::Unorm8(_) => Encoding::Unorm8,
+            Storage::Unorm8(..) => Encoding::Unorm8,
             Storage::Srgb8(..) => Encoding::Srgb8,
         }
     }
@@ -335,7 +392,7 @@ impl Image {
     pub fn byte_size(&self) -> usize {
         match &self.storage {
             Storage::F32(t) => t.len() * 16,
-            Storage::Unorm8(t) | Storage::Srgb8(t, _) => t.len() * 4,
+            Storage::Unorm8(t, _) | Storage::Srgb8(t, _) => t.len() * 4,
         }
     }
 
@@ -356,7 +413,7 @@ impl Image {
     pub fn texels(&self) -> Cow<'_, [Vec4]> {
         match &self.storage {
             Storage::F32(t) => Cow::Borrowed(t),
-            Storage::Unorm8(t) => Cow::Owned(t.iter().map(|&c| decode_unorm(c)).collect()),
+            Storage::Unorm8(t, _) => Cow::Owned(t.iter().map(|&c| decode_unorm(c)).collect()),
             Storage::Srgb8(t, _) => Cow::Owned(decode_srgb_all(t)),
         }
     }
@@ -388,7 +445,7 @@ impl Image {
         debug_assert!(i >= 0 && j >= 0 && (i as u32) < self.width && (j as u32) < self.height);
         let k = j as usize * self.width as usize + i as usize;
         match &self.storage {
-            Storage::Unorm8(t) => decode_unorm(t[k]),
+            Storage::Unorm8(t, _) => decode_unorm(t[k]),
             Storage::F32(t) => t[k],
             Storage::Srgb8(t, _) => decode_srgb(&SRGB_LUT, t[k]),
         }
@@ -417,7 +474,9 @@ impl Image {
         let flip = |k: usize| (h - 1 - k / w) * w + k % w;
         let storage = match &self.storage {
             Storage::F32(t) => Storage::F32((0..t.len()).map(|k| t[flip(k)]).collect()),
-            Storage::Unorm8(t) => Storage::Unorm8((0..t.len()).map(|k| t[flip(k)]).collect()),
+            Storage::Unorm8(t, _) => {
+                Storage::Unorm8((0..t.len()).map(|k| t[flip(k)]).collect(), Quads::default())
+            }
             Storage::Srgb8(t, _) => Storage::Srgb8(
                 (0..t.len()).map(|k| t[flip(k)]).collect(),
                 Decoded::default(),
