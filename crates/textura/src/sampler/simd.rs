@@ -787,17 +787,19 @@ impl<'a> QuadLevel<'a> {
 /// The CPU must have AVX2 and FMA, and every lane of `idx` must be in `[0, quads.len())`.
 #[inline(always)]
 unsafe fn gather_quads(quads: &[Quad], idx: __m256i) -> (__m256i, __m256i, __m256i, __m256i) {
-    // SAFETY: each load reads the 16 aligned bytes of quad `k[l]`, inside `quads` by the
-    // caller's guarantee; AVX2 by the caller's guarantee.
+    // SAFETY: each load reads the 16 aligned bytes of quad `idx[l]`, at byte offset
+    // `16 * idx[l]` (below 2^24: the quads are at most 2^20), inside `quads` by the caller's
+    // guarantee; AVX2 by the caller's guarantee.
     unsafe {
+        // Byte offsets, scaled once in the vector (an address's scale stops at 8).
         let mut k = [0u32; LANES];
-        _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, idx);
-        let p = quads.as_ptr() as *const __m128i;
+        _mm256_storeu_si256(k.as_mut_ptr() as *mut __m256i, _mm256_slli_epi32::<4>(idx));
+        let p = quads.as_ptr() as *const u8;
         macro_rules! two {
             ($a:expr, $b:expr) => {
                 _mm256_inserti128_si256::<1>(
-                    _mm256_castsi128_si256(_mm_load_si128(p.add(k[$a] as usize))),
-                    _mm_load_si128(p.add(k[$b] as usize)),
+                    _mm256_castsi128_si256(_mm_load_si128(p.add(k[$a] as usize) as *const __m128i)),
+                    _mm_load_si128(p.add(k[$b] as usize) as *const __m128i),
                 )
             };
         }
