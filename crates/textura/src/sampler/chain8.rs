@@ -132,7 +132,9 @@ impl<'a> Chain<'a> {
         let repeats = repeats(texture, wrap);
         let sized = |img: &Image| (img.width() as f32, img.height() as f32);
         let quads = |img| simd::QuadLevel::new(img, wrap).map(|l| (l, sized(img)));
-        let levels = if let Some(q) = chain.iter().map(quads).collect::<Option<_>>() {
+        // (Quads only where the kernels run: a copy of four times the image is made for them.)
+        let with_quads = || crate::cpu::simd().then(|| chain.iter().map(quads).collect());
+        let levels = if let Some(Some(q)) = with_quads() {
             Levels::Quads(q)
         } else if repeats && chain.iter().all(fixed) {
             Levels::Fixed(
