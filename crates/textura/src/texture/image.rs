@@ -52,9 +52,10 @@ fn decoded_copy(t: &[[u8; 4]]) -> Option<Box<[Vec4]>> {
 #[repr(C, align(16))]
 pub(crate) struct Quad(pub(crate) [[u8; 4]; 4]);
 
-/// An RGBA8 image's [`Quad`] at every texel ([`Image::repeat_quads`]), made the first time
-/// the eight-lane kernels read the image with REPEAT, for power-of-two images of at most
-/// [`QUADS_MAX_TEXELS`] texels (16 MB of copy, four times the image).
+/// An RGBA8 image's [`Quad`] at every texel ([`Image::repeat_quads`]), made the first time a
+/// sampler of the fused eight-lane lookup's kind binds the image with REPEAT
+/// (`sampler::chain8`), for power-of-two images of at most [`QUADS_MAX_TEXELS`] texels (16 MB
+/// of copy, four times the image).
 type Quads = super::Cached<Option<Box<[Quad]>>>;
 
 /// The largest image given [`Quad`]s: 1024 x 1024 texels.
