@@ -44,7 +44,7 @@ pub struct TextureArgs {
     /// TEXTURE_MAG_FILTER: nearest or linear.
     #[arg(long, default_value = "linear", value_parser = parse_mag)]
     mag_filter: MagFilter,
-    /// TEXTURE_BORDER_COLOR as R,G,B,A in [0,1].
+    /// TEXTURE_BORDER_COLOR as R,G,B,A in [0, 1].
     #[arg(long, default_value = "0,0,0,0", value_parser = parse_color)]
     border_color: Vec4,
     /// TEXTURE_MAX_ANISOTROPY (1 = off, up to 16).
@@ -73,7 +73,7 @@ pub struct TextureArgs {
 pub struct SampleArgs {
     #[command(flatten)]
     tex: TextureArgs,
-    /// Output: four little-endian f32 (RGBA in [0,1]) per record.
+    /// Output: four little-endian f32 (RGBA in [0, 1]) per record.
     #[arg(long)]
     out: PathBuf,
     /// Print, for each record, what the sampler did (rho, lambda, levels, texels, weights).

@@ -55,7 +55,7 @@ impl std::fmt::Debug for SetupList {
     }
 }
 
-/// Converts a colour in [0,1] to RGBA8 (GL's unorm conversion: round to nearest); the one
+/// Converts a colour in [0, 1] to RGBA8 (GL's unorm conversion: round to nearest); the one
 /// encoder of the texture side, [`crate::texture::image::to_unorm8x4`].
 pub use crate::texture::image::to_unorm8x4 as to_rgba8;
 
@@ -94,7 +94,7 @@ unsafe fn fill_avx2<T: Copy>(dst: &mut [T], v: T) {
     dst.fill(v);
 }
 
-/// Converts RGBA8 back to [0,1].
+/// Converts RGBA8 back to [0, 1].
 #[inline(always)]
 #[must_use]
 pub fn from_rgba8(c: [u8; 4]) -> Vec4 {

@@ -150,7 +150,7 @@ impl Default for Lighting {
 /// The primary and secondary colour of a lit point (section 12.2.1).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LitColor {
-    /// c_pri (clamped to [0,1]).
+    /// c_pri (clamped to [0, 1]).
     pub primary: Vec4,
     /// c_sec: the specular sum with separate specular colour, else zero.
     pub secondary: Vec4,

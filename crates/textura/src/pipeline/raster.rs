@@ -8,8 +8,8 @@
 //!    pixel: no gaps, no double hits.
 //! 3. Pixels are visited in 2x2 quads aligned to even coordinates; a quad with any covered
 //!    pixel is shaded whole, its uncovered pixels acting as helpers for the derivatives.
-//! 4. Quads are shaded two at a time, as a [`LANES`]-lane block (a 4x2 pixel rectangle), and
-//!    each quad row visits only the quads its three edges allow ([`quad_span`]).
+//! 4. Quads are shaded two at a time, as a `LANES`-lane block (a 4x2 pixel rectangle), and
+//!    each quad row visits only the quads its three edges allow (`quad_span`).
 //! 5. Attributes are interpolated perspective-correctly (eq. 14.9) from window-space
 //!    barycentrics; depth linearly in window space (eq. 14.10).
 
@@ -157,7 +157,7 @@ impl Setup {
 
     /// Sets up the window-space triangle of three clipped vertices, its attribute slots
     /// `0..slots`; None if degenerate (zero area after snapping) or not finite. See
-    /// [`Setup::set_up`].
+    /// `Setup::set_up`.
     #[must_use]
     pub fn new(
         v: [&Processed; 3],

@@ -3,12 +3,12 @@
 //!
 //! 1. [`SamplerState`] is GL's sampler object: wrap modes, filters, LOD range and bias,
 //!    border colour, anisotropy, cube seamlessness. Defaults are GL's (Table 23.23).
-//! 2. [`SamplerState::bind`] pairs it with a [`Texture`] once: completeness is checked
-//!    (section 8.17), the border colour is converted to the texture's format, and the kernels
-//!    for the wrap modes are chosen ("decide once, sample many").
+//! 2. [`SamplerState::bind`] pairs it with a [`Texture`](crate::texture::Texture) once:
+//!    completeness is checked (section 8.17), the border colour is converted to the texture's
+//!    format, and the kernels for the wrap modes are chosen ("decide once, sample many").
 //! 3. [`BoundTexture::sample`] (1D/2D) and [`BoundTexture::sample_cube`] then compute the level
 //!    of detail (section 8.14.1, [`lod`]), choose magnification or minification and the level(s)
-//!    (8.14.3, 8.15), and filter inside each level ([`filter`], 8.14.2).
+//!    (8.14.3, 8.15), and filter inside each level (`filter`, 8.14.2).
 //!
 //! ```
 //! use textura::glam::Vec4;
@@ -81,7 +81,7 @@ pub enum Wrap {
     ClampToBorder,
     /// GL_MIRROR_CLAMP_TO_EDGE: one mirrored copy around 0, then the edge. `s = -0.25 -> 0.25`, `-1.25 -> 1`.
     MirrorClampToEdge,
-    /// Legacy GL_CLAMP (the lecture's): `s` clamped to [0,1]; LINEAR mixes the edge texels
+    /// Legacy GL_CLAMP (the lecture's): `s` clamped to [0, 1]; LINEAR mixes the edge texels
     /// half-and-half with the border colour at `s = 0` and `s = 1`.
     Clamp,
 }

@@ -1,7 +1,7 @@
 //! Wrap modes: how an integer texel coordinate outside `[0, size)` is brought back
 //! (GL 4.6 section 8.14.2, Table 8.28).
 //!
-//! Each mode is one small type implementing [`WrapMode`], so the scalar level filters are
+//! Each mode is one small type implementing `WrapMode`, so the scalar level filters are
 //! compiled once per pair of modes (behind function pointers chosen at bind) and the
 //! per-texel path holds no `match` on the mode. The AVX2 kernels have their own eight-lane
 //! forms (`simd::Wrap8`), tested against these.

@@ -226,7 +226,7 @@ pub fn torus(major: f32, minor: f32, slices: u32, stacks: u32) -> Mesh {
 }
 
 /// Newell's teapot: 32 bicubic Bezier patches, each tessellated `subdivisions` times a side
-/// with its own `(s, t)` in [0,1]; y up, about 2 units across, resting on y = -0.79.
+/// with its own `(s, t)` in [0, 1]; y up, about 2 units across, resting on y = -0.79.
 pub fn teapot(subdivisions: u32) -> Result<Mesh> {
     let data = include_str!("teapot.txt");
     let mut pts = Vec::new();

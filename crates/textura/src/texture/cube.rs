@@ -19,7 +19,7 @@ pub enum CubeFace {
     NegativeZ,
 }
 
-/// A direction resolved to a face: the face, its `(s, t)` in [0,1], and the pieces of
+/// A direction resolved to a face: the face, its `(s, t)` in [0, 1], and the pieces of
 /// Table 8.27 (`s_c`, `t_c`, `m_a`) needed to differentiate `(s, t)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaceCoord {

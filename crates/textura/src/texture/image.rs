@@ -110,7 +110,7 @@ pub fn to_unorm8(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0).round() as u8
 }
 
-/// Four channels in [0,1] to RGBA8 with GL's unorm conversion (section 2.3.5.2, round to
+/// Four channels in [0, 1] to RGBA8 with GL's unorm conversion (section 2.3.5.2, round to
 /// nearest): `trunc(min(max(c, 0), 1) * 255 + 1/2)`, NaN giving 0. The framebuffer and the
 /// sampler's RGBA8 output both use it (the AVX2 form is `sampler::simd::store_rgba8`).
 #[inline(always)]

@@ -351,7 +351,7 @@ pub fn same_file(out: &Path, input: &Path) -> bool {
     }
 }
 
-/// The 8-bit RGBA bytes of an image: linear values clamped to [0,1] and, for
+/// The 8-bit RGBA bytes of an image: linear values clamped to [0, 1] and, for
 /// [`Encoding::Srgb8`], sRGB-encoded, then rounded.
 #[must_use]
 pub fn to_rgba8(image: &Image, encoding: Encoding) -> Vec<u8> {

@@ -4,7 +4,7 @@
 //! built, so that filtering and mipmap averaging happen in linear light: the spec's
 //! "ideal" order (decode per texel, then filter).
 
-/// sRGB-encoded value in [0,1] to linear light (eq. 8.18).
+/// sRGB-encoded value in [0, 1] to linear light (eq. 8.18).
 ///
 /// In other words `c/12.92` below 0.04045 and `((c+0.055)/1.055)^2.4` above.
 #[must_use]
@@ -16,8 +16,8 @@ pub fn srgb_to_linear(c: f32) -> f32 {
     }
 }
 
-/// Linear light in [0,1] to the sRGB encoding (the inverse of [`srgb_to_linear`]).
-/// Values outside [0,1] are clamped first.
+/// Linear light in [0, 1] to the sRGB encoding (the inverse of [`srgb_to_linear`]).
+/// Values outside [0, 1] are clamped first.
 #[must_use]
 pub fn linear_to_srgb(l: f32) -> f32 {
     let l = l.clamp(0.0, 1.0);

@@ -19,7 +19,7 @@
 //! are GL's. A filter that reaches over a tile's border reads the atlas neighbour: a tile
 //! with the same edge colour as the true neighbour.
 //!
-//! **The tiles**, by image quilting from the exemplar ([`super::tiling::min_cut`]): the
+//! **The tiles**, by image quilting from the exemplar (`tiling::min_cut`): the
 //! content within [`Tiles::guard`] texels of an edge is made to depend on the edge's colour
 //! alone, so the atlas neighbour a filter reads there has the very texels of the layout's
 //! neighbour: one corner patch shared by every corner, one strip per edge colour along the

@@ -1,9 +1,9 @@
 //! From a parsed scene file to pixels: textures, meshes and render state are built once
 //! ([`Prepared`]), then [`Prepared::render`] draws every object in order.
 //!
-//! One file per thing built: the camera and the lights ([`camera`]), the textures with their
-//! samplers ([`textures`]), the texture units of an object ([`units`]) and the objects with
-//! their meshes and per-object state ([`objects`]).
+//! One file per thing built: the camera and the lights (`camera`), the textures with their
+//! samplers (`textures`), the texture units of an object (`units`) and the objects with
+//! their meshes and per-object state (`objects`).
 
 mod camera;
 mod capture;
