@@ -571,9 +571,10 @@ impl BoundTexture<'_> {
     }
 
     /// Where this binding's fused lookup reads RGBA8 levels with REPEAT on powers of two
-    /// through their quads (the commonest binding) and the CPU has AVX2: the general eight-lane lookup for the
-    /// blocks [`BoundTexture::fused8`] leaves. An AVX2 rasteriser inlines `fused8` for such
-    /// a binding (no call, no spilled state around one) and calls this for the rest.
+    /// through their quads (the commonest binding) and the CPU has AVX2: the general
+    /// eight-lane lookup for the blocks [`BoundTexture::fused8`] leaves. An AVX2 rasteriser
+    /// inlines `fused8` for such a binding (no call, no spilled state around one) and calls
+    /// this for the rest.
     pub(crate) fn fused8_fallback<O: Sink8>(&self) -> Option<Sample8<O>> {
         #[cfg(target_arch = "x86_64")]
         if crate::cpu::simd()

@@ -131,19 +131,22 @@ impl<'a> Chain<'a> {
         // The general lookup's kind of wrap (`BoundTexture::repeats`).
         let repeats = repeats(texture, wrap);
         let sized = |img: &Image| (img.width() as f32, img.height() as f32);
-        let quads = |img| simd::QuadLevel::new(img, wrap).map(|l| (l, sized(img)));
-        // (Quads only where the kernels run: a copy of four times the image is made for them.)
-        let with_quads = || crate::cpu::simd().then(|| chain.iter().map(quads).collect());
-        let levels = if let Some(Some(q)) = with_quads() {
+        // Quads only where the kernels run: a copy of four times the image is made for them.
+        let quads: Option<Vec<_>> = if crate::cpu::simd() {
+            chain
+                .iter()
+                .map(|img| simd::QuadLevel::new(img, wrap).map(|l| (l, sized(img))))
+                .collect()
+        } else {
+            None
+        };
+        let levels = if let Some(q) = quads {
             Levels::Quads(q)
         } else if repeats && chain.iter().all(fixed) {
             Levels::Fixed(
                 chain
                     .iter()
-                    .map(|img| {
-                        let l = simd::Level::new(img, wrap)?;
-                        Some((l, (img.width() as f32, img.height() as f32)))
-                    })
+                    .map(|img| simd::Level::new(img, wrap).map(|l| (l, sized(img))))
                     .collect::<Option<_>>()?,
             )
         } else if !repeats && chain.iter().all(fixed) {
