@@ -437,7 +437,7 @@ pub(crate) fn lane_offsets(t: &Setup) -> [[i64; LANES]; 3] {
 }
 
 /// Whether a pixel with edge values `e` is covered (top-left rule for centres on an edge):
-/// the rule as written, which `Walk::coverage` computes eight lanes at a time.
+/// the rule as written, which `Walk::edge_coverage` computes eight lanes at a time.
 #[cfg(test)]
 pub(crate) fn covered(e: &[i64; 3], tl: &[bool; 3]) -> bool {
     (0..3).all(|k| e[k] > 0 || (e[k] == 0 && tl[k]))
@@ -660,20 +660,62 @@ impl Walk {
         }
     }
 
-    /// The covered lanes (bit `i` for lane `i`) of the block at pixel `(qx, qy)` whose corner
-    /// has edge values `corner`: all eight for a block inside the triangle and the rectangle,
-    /// else each lane's pixel tested by the top-left rule.
-    #[inline(always)]
-    fn coverage(&self, corner: &[i64; 3], qx: i64, qy: i64) -> u8 {
+    /// Whether the block at pixel `(qx, qy)` whose corner has edge values `corner` lies
+    /// inside the triangle and the rectangle whole: every lane covered, no tie to break.
+    #[cfg(test)]
+    fn interior(&self, corner: &[i64; 3], qx: i64, qy: i64) -> bool {
         let ((xa, xb), (ya, yb)) = (self.x, self.y);
-        let interior = (0..3).all(|k| corner[k] + self.off_min[k] > 0)
+        (0..3).all(|k| corner[k] + self.off_min[k] > 0)
             && qx >= xa
             && qx + 3 <= xb
             && qy >= ya
-            && qy < yb;
-        if interior {
-            return 0xff;
+            && qy < yb
+    }
+
+    /// The covered lanes (bit `i` for lane `i`) of the block at pixel `(qx, qy)` whose corner
+    /// has edge values `corner`: all eight for an interior block ([`Walk::interior`]), else
+    /// each lane's pixel tested by the top-left rule ([`Walk::edge_coverage`]).
+    #[cfg(test)]
+    fn coverage(&self, corner: &[i64; 3], qx: i64, qy: i64) -> u8 {
+        if self.interior(corner, qx, qy) {
+            0xff
+        } else {
+            self.edge_coverage(corner, qx, qy)
         }
+    }
+
+    /// The quads `n` of the quad row at `qy` (counted from the quad at `qx0`, whose edge
+    /// values are `e_row`) whose blocks are interior ([`Walk::interior`]), as an inclusive
+    /// interval, empty when its first exceeds its last: block `n`'s corner value of edge `k`,
+    /// `e_row[k] + 2 n sx[k]`, is linear in `n`, so each condition is a bound on `n` (exact
+    /// integer bounds, as in [`quad_span`]). The walk tests two integers per block instead of
+    /// three edges and four sides.
+    #[inline(always)]
+    fn interior_span(&self, e_row: &[i64; 3], qx0: i64, qy: i64) -> (i64, i64) {
+        let ((xa, xb), (ya, yb)) = (self.x, self.y);
+        if qy < ya || qy >= yb {
+            return (1, 0);
+        }
+        // qx0 + 2n >= xa and qx0 + 2n + 3 <= xb.
+        let (mut lo, mut hi) = (-(qx0 - xa).div_euclid(2), (xb - 3 - qx0).div_euclid(2));
+        for k in 0..3 {
+            // m + step n > 0, solved for n.
+            let (m, step) = (e_row[k] + self.off_min[k], 2 * self.sx[k]);
+            match step.signum() {
+                1 => lo = lo.max((-m).div_euclid(step) + 1),
+                -1 => hi = hi.min(-(-m).div_euclid(-step) - 1),
+                _ if m <= 0 => return (1, 0),
+                _ => {}
+            }
+        }
+        (lo, hi)
+    }
+
+    /// The covered lanes of a block that need not be interior: each lane's pixel tested by
+    /// the top-left rule and the rectangle.
+    #[inline(always)]
+    fn edge_coverage(&self, corner: &[i64; 3], qx: i64, qy: i64) -> u8 {
+        let ((xa, xb), (ya, yb)) = (self.x, self.y);
         // `covered` and the rectangle test for the eight lanes, one edge (or axis) at a time
         // as plain compares over the lanes, which vectorise: `e > 0 || (e == 0 && tl)` is
         // `e > -tl` for integers, i.e. `off > -tl - corner`.
@@ -965,22 +1007,31 @@ fn rasterize_band<F: Front>(
         let qx0 = xa & !1;
         let e_row = edges_at(t, qx0, qy);
         if let Some((n0, n1)) = quad_span(t, &e_row, qx0, xb) {
-            for n in (n0..=n1).step_by(2) {
+            let (i0, i1) = walk.interior_span(&e_row, qx0, qy);
+            // Block n's corner, `e_row + 2 n sx`, stepped by a block (two quads) at a time.
+            // (A plain loop: `step_by` over an inclusive range cost ~20 instructions a block.)
+            let mut corner: [i64; 3] = std::array::from_fn(|k| e_row[k] + 2 * n0 * walk.sx[k]);
+            let step: [i64; 3] = std::array::from_fn(|k| 4 * walk.sx[k]);
+            let mut n = n0;
+            while n <= n1 {
                 let qx = qx0 + 2 * n;
-                let mut corner = [0i64; 3];
+                let bits = if i0 <= n && n <= i1 {
+                    0xff
+                } else {
+                    walk.edge_coverage(&corner, qx, qy)
+                };
+                if bits != 0 {
+                    let bary = F::bary(&walk, t, &corner, bits);
+                    blk.z = bary.z;
+                    let k0 = (qy - y0) as usize * w + qx as usize;
+                    F::indices(k0, &k_off, &mut blk.k);
+                    blk.rows = [k0, k0 + w];
+                    shade::<F>(state, plan, t, &bary, bits, blk, color, hdr, depth);
+                }
+                n += 2;
                 for k in 0..3 {
-                    corner[k] = e_row[k] + 2 * n * walk.sx[k];
+                    corner[k] += step[k];
                 }
-                let bits = walk.coverage(&corner, qx, qy);
-                if bits == 0 {
-                    continue;
-                }
-                let bary = F::bary(&walk, t, &corner, bits);
-                blk.z = bary.z;
-                let k0 = (qy - y0) as usize * w + qx as usize;
-                F::indices(k0, &k_off, &mut blk.k);
-                blk.rows = [k0, k0 + w];
-                shade::<F>(state, plan, t, &bary, bits, blk, color, hdr, depth);
             }
         }
         qy += 2;
@@ -1281,7 +1332,7 @@ mod tests {
         // rectangle, and each lane's edge values as f64 are its pixel's. Both kinds occur.
         let (w, h) = (3000u32, 2000u32);
         let mut rnd = uniform(777);
-        let (mut kinds, mut ties) = ([0usize; 2], 0);
+        let (mut kinds, mut ties, mut interiors) = ([0usize; 2], 0, 0);
         for n in 0..800 {
             let size = [6.0, 40.0, 130.0, 2500.0][n % 4];
             let (cx, cy) = (rnd(w as f32), rnd(h as f32));
@@ -1308,11 +1359,22 @@ mod tests {
             let walk = Walk::new(&t, rect);
             kinds[usize::from(walk.small)] += 1;
             let ((xa, xb), (ya, yb)) = rect;
-            // Every block of the rectangle's columns (large triangles: a stretch of them).
+            // Every block of the rectangle's columns (large triangles: a stretch of them), at
+            // every quad (so at odd quad indices too).
             for qy in (ya & !1..=yb).step_by(2) {
-                for qx in ((xa & !1)..=xb.min((xa & !1) + 200)).step_by(4) {
+                for qx in ((xa & !1)..=xb.min((xa & !1) + 200)).step_by(2) {
                     let corner = edges_at(&t, qx, qy);
                     let bits = walk.coverage(&corner, qx, qy);
+                    // The row's interior span holds exactly the interior blocks.
+                    let qx0 = xa & !1;
+                    let (i0, i1) = walk.interior_span(&edges_at(&t, qx0, qy), qx0, qy);
+                    let n = (qx - qx0) / 2;
+                    assert_eq!(
+                        (i0..=i1).contains(&n),
+                        walk.interior(&corner, qx, qy),
+                        "{p:?} block ({qx}, {qy})"
+                    );
+                    interiors += usize::from(walk.interior(&corner, qx, qy));
                     let e = walk.lane_edges(&corner, bits);
                     // The AVX2 front gives the plain loops' barycentrics bit for bit, with
                     // either quad empty too.
@@ -1365,5 +1427,6 @@ mod tests {
             "wide and small walks: {kinds:?}"
         );
         assert!(ties > 100, "{ties} pixel centres on an edge");
+        assert!(interiors > 1000, "{interiors} interior blocks");
     }
 }
