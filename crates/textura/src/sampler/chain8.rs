@@ -65,6 +65,8 @@ pub(crate) struct Chain<'a> {
     size: (f32, f32),
     base: u32,
     q: u32,
+    /// `base` and `q` as floats (exact: levels are few), converted once rather than per block.
+    base_q: (f32, f32),
     /// LINEAR_MIPMAP_LINEAR (else LINEAR, which never needs the level of detail).
     mipmapped: bool,
     /// [`repeats`] of the binding: which general lookup takes the blocks this one leaves.
@@ -172,6 +174,7 @@ impl<'a> Chain<'a> {
             size: (img.width() as f32, img.height() as f32),
             base,
             q,
+            base_q: (base as f32, q as f32),
             mipmapped,
             repeats,
             joins: texture.encoding() != Encoding::Float32,
@@ -278,7 +281,7 @@ impl<'a> Chain<'a> {
             if top <= 0.0 {
                 return None;
             }
-            let (basef, qf) = (self.base as f32, self.q as f32);
+            let (basef, qf) = self.base_q;
             let bl = _mm256_add_ps(_mm256_set1_ps(basef), lam);
             let minified = _mm256_cmp_ps::<_CMP_GT_OQ>(lam, _mm256_setzero_ps());
             let top_bl = basef + top;
@@ -300,7 +303,10 @@ impl<'a> Chain<'a> {
             // [d1, d1 + 1) and below q, or magnified where d1 is the base level and the
             // texels are not float (such a lane reads the base level's texel bit for bit at
             // weight 0: `batch::at_lambdas`).
-            let d1 = top_bl.floor() as u32;
+            // SAFETY: `top_bl` is finite (the level of detail is clamped to finite limits)
+            // and in `(base, q)`: above `base` as `top > 0`, below `q` by the test above, so
+            // its floor is a `u32` (the conversion without `as`'s saturation tests).
+            let d1: u32 = top_bl.floor().to_int_unchecked();
             let lo = d1 as f32;
             let inside = _mm256_and_ps(
                 _mm256_and_ps(
