@@ -528,6 +528,10 @@ fn rasterize_list<F: Front>(
     }
 }
 
+/// Blocks in a quad row from which the walk finds the row's interior blocks as an interval
+/// ([`Walk::interior_span`]) rather than testing each block.
+const LONG_ROW: i64 = 4;
+
 /// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
 /// there, the top-left rule's edges and each lane's edge offsets.
 struct Walk {
@@ -662,7 +666,7 @@ impl Walk {
 
     /// Whether the block at pixel `(qx, qy)` whose corner has edge values `corner` lies
     /// inside the triangle and the rectangle whole: every lane covered, no tie to break.
-    #[cfg(test)]
+    #[inline(always)]
     fn interior(&self, corner: &[i64; 3], qx: i64, qy: i64) -> bool {
         let ((xa, xb), (ya, yb)) = (self.x, self.y);
         (0..3).all(|k| corner[k] + self.off_min[k] > 0)
@@ -675,7 +679,7 @@ impl Walk {
     /// The covered lanes (bit `i` for lane `i`) of the block at pixel `(qx, qy)` whose corner
     /// has edge values `corner`: all eight for an interior block ([`Walk::interior`]), else
     /// each lane's pixel tested by the top-left rule ([`Walk::edge_coverage`]).
-    #[cfg(test)]
+    #[inline(always)]
     fn coverage(&self, corner: &[i64; 3], qx: i64, qy: i64) -> u8 {
         if self.interior(corner, qx, qy) {
             0xff
@@ -689,7 +693,7 @@ impl Walk {
     /// interval, empty when its first exceeds its last: block `n`'s corner value of edge `k`,
     /// `e_row[k] + 2 n sx[k]`, is linear in `n`, so each condition is a bound on `n` (exact
     /// integer bounds, as in [`quad_span`]). The walk tests two integers per block instead of
-    /// three edges and four sides.
+    /// three edges and four sides, where a row has enough blocks to pay for the divisions.
     #[inline(always)]
     fn interior_span(&self, e_row: &[i64; 3], qx0: i64, qy: i64) -> (i64, i64) {
         let ((xa, xb), (ya, yb)) = (self.x, self.y);
@@ -1007,7 +1011,13 @@ fn rasterize_band<F: Front>(
         let qx0 = xa & !1;
         let e_row = edges_at(t, qx0, qy);
         if let Some((n0, n1)) = quad_span(t, &e_row, qx0, xb) {
-            let (i0, i1) = walk.interior_span(&e_row, qx0, qy);
+            // Rows of a few blocks (small triangles) test each block instead: the span's
+            // divisions would cost them more than the tests it saves.
+            let (i0, i1) = if n1 - n0 >= 2 * LONG_ROW {
+                walk.interior_span(&e_row, qx0, qy)
+            } else {
+                (1, 0)
+            };
             // Block n's corner, `e_row + 2 n sx`, stepped by a block (two quads) at a time.
             // (A plain loop: `step_by` over an inclusive range cost ~20 instructions a block.)
             let mut corner: [i64; 3] = std::array::from_fn(|k| e_row[k] + 2 * n0 * walk.sx[k]);
@@ -1018,7 +1028,7 @@ fn rasterize_band<F: Front>(
                 let bits = if i0 <= n && n <= i1 {
                     0xff
                 } else {
-                    walk.edge_coverage(&corner, qx, qy)
+                    walk.coverage(&corner, qx, qy)
                 };
                 if bits != 0 {
                     let bary = F::bary(&walk, t, &corner, bits);
