@@ -2,7 +2,7 @@
 //! its attributes, perspective-correct (eq. 14.9), with window depth linear in window space
 //! (eq. 14.10).
 
-use super::raster::{Setup, LANES};
+use super::raster::{Setup, LANES, LANE_DX, LANE_DY};
 use super::state::MAX_UNITS;
 use super::texenv::{Rgba, F8};
 use super::vertex::NV;
@@ -10,13 +10,9 @@ use glam::Vec3;
 
 /// A block of eight lanes, interpolated and ready to shade.
 pub(crate) struct Block {
-    /// Each lane's pixel index within the band, `k[0]` plus the lane's offset
-    /// ([`super::raster::LANE_DX`], [`super::raster::LANE_DY`]), covered or not (lanes past
-    /// the band's end point beyond it).
-    pub k: [usize; LANES],
-    /// `k[0]` and `k[2]`, the first pixels of the block's two rows (the second one band row
-    /// after the first), as scalars of their own: read back from `k`, which one vector store
-    /// writes, they waited on store forwarding.
+    /// The band indices of the block's first pixel on each of its two rows (the second one
+    /// band row after the first): each lane's pixel is its row's plus its column offset
+    /// ([`Block::k`]).
     pub rows: [usize; 2],
     /// Window depth.
     pub z: [f32; LANES],
@@ -33,7 +29,6 @@ pub(crate) struct Block {
 impl Default for Block {
     fn default() -> Self {
         Block {
-            k: [0; LANES],
             rows: [0; 2],
             z: [0.0; LANES],
             a: [[0.0; LANES]; NV],
@@ -43,6 +38,15 @@ impl Default for Block {
 }
 
 impl Block {
+    /// Lane `i`'s pixel index within the band, covered or not: its row's first pixel
+    /// ([`Block::rows`], row [`super::raster::LANE_DY`]) plus its column offset
+    /// ([`super::raster::LANE_DX`]). Lanes past the band's end point beyond it. (Computed
+    /// where a lane-by-lane path needs it rather than stored for every block.)
+    #[inline(always)]
+    pub(crate) fn k(&self, i: usize) -> usize {
+        self.rows[LANE_DY[i] as usize] + LANE_DX[i] as usize
+    }
+
     /// Whether the four pixels from each of [`Block::rows`] are inside a band plane of `len`
     /// (a block over the right edge of a band's last row, or past its bottom row, is not).
     #[inline(always)]

@@ -48,7 +48,7 @@ pub(crate) fn lanes_of<T: Copy>(p: &[T], b: &Block) -> [T; LANES] {
         [t[0], t[1], u[0], u[1], t[2], t[3], u[2], u[3]]
     } else {
         let last = p.len() - 1;
-        std::array::from_fn(|i| p[b.k[i].min(last)])
+        std::array::from_fn(|i| p[b.k(i).min(last)])
     }
 }
 
@@ -135,7 +135,7 @@ pub(crate) fn write_block<U: Writes>(
         while m != 0 {
             let i = m.trailing_zeros() as usize;
             m &= m - 1;
-            hdr[b.k[i]] = [ch[0][i], ch[1][i], ch[2][i], ch[3][i]];
+            hdr[b.k(i)] = [ch[0][i], ch[1][i], ch[2][i], ch[3][i]];
         }
     }
     U::store(state, b, bits, &ch, color, depth);
@@ -202,7 +202,7 @@ pub(crate) fn store_block(
     while m != 0 {
         let i = m.trailing_zeros() as usize;
         m &= m - 1;
-        let k = b.k[i];
+        let k = b.k(i);
         color[k] = px.0[PAIR_ORDER[i]];
         if write_depth {
             depth[k] = b.z[i];
@@ -406,15 +406,15 @@ pub(crate) mod tests {
                 // Two rows of four inside the band, and blocks past its end or its last row.
                 for (qx, qy) in [(0, 0), (4, 1), (8, 2), (10, 2), (6, 3)] {
                     let mut b = Block::default();
+                    b.rows = [qy * w + qx, (qy + 1) * w + qx];
                     for i in 0..LANES {
                         let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
-                        b.k[i] = (qy + dy) * w + qx + dx;
-                        b.rows = [qy * w + qx, (qy + 1) * w + qx];
+                        assert_eq!(b.k(i), (qy + dy) * w + qx + dx);
                         b.z[i] = vals[next() as usize % vals.len()];
                     }
                     let last = depth.len() - 1;
                     let want = (0..LANES).fold(0u8, |m, i| {
-                        m | u8::from(f.passes(b.z[i], depth[b.k[i].min(last)])) << i
+                        m | u8::from(f.passes(b.z[i], depth[b.k(i).min(last)])) << i
                     });
                     check(f, &b, &depth, want);
                 }
@@ -441,17 +441,17 @@ pub(crate) mod tests {
                     for bits in 0..=255u8 {
                         let mut b = Block::default();
                         let mut c = [[0f32; LANES]; 4];
+                        b.rows = [qy * w + qx, (qy + 1) * w + qx];
                         for i in 0..LANES {
                             let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
-                            b.k[i] = (qy + dy) * w + qx + dx;
-                            b.rows = [qy * w + qx, (qy + 1) * w + qx];
+                            assert_eq!(b.k(i), (qy + dy) * w + qx + dx);
                             b.z[i] = (next() % 1000) as f32 / 999.0;
                             for ch in c.iter_mut() {
                                 ch[i] = values[next() as usize % values.len()];
                             }
                         }
                         // (The rasteriser covers no lane past the band.)
-                        if (0..LANES).any(|i| bits >> i & 1 == 1 && b.k[i] >= w * rows) {
+                        if (0..LANES).any(|i| bits >> i & 1 == 1 && b.k(i) >= w * rows) {
                             continue;
                         }
                         let bg: Vec<[u8; 4]> = (0..w * rows).map(|k| [k as u8; 4]).collect();

@@ -811,14 +811,6 @@ trait Front {
     fn depth_mask(f: CompareFunc, b: &Block, depth: &[f32]) -> u8 {
         output::depth_mask(f, b, depth)
     }
-
-    /// Each lane's pixel index in the band, `k0 + k_off[i]`, into `k`.
-    #[inline(always)]
-    fn indices(k0: usize, k_off: &[usize; LANES], k: &mut [usize; LANES]) {
-        for i in 0..LANES {
-            k[i] = k0 + k_off[i];
-        }
-    }
 }
 
 /// [`Front`] by the plain loops.
@@ -950,25 +942,6 @@ impl Front for Avx2Front {
             _mm256_movemask_ps(m) as u8
         }
     }
-
-    #[inline(always)]
-    fn indices(k0: usize, k_off: &[usize; LANES], k: &mut [usize; LANES]) {
-        use std::arch::x86_64::*;
-        // Two adds of four 64-bit lanes (LLVM made eight scalar adds and stores of it).
-        // SAFETY: as in `bary`; the loads and stores are of whole arrays of eight.
-        unsafe {
-            let base = _mm256_set1_epi64x(k0 as i64);
-            let (src, dst) = (
-                k_off.as_ptr().cast::<__m256i>(),
-                k.as_mut_ptr().cast::<__m256i>(),
-            );
-            _mm256_storeu_si256(dst, _mm256_add_epi64(base, _mm256_loadu_si256(src)));
-            _mm256_storeu_si256(
-                dst.add(1),
-                _mm256_add_epi64(base, _mm256_loadu_si256(src.add(1))),
-            );
-        }
-    }
 }
 
 /// Visits the quads of `t` inside the band two at a time (eight lanes), row of quads by row
@@ -993,8 +966,6 @@ fn rasterize_band<F: Front>(
         depth,
         ..
     } = band;
-    let k_off: [usize; LANES] =
-        std::array::from_fn(|i| LANE_DY[i] as usize * w + LANE_DX[i] as usize);
     if plan.direct.is_none() {
         // The slots constant over the triangle (a colour, q = 1, r = 0) are written once for
         // all its blocks; each block interpolates only the others (`shade`).
@@ -1034,7 +1005,6 @@ fn rasterize_band<F: Front>(
                     let bary = F::bary(&walk, t, &corner, bits);
                     blk.z = bary.z;
                     let k0 = (qy - y0) as usize * w + qx as usize;
-                    F::indices(k0, &k_off, &mut blk.k);
                     blk.rows = [k0, k0 + w];
                     shade::<F>(state, plan, t, &bary, bits, blk, color, hdr, depth);
                 }
@@ -1403,14 +1373,6 @@ mod tests {
                             a.iter().map(|f| f.to_bits()).collect::<Vec<_>>()
                         };
                         assert_eq!(bits_of(&x), bits_of(&y), "{p:?} block ({qx}, {qy}) {b:#x}");
-                        let k_off: [usize; LANES] = std::array::from_fn(|i| {
-                            LANE_DY[i] as usize * 3000 + LANE_DX[i] as usize
-                        });
-                        let k0 = (qy - y0) as usize * 3000 + qx as usize;
-                        let (mut ka, mut kb) = ([0; LANES], [1; LANES]);
-                        PlainFront::indices(k0, &k_off, &mut ka);
-                        Avx2Front::indices(k0, &k_off, &mut kb);
-                        assert_eq!(ka, kb);
                     }
                     for i in 0..LANES {
                         let (px, py) = (qx + LANE_DX[i], qy + LANE_DY[i]);
