@@ -372,9 +372,14 @@ pub(crate) fn shade_direct<U: Writes, I: Inline8>(
         }
         Direct::Fused(rest) => {
             let fp = planar(s, t, third);
-            if !I::fused8(&unit.texture, &fp, unit.lod_bias, &mut px) {
-                rest(&unit.texture, &fp, unit.lod_bias, &mut px);
+            // The inlined lookup's pixels in a local of their own, which no call sees: the
+            // compiler keeps them in a register from the filters to the stores.
+            let mut fused = Rgba8Pairs::default();
+            if I::fused8(&unit.texture, &fp, unit.lod_bias, &mut fused) {
+                U::store_pairs(state, b, bits, &fused, color, depth);
+                return;
             }
+            rest(&unit.texture, &fp, unit.lod_bias, &mut px);
         }
         Direct::Cube(sample) => sample(
             &unit.texture,
