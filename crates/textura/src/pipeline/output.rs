@@ -405,8 +405,10 @@ pub(crate) mod tests {
                     .collect();
                 // Two rows of four inside the band, and blocks past its end or its last row.
                 for (qx, qy) in [(0, 0), (4, 1), (8, 2), (10, 2), (6, 3)] {
-                    let mut b = Block::default();
-                    b.rows = [qy * w + qx, (qy + 1) * w + qx];
+                    let mut b = Block {
+                        rows: [qy * w + qx, (qy + 1) * w + qx],
+                        ..Block::default()
+                    };
                     for i in 0..LANES {
                         let (dx, dy) = (LANE_DX[i] as usize, LANE_DY[i] as usize);
                         assert_eq!(b.k(i), (qy + dy) * w + qx + dx);
