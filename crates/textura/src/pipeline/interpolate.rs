@@ -16,7 +16,7 @@ pub(crate) struct Block {
     pub rows: [usize; 2],
     /// Window depth.
     pub z: [f32; LANES],
-    /// Attribute slots (see [`super::vertex`]), lane by lane. Only [`super::fragment::Plan::slots`] are
+    /// Attribute slots (see [`super::vertex`]), lane by lane. Only [`super::fragment::Plan::used`] are
     /// interpolated; the others stay zero, which is what they hold at every vertex of such a
     /// draw (the secondary colour without a separate specular colour, say).
     pub a: [[f32; LANES]; NV],

@@ -2,7 +2,7 @@
 //! section 8.14, one footprint at a time.
 //!
 //! This module depends only on the levels below it ([`super::filter`], [`super::lod`],
-//! [`super::wrap`]). The eight-lane and batch paths ([`super::batch`]) and the explanation
+//! [`super::wrap()`]). The eight-lane and batch paths ([`super::batch`]) and the explanation
 //! ([`super::explain`]) build on it and give the same results bit for bit; every lookup that
 //! they cannot do eight at a time comes back here.
 

@@ -473,7 +473,7 @@ impl Kernel8 for FloatLevels<'_, '_> {
 }
 
 /// Whether every lane of `u` and `v` is below 2^21 in magnitude (so not NaN): what
-/// [`Level::linear8_small`] asks. Larger coordinates take the general path, whose split is
+/// [`simd::Level::linear8_small`] asks. Larger coordinates take the general path, whose split is
 /// exact for them in f64.
 ///
 /// # Safety
