@@ -528,8 +528,8 @@ fn rasterize_list<F: Front>(
     }
 }
 
-/// Blocks in a quad row from which the walk finds the row's interior blocks as an interval
-/// ([`Walk::interior_span`]) rather than testing each block.
+/// The fewest blocks in a quad row for which the walk finds the row's interior blocks as an
+/// interval ([`Walk::interior_span`]) rather than testing each block for being interior.
 const LONG_ROW: i64 = 4;
 
 /// What a triangle's traversal of one band keeps fixed: the pixel rectangle it may cover
@@ -977,14 +977,18 @@ fn rasterize_band<F: Front>(
         }
     }
     let ((xa, xb), (ya, yb)) = (walk.x, walk.y);
+    // Each edge's change from one block to the next in a row (four pixels).
+    let step: [i64; 3] = std::array::from_fn(|k| 4 * walk.sx[k]);
     let mut qy = ya & !1;
     while qy <= yb {
         let qx0 = xa & !1;
         let e_row = edges_at(t, qx0, qy);
         if let Some((n0, n1)) = quad_span(t, &e_row, qx0, xb) {
-            // Rows of a few blocks (small triangles) test each block instead: the span's
-            // divisions would cost them more than the tests it saves.
-            let (i0, i1) = if n1 - n0 >= 2 * LONG_ROW {
+            // A long row's interior blocks are its span; the blocks outside it need only the
+            // per-lane test. Rows of a few blocks (small triangles) test each block for being
+            // interior instead: the span's divisions would cost them more than they save.
+            let long = n1 - n0 >= 2 * LONG_ROW;
+            let (i0, i1) = if long {
                 walk.interior_span(&e_row, qx0, qy)
             } else {
                 (1, 0)
@@ -992,12 +996,13 @@ fn rasterize_band<F: Front>(
             // Block n's corner, `e_row + 2 n sx`, stepped by a block (two quads) at a time.
             // (A plain loop: `step_by` over an inclusive range cost ~20 instructions a block.)
             let mut corner: [i64; 3] = std::array::from_fn(|k| e_row[k] + 2 * n0 * walk.sx[k]);
-            let step: [i64; 3] = std::array::from_fn(|k| 4 * walk.sx[k]);
             let mut n = n0;
             while n <= n1 {
                 let qx = qx0 + 2 * n;
                 let bits = if i0 <= n && n <= i1 {
                     0xff
+                } else if long {
+                    walk.edge_coverage(&corner, qx, qy)
                 } else {
                     walk.coverage(&corner, qx, qy)
                 };

@@ -194,10 +194,7 @@ impl<'a> Chain<'a> {
         // SAFETY: the caller guarantees AVX2 and FMA.
         unsafe {
             match &self.levels {
-                Levels::Quads(levels) => match self.select(&FixedLevels(levels), fp, unit_bias) {
-                    Some(c) => out.fixed(c),
-                    None => return false,
-                },
+                Levels::Quads(_) => return self.lookup_quads(fp, unit_bias, out),
                 Levels::Fixed(levels) => match self.select(&FixedLevels(levels), fp, unit_bias) {
                     Some(c) => out.fixed(c),
                     None => return false,
